@@ -1,0 +1,48 @@
+# spraybench: `make report` and `make test` are the interface (see README.md).
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-stamp
+
+# Compiled CasADi code lives in an ignored, project-local cache.
+export SPRAYBENCH_CACHE_DIR ?= $(CURDIR)/.cache/spraybench
+export MPLBACKEND := Agg
+
+.PHONY: install report report-quick test lint bench clean help
+
+help:
+	@echo "make report   create .venv, install, regenerate reports/ (the main job)"
+	@echo "make test     create .venv if missing, install, lint, run pytest"
+	@echo "make lint     ruff + mypy"
+	@echo "make bench    benchmarks -> reports/performance.md"
+	@echo "make clean    remove caches (keeps .venv)"
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+$(STAMP): $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install -q -e ".[test]"
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+report: install
+	$(BIN)/spraybench report
+
+report-quick: install
+	$(BIN)/spraybench report --quick --out $(or $(OUT),/tmp/spraybench-quick)
+
+lint: install
+	$(BIN)/ruff check models ocp studies tests
+	$(BIN)/mypy models ocp studies
+
+test: install lint
+	$(BIN)/python -m pytest -q
+
+bench: install
+	$(BIN)/spraybench bench
+
+clean:
+	rm -rf .cache .pytest_cache .mypy_cache .ruff_cache
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

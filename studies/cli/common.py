@@ -1,0 +1,111 @@
+"""Helpers shared by the CLI subcommands: one-line errors, option types, JSON output."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import traceback
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+import numpy as np
+
+from models.exceptions import SprayBenchError
+
+
+class OneLineArgumentParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose usage errors are a single line on stderr, exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print one line naming the command, the problem and where to get help."""
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse.Namespace,
+                *, debug: bool) -> int:
+    """Run a subcommand, turning expected errors into one line and a non-zero exit code."""
+    try:
+        rc = func(args)
+    except SprayBenchError as err:
+        if debug:
+            traceback.print_exc()
+        print(f"spraybench: error: {err}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        print("spraybench: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # noqa: BLE001 - last line of defence for the CLI
+        if debug:
+            traceback.print_exc()
+        print(
+            f"spraybench: internal error: {type(err).__name__}: {err} "
+            "(rerun with --debug for the traceback and report it)",
+            file=sys.stderr,
+        )
+        return 3
+    return int(rc or 0)
+
+
+def add_common(parser: argparse.ArgumentParser, *, robot: bool = True, json_flag: bool = True
+               ) -> None:
+    """Add the options most subcommands share: ``--robot``, ``--json`` and ``--debug``."""
+    if robot:
+        parser.add_argument(
+            "--robot", metavar="FILE", default=None,
+            help="robot TOML file (default: the seed robot models/data/paint6r.toml)",
+        )
+    if json_flag:
+        parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
+
+
+def positive_float(name: str) -> Callable[[str], float]:
+    """An argparse type: a finite float > 0, with a one-line error naming the option."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not math.isfinite(value) or value <= 0.0:
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number > 0, got {text}")
+        return value
+
+    return parse
+
+
+def positive_int(name: str) -> Callable[[str], int]:
+    """An argparse type: an integer >= 1, with a one-line error naming the option."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer, got {text!r}") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"{name} must be >= 1, got {value}")
+        return value
+
+    return parse
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Convert NumPy scalars/arrays (recursively) into plain JSON types."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def print_json(obj: Any) -> None:
+    """Print one JSON object on stdout."""
+    print(json.dumps(to_jsonable(obj), indent=2))

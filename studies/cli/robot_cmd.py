@@ -1,0 +1,176 @@
+"""Robot-model subcommands: ``summary``, ``fk``, ``ik`` and ``urdf``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from models.exceptions import InputError
+from models.ik import ALL_BRANCHES
+from models.robot import Robot, load_robot
+from studies.cli.common import add_common, print_json
+
+
+def _robot(args: argparse.Namespace) -> Robot:
+    return load_robot(args.robot)
+
+
+def _angles(values: list[float], deg: bool, where: str) -> np.ndarray:
+    if len(values) != 6:
+        raise InputError(where, f"needs 6 joint values, got {len(values)}")
+    q = np.array(values, dtype=float)
+    if not np.all(np.isfinite(q)):
+        raise InputError(where, "joint values must be finite numbers")
+    return np.radians(q) if deg else q
+
+
+def _fmt_matrix(T: np.ndarray) -> str:
+    return "\n".join("  " + " ".join(f"{x:+.6f}" for x in row) for row in T)
+
+
+def cmd_summary(args: argparse.Namespace) -> int:
+    """Print the robot summary (the main job until the studies exist)."""
+    robot = _robot(args)
+    s = robot.summary()
+    if args.json:
+        print_json(s)
+        return 0
+    print(f"robot {s['name']}  ({s['source']})")
+    print(f"  gravity {s['gravity_m_s2']} m/s^2, total mass {s['total_mass_kg']:g} kg, "
+          f"arm reach a2+a3+a4 = {s['reach_m']:g} m")
+    t = s["tool"]
+    print(f"  tool: length {t['length_m']:g} m, standoff {t['standoff_m']:g} m, "
+          f"thrust {t['thrust_N']:g} N")
+    print("  link      a [m]     d [m]  alpha [deg]  mass [kg]  com [m]")
+    for i, lk in enumerate(s["links"], start=1):
+        print(f"  {i:4d} {lk['a_m']:9.4f} {lk['d_m']:9.4f} {lk['alpha_deg']:12.1f} "
+              f"{lk['mass_kg']:10.3f}  {lk['com_m']}")
+    print(f"  closed-form IK: {'yes' if s['ik_supported'] else 'no: ' + str(s['ik_note'])}")
+    return 0
+
+
+def cmd_fk(args: argparse.Namespace) -> int:
+    """Forward kinematics of one joint vector."""
+    robot = _robot(args)
+    q = _angles(args.q, args.deg, "fk: joint angles")
+    T6, Tn = robot.fk(q), robot.fk_nozzle(q)
+    if args.json:
+        print_json({"q_rad": q, "T_frame6": T6, "T_nozzle": Tn,
+                    "position_m": T6[:3, 3], "nozzle_m": Tn[:3, 3]})
+        return 0
+    print("frame 6, T = [t b n P]:")
+    print(_fmt_matrix(T6))
+    print("nozzle position [m]: " + " ".join(f"{x:+.6f}" for x in Tn[:3, 3]))
+    return 0
+
+
+def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
+    if args.pose is not None:
+        if len(args.pose) != 16:
+            raise InputError("ik --pose", f"needs 16 numbers (row-major 4x4), got {len(args.pose)}")
+        T = np.array(args.pose, dtype=float).reshape(4, 4)
+        if not np.allclose(T[3], [0, 0, 0, 1]):
+            raise InputError("ik --pose", "last row must be 0 0 0 1")
+        R = T[:3, :3]
+        if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+            raise InputError("ik --pose", "rotation part is not a proper rotation matrix")
+        return T
+    if args.point is None or args.tangent is None or args.normal is None:
+        raise InputError("ik", "give either --pose, or all of --point, --tangent and --normal")
+    t, n = np.array(args.tangent, float), np.array(args.normal, float)
+    if abs(np.linalg.norm(t) - 1) > 1e-6 or abs(np.linalg.norm(n) - 1) > 1e-6:
+        raise InputError("ik --tangent/--normal", "must be unit vectors")
+    if abs(t @ n) > 1e-6:
+        raise InputError("ik --tangent/--normal", f"must be orthogonal (t·n = {t @ n:.3g})")
+    from models.ik import wrist_pose_from_paint_point
+
+    return wrist_pose_from_paint_point(robot.params, np.array(args.point, float), t, n,
+                                       args.standoff)
+
+
+def cmd_ik(args: argparse.Namespace) -> int:
+    """All closed-form IK solutions of a pose."""
+    robot = _robot(args)
+    T = _pose_from_args(robot, args)
+    sols = robot.ik(T, respect_limits=not args.ignore_limits, where="the requested pose")
+    branches = []
+    for q in sols:
+        res = [br for br in ALL_BRANCHES
+               if np.allclose(np.cos(robot.ik_branch(T, br)["q"][0] - q), 1.0, atol=1e-9)]
+        branches.append(res[0].label if res else "?")
+    errs = [float(np.abs(robot.fk(q) - T).max()) for q in sols]
+    if args.json:
+        print_json({"T_frame6": T, "solutions_rad": sols,
+                    "solutions_deg": np.degrees(sols), "branches": branches,
+                    "fk_residual": errs})
+        return 0
+    unit = "deg" if args.deg else "rad"
+    print(f"{len(sols)} solution(s) [{unit}]  (branch: shoulder/elbow sign/wrist sign)")
+    for q, br, e in zip(sols, branches, errs, strict=True):
+        vals = np.degrees(q) if args.deg else q
+        print("  " + " ".join(f"{x:+10.5f}" for x in vals) + f"   {br}  |FK-T| {e:.1e}")
+    return 0
+
+
+def cmd_urdf(args: argparse.Namespace) -> int:
+    """Print or write the URDF."""
+    robot = _robot(args)
+    text = robot.to_urdf()
+    if args.out:
+        from studies.io import atomic_write_text
+
+        atomic_write_text(args.out, text)
+        if args.json:
+            print_json({"path": args.out, "links": [f"link{i}" for i in range(7)] + ["tool"]})
+        return 0
+    if args.json:
+        print_json({"urdf": text})
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register the robot-model subcommands."""
+    p = sub.add_parser("summary", help="print the robot model summary",
+                       description="Print the robot's parameters and capabilities.")
+    add_common(p)
+    p.set_defaults(func=cmd_summary)
+
+    p = sub.add_parser("fk", help="forward kinematics of a joint vector",
+                       description="Frame-6 pose T = [t b n P] and nozzle position of six "
+                                   "joint angles (radians unless --deg).")
+    p.add_argument("q", nargs=6, type=float, metavar="Q", help="six joint angles")
+    p.add_argument("--deg", action="store_true", help="angles are in degrees")
+    add_common(p)
+    p.set_defaults(func=cmd_fk)
+
+    p = sub.add_parser(
+        "ik", help="all closed-form inverse-kinematics solutions",
+        description="All closed-form IK solutions (up to 8) of a frame-6 pose, given either "
+                    "as --pose (16 numbers, row-major) or in paint-point form: a surface point, "
+                    "the stroke tangent and the gun axis (pointing at the surface).")
+    p.add_argument("--pose", nargs="+", type=float, metavar="X", default=None,
+                   help="frame-6 pose, 16 numbers row-major [m]")
+    p.add_argument("--point", nargs=3, type=float, metavar=("X", "Y", "Z"),
+                   help="surface point in the base frame [m]")
+    p.add_argument("--tangent", nargs=3, type=float, metavar=("TX", "TY", "TZ"),
+                   help="stroke tangent (unit)")
+    p.add_argument("--normal", nargs=3, type=float, metavar=("NX", "NY", "NZ"),
+                   help="gun axis, pointing at the surface (unit)")
+    p.add_argument("--standoff", type=float, default=None,
+                   help="nozzle-to-surface distance [m] (default: the robot file's)")
+    p.add_argument("--deg", action="store_true", help="print the angles in degrees")
+    p.add_argument("--ignore-limits", action="store_true", help="also list solutions outside the joint limits")
+    add_common(p)
+    p.set_defaults(func=cmd_ik)
+
+    p = sub.add_parser("urdf", help="export the robot as URDF",
+                       description="URDF with links link0 (base), link1..link6 (link6 = DH frame "
+                                   "6) and tool (the nozzle).")
+    p.add_argument("--out", metavar="FILE", help="write to FILE instead of stdout")
+    add_common(p)
+    p.set_defaults(func=cmd_urdf)
+
