@@ -16,6 +16,8 @@ not form or factor ``J``); the tests check it against ``J⁻¹(tau − f − g �
 
 from __future__ import annotations
 
+from typing import Any
+
 import casadi as ca
 import numpy as np
 
@@ -167,7 +169,9 @@ def aba_expr(params: RobotParams, q: ca.SX, qd: ca.SX, tau: ca.SX, f_tool: ca.SX
     r_noz = ca.DM(R6 @ np.array([0.0, 0.0, params.tool.length]) + r6)
     f_b = ca.DM(R6) @ ca.vertcat(f_tool[0], f_tool[1], f_tool[2])
     pA[5] = pA[5] - ca.vertcat(ca.cross(r_noz, f_b), f_b)
-    U, D, u = [None] * 6, [None] * 6, [None] * 6
+    U: list[Any] = [None] * 6
+    D: list[Any] = [None] * 6
+    u: list[Any] = [None] * 6
     for i in reversed(range(6)):
         U[i] = IA[i] @ S
         D[i] = U[i][2]

@@ -1,21 +1,22 @@
 """The :class:`Robot`: CasADi model functions with NumPy wrappers that batch.
 
 Every wrapper takes one state (arrays of shape (6,)) or a batch (arrays of shape (N, 6)) and
-returns (…) or (N, …). A batch is one call of a CasADi ``map`` of the function, never a
-Python loop. The underlying ``casadi.Function`` objects, with named inputs and outputs, are
+returns (…) or (N, …). A batch is one call of a CasADi ``map`` of the function through the
+buffer interface (:mod:`models.batch`), never a Python loop. The underlying
+``casadi.Function`` objects, with named inputs and outputs, are
 in :attr:`Robot.functions` for OCP work.
 """
 
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from models.batch import BatchEvaluator
 from models.codegen import compile_function
 from models.dynamics import build_dynamics
 from models.exceptions import IKUnsupported
@@ -30,8 +31,6 @@ from models.ik import (
 from models.kinematics import build_kinematics
 from models.lagrange import build_lagrange
 from models.robot_file import RobotParams, read_robot_file
-
-_MAP_CACHE_SIZE = 32
 
 
 class Robot:
@@ -52,7 +51,7 @@ class Robot:
         self._symbolic: dict[str, ca.Function] | None = None
         self._lagrange: dict[str, ca.Function] | None = None
         self._compiled: dict[str, ca.Function] = {}
-        self._maps: OrderedDict[tuple[str, int, bool], ca.Function] = OrderedDict()
+        self._batch: dict[tuple[str, bool], BatchEvaluator] = {}
 
     # ------------------------------------------------------------------ functions
     @property
@@ -95,58 +94,40 @@ class Robot:
             self._compiled[name] = compile_function(f)
         return self._compiled[name]
 
-    def mapped(self, name: str, n: int, *, compiled: bool | None = None) -> ca.Function:
-        """``function(name).map(n)``, cached (LRU)."""
+    def batch(self, name: str, *, compiled: bool | None = None) -> BatchEvaluator:
+        """The batched NumPy evaluator of a model function (one ``map`` call per batch)."""
         use_c = self.codegen if compiled is None else compiled
-        key = (name, n, use_c)
-        fm = self._maps.get(key)
-        if fm is None:
-            fm = self.function(name, compiled=use_c).map(n, "serial")
-            self._maps[key] = fm
-            if len(self._maps) > _MAP_CACHE_SIZE:
-                self._maps.popitem(last=False)
-        else:
-            self._maps.move_to_end(key)
-        return fm
+        key = (name, use_c)
+        ev = self._batch.get(key)
+        if ev is None:
+            ev = BatchEvaluator(self.function(name, compiled=False), compiled=use_c)
+            self._batch[key] = ev
+        return ev
 
     def _eval(self, name: str, *args: Any) -> Any:
-        f = self.function(name)
+        f = self.function(name, compiled=False)
         arrs = [np.asarray(a, dtype=float) for a in args]
         for k, a in enumerate(arrs):
             n_in = f.size1_in(k)
-            if a.shape[-1] != n_in or a.ndim > 2:
+            if a.ndim == 0 or a.shape[-1] != n_in or a.ndim > 2:
                 raise ValueError(
                     f"{name}: input {f.name_in(k)!r} must have shape ({n_in},) or (N, {n_in}), "
                     f"got {a.shape}"
                 )
-        batched = any(a.ndim == 2 for a in arrs)
         n_out = f.n_out()
-        if not batched:
-            res = f(*arrs)
+        if not any(a.ndim == 2 for a in arrs):
+            res = self.function(name)(*arrs)
             res = res if isinstance(res, tuple) else (res,)
             outs = []
             for k, r in enumerate(res):
                 arr = np.array(r)
                 outs.append(arr.ravel() if f.size2_out(k) == 1 else arr)
             return outs[0] if n_out == 1 else tuple(outs)
-        n = max(a.shape[0] for a in arrs if a.ndim == 2)
-        cols = []
-        for a in arrs:
-            if a.ndim == 1:
-                a = np.broadcast_to(a, (n, a.shape[0]))
-            elif a.shape[0] != n:
-                raise ValueError(f"{name}: batch sizes differ ({a.shape[0]} vs {n})")
-            cols.append(np.ascontiguousarray(a.T))
-        res = self.mapped(name, n)(*cols)
-        res = res if isinstance(res, tuple) else (res,)
-        outs = []
-        for k, r in enumerate(res):
-            arr = np.array(r)
-            r1, r2 = f.size1_out(k), f.size2_out(k)
-            if r2 == 1:
-                outs.append(arr.T.copy() if r1 > 1 else arr.ravel())
-            else:
-                outs.append(arr.reshape(r1, n, r2).transpose(1, 0, 2).copy())
+        sizes = {a.shape[0] for a in arrs if a.ndim == 2}
+        if len(sizes) > 1:
+            raise ValueError(f"{name}: batch sizes differ ({sorted(sizes)})")
+        outs = self.batch(name)(*arrs)
+        outs = [o[:, 0] if o.ndim == 2 and o.shape[1] == 1 else o for o in outs]
         return outs[0] if n_out == 1 else tuple(outs)
 
     # ------------------------------------------------------------------ kinematics
@@ -211,7 +192,7 @@ class Robot:
         return out
 
     def ik_branch(self, T: np.ndarray, branch: Branch) -> dict[str, np.ndarray]:
-        """One IK branch for a batch of poses, vectorised (see :func:`models.ik.branch_solution`)."""
+        """One IK branch for a batch of poses, vectorised (:func:`models.ik.branch_solution`)."""
         self._require_ik()
         return branch_solution(self.params, T, branch)
 
@@ -233,7 +214,9 @@ class Robot:
         """Inverse dynamics ``tau`` [N m] by recursive Newton–Euler (3.56)–(3.104).
 
         Args:
-            q, qd, qdd: joint positions [rad], rates [rad/s], accelerations [rad/s^2].
+            q: joint positions [rad].
+            qd: joint rates [rad/s].
+            qdd: joint accelerations [rad/s^2].
             f_tool: force on the gun at the nozzle, frame 6 [N]; default the file's thrust,
                 ``(0, 0, -thrust)``.
         """

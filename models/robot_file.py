@@ -121,7 +121,8 @@ class RobotParams:
         expected_alpha = (90.0, 0.0, 0.0, -90.0, 90.0, 0.0)
         for i, (lk, al) in enumerate(zip(self.links, expected_alpha, strict=True), start=1):
             if abs(math.degrees(lk.alpha) - al) > 1e-9:
-                return f"link[{i}].alpha_deg is {math.degrees(lk.alpha):g}, the closed form needs {al:g}"
+                return (f"link[{i}].alpha_deg is {math.degrees(lk.alpha):g}, "
+                        f"the closed form needs {al:g}")
         if abs(self.links[0].a) > tol:
             return f"link[1].a is {self.links[0].a:g}, the closed form needs 0"
         for i in (2, 3, 4, 5, 6):
@@ -285,7 +286,8 @@ def read_robot_file(path: str | Path | None = None) -> RobotParams:
     try:
         text = p.read_bytes()
     except FileNotFoundError:
-        raise RobotFileError(p, "file", "does not exist; give an existing robot TOML file") from None
+        raise RobotFileError(p, "file", "does not exist; give an existing robot TOML file"
+                             ) from None
     except OSError as e:
         raise RobotFileError(p, "file", f"cannot be read ({e.strerror})") from e
     try:

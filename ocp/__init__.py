@@ -1,0 +1,1 @@
+"""spraybench ocp: control laws, controllers, simulation, OCP transcriptions, solvers."""

@@ -1,0 +1,1 @@
+"""spraybench studies: composed experiments, the CLI, benchmarks and the report."""

@@ -36,7 +36,7 @@ def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse
     except KeyboardInterrupt:
         print("spraybench: interrupted", file=sys.stderr)
         return 130
-    except Exception as err:  # noqa: BLE001 - last line of defence for the CLI
+    except Exception as err:
         if debug:
             traceback.print_exc()
         print(

@@ -163,7 +163,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--standoff", type=float, default=None,
                    help="nozzle-to-surface distance [m] (default: the robot file's)")
     p.add_argument("--deg", action="store_true", help="print the angles in degrees")
-    p.add_argument("--ignore-limits", action="store_true", help="also list solutions outside the joint limits")
+    p.add_argument("--ignore-limits", action="store_true",
+                   help="also list solutions outside the joint limits")
     add_common(p)
     p.set_defaults(func=cmd_ik)
 

@@ -1,0 +1,43 @@
+"""Shared fixtures: the seed robot, a second robot with full inertia tensors, random states."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from models import load_robot
+from models.robot import Robot
+from models.robot_file import data_file
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def seed_robot() -> Robot:
+    return load_robot()
+
+
+@pytest.fixture(scope="session")
+def heavy_wrist_robot() -> Robot:
+    return load_robot(data_file("heavy_wrist.toml"))
+
+
+@pytest.fixture(scope="session", params=["seed", "heavy_wrist"])
+def any_robot(request: pytest.FixtureRequest, seed_robot: Robot,
+              heavy_wrist_robot: Robot) -> Robot:
+    return seed_robot if request.param == "seed" else heavy_wrist_robot
+
+
+@pytest.fixture()
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261214)
+
+
+def random_states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Random (q, qd, qdd) batches with O(1) magnitudes."""
+    q = rng.uniform(-np.pi, np.pi, (n, 6))
+    qd = rng.uniform(-2.0, 2.0, (n, 6))
+    qdd = rng.uniform(-5.0, 5.0, (n, 6))
+    return q, qd, qdd
