@@ -170,22 +170,23 @@ def aba_expr(params: RobotParams, q: ca.SX, qd: ca.SX, tau: ca.SX, f_tool: ca.SX
     f_b = ca.DM(R6) @ ca.vertcat(f_tool[0], f_tool[1], f_tool[2])
     pA[5] = pA[5] - ca.vertcat(ca.cross(r_noz, f_b), f_b)
     U: list[Any] = [None] * 6
-    D: list[Any] = [None] * 6
+    Dinv: list[Any] = [None] * 6
     u: list[Any] = [None] * 6
     for i in reversed(range(6)):
         U[i] = IA[i] @ S
-        D[i] = U[i][2]
+        Dinv[i] = 1.0 / U[i][2]
         u[i] = tau[i] - pA[i][2]
         if i > 0:
-            Ia = IA[i] - (U[i] @ U[i].T) / D[i]
-            pa = pA[i] + Ia @ cs[i] + U[i] * (u[i] / D[i])
+            UD = U[i] * Dinv[i]
+            Ia = IA[i] - UD @ U[i].T
+            pa = pA[i] + Ia @ cs[i] + UD * u[i]
             IA[i - 1] = IA[i - 1] + Xs[i].T @ Ia @ Xs[i]
             pA[i - 1] = pA[i - 1] + Xs[i].T @ pa
     a = ca.vertcat(ca.DM.zeros(3), -ca.DM(params.gravity))
     qdd = []
     for i in range(6):
         a_ = Xs[i] @ a + cs[i]
-        qdd_i = (u[i] - ca.dot(U[i], a_)) / D[i]
+        qdd_i = (u[i] - ca.dot(U[i], a_)) * Dinv[i]
         a = a_ + S * qdd_i
         qdd.append(qdd_i)
     return ca.vertcat(*qdd)

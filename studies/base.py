@@ -37,9 +37,12 @@ class Table:
 
     def markdown(self) -> str:
         """Render as a GitHub-flavoured Markdown table."""
-        head = "| " + " | ".join(self.columns) + " |"
+        def cell(text: str) -> str:
+            return text.replace("|", "\\|").replace("\n", " ")
+
+        head = "| " + " | ".join(cell(c) for c in self.columns) + " |"
         sep = "|" + "|".join("---" for _ in self.columns) + "|"
-        body = ["| " + " | ".join(format_number(v, self.digits) for v in row) + " |"
+        body = ["| " + " | ".join(cell(format_number(v, self.digits)) for v in row) + " |"
                 for row in self.rows]
         return "\n".join([head, sep, *body])
 

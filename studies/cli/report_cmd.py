@@ -1,0 +1,37 @@
+"""``spraybench report``: the main job — run every study and write the report."""
+
+from __future__ import annotations
+
+import argparse
+
+from studies.cli.common import add_common
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """Run the studies and write the report directory."""
+    from studies.report import run_report
+
+    results = run_report(args.out, quick=args.quick, only=args.only or None,
+                         bench=False if args.no_bench else None)
+    print(f"report written to {args.out}/README.md ({len(results)} studies)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register ``report``."""
+    from studies.report import STUDIES
+
+    names = [m.rsplit(".", 1)[1] for m, _ in STUDIES]
+    p = sub.add_parser(
+        "report", help="run every study and write the report (the main job)",
+        description="Run the studies (seed chapters 4 and 7, the law, model checks, coating, "
+                    "OCPs) and write Markdown, CSV and PNG files. Deterministic except "
+                    "performance.md/.csv.")
+    p.add_argument("--out", default="reports", metavar="DIR", help="output directory")
+    p.add_argument("--quick", action="store_true",
+                   help="coarse, fast variants (the test suite uses this)")
+    p.add_argument("--only", action="append", choices=names, metavar="STUDY",
+                   help=f"run only this study (repeatable): {', '.join(names)}")
+    p.add_argument("--no-bench", action="store_true", help="skip the benchmark")
+    add_common(p, robot=False, json_flag=False)
+    p.set_defaults(func=cmd_report)

@@ -1,0 +1,98 @@
+"""The main job: run every study and write the report under ``reports/``.
+
+``spraybench report [--out DIR] [--quick]`` runs the studies in :data:`STUDIES` order, writes
+one Markdown file per study with a CSV next to every table, PNG figures under ``figures/``,
+the index ``README.md`` with the seed-vs-ours table, and ``key_numbers.json``.
+
+Determinism: fixed seeds, fixed formatting, no timestamps; two runs write byte-identical
+``.md``/``.csv``/``.json`` files. Machine-dependent timings live only in ``performance.md`` and
+``performance.csv`` (the benchmark, skipped by ``--quick``).
+
+Key numbers are quick-invariant by contract: a study computes them with the same settings in
+quick and full mode, so the test suite can compare a quick run with the committed report.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+import time
+from pathlib import Path
+
+from studies.base import StudyResult, write_study
+from studies.io import atomic_write_text
+
+#: (module, one-line description), in report order. Each module has ``run(out_dir, quick=)``.
+STUDIES: tuple[tuple[str, str], ...] = (
+    ("studies.model_checks", "N–E against Lagrange and Pinocchio; operation counts"),
+)
+
+
+def _fmt_key(v: float) -> float | int:
+    if float(v).is_integer():
+        return int(v)
+    return float(f"{v:.10g}")
+
+
+def key_numbers_text(results: list[StudyResult]) -> str:
+    """``key_numbers.json``: every study's key numbers, sorted, 10 significant digits."""
+    data = {r.name: {k: _fmt_key(v) for k, v in sorted(r.key_numbers.items())}
+            for r in results}
+    return json.dumps(data, indent=2, sort_keys=True) + "\n"
+
+
+def index_text(results: list[StudyResult], quick: bool) -> str:
+    """The report index ``README.md``."""
+    from studies.seed_vs_ours import seed_vs_ours_markdown
+
+    lines = ["# spraybench report", "",
+             "Regenerate with `make report` (or `spraybench report`). Every number here is "
+             "computed by the code in this repository; the seed-vs-ours table below sets each "
+             "number the seed thesis states against ours.", ""]
+    if quick:
+        lines += ["**This is a `--quick` report** (coarser sweeps, fewer samples); the "
+                  "committed report is the full run.", ""]
+    lines += ["## Studies", ""]
+    for r in results:
+        lines.append(f"- [{r.title}]({r.name}.md)")
+    if not quick:
+        lines.append("- [Performance](performance.md) (machine-dependent, varies run to run)")
+    lines += ["", seed_vs_ours_markdown(results), ""]
+    return "\n".join(lines)
+
+
+def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
+               only: list[str] | None = None, bench: bool | None = None) -> list[StudyResult]:
+    """Run the studies and write the report.
+
+    Args:
+        out_dir: the report directory.
+        quick: coarse, fast variants (for the test suite).
+        only: run only these study names (module basenames); the index lists only them.
+        bench: also run the benchmark (default: in full mode only).
+
+    Returns:
+        The study results, in order.
+    """
+    out = Path(out_dir)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    results = []
+    mods = [(m, d) for m, d in STUDIES if only is None or m.rsplit(".", 1)[1] in only]
+    for k, (mod_name, desc) in enumerate(mods, start=1):
+        t0 = time.perf_counter()
+        print(f"[{k}/{len(mods)}] {mod_name.rsplit('.', 1)[1]}: {desc} ...", file=sys.stderr,
+              flush=True)
+        mod = importlib.import_module(mod_name)
+        result = mod.run(out, quick=quick)
+        write_study(result, out)
+        results.append(result)
+        print(f"      done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    atomic_write_text(out / "key_numbers.json", key_numbers_text(results))
+    atomic_write_text(out / "README.md", index_text(results, quick))
+    if bench if bench is not None else not quick:
+        from studies.bench import run_benchmarks
+
+        print("[bench] performance (machine-dependent) ...", file=sys.stderr, flush=True)
+        run_benchmarks(out, quick=quick)
+    return results
