@@ -1,0 +1,57 @@
+"""The law study: tests of studies/law_study.py (quick mode)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from studies.base import write_study
+from studies.law_study import run
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    a, b = tmp_path_factory.mktemp("law_a"), tmp_path_factory.mktemp("law_b")
+    ra, rb = run(a, quick=True), run(b, quick=True)
+    write_study(ra, a)
+    write_study(rb, b)
+    return (a, ra), (b, rb)
+
+
+def test_study_is_deterministic(two_runs):
+    (a, _), (b, _) = two_runs
+    texts_a = sorted(p.name for p in a.iterdir() if p.suffix in (".csv", ".md"))
+    texts_b = sorted(p.name for p in b.iterdir() if p.suffix in (".csv", ".md"))
+    assert texts_a == texts_b
+    assert len(texts_a) == 6
+    for name in texts_a:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def test_study_tables_figures_and_key_numbers(two_runs):
+    (a, res), _ = two_runs
+    assert [t.name for t in res.tables] == ["convergence", "gains", "discretisation", "tuning",
+                                            "lqr_comparison"]
+    for fig in res.figures:
+        path = a / "figures" / fig.file
+        assert path.is_file() and path.stat().st_size > 1000
+    k = res.key_numbers
+    assert k["zeta"] == pytest.approx(2 / math.sqrt(6), rel=1e-12)
+    assert k["h_over_T_stability_limit"] == pytest.approx(0.5, abs=1e-9)
+    assert k["h_over_T_stability_limit_analytic"] == pytest.approx(0.5, abs=1e-12)
+    assert 1 / 3 < k["h_over_T_well_damped_max"] < 0.5
+    assert 0.9 < k["observed_order"] < 1.1
+    assert k["u0_error_N_max"] > 0.0
+    assert k["sensitivity_peak"] == pytest.approx(1.0, abs=1e-12)
+    assert k["lqr_equivalence_max_rel_error"] < 1e-9
+    assert all(isinstance(v, float) for v in k.values())
+    md = (a / "law.md").read_text()
+    assert "0.82" in md and "0.8164965809" in md
+
+
+def test_key_numbers_do_not_depend_on_quick(two_runs, tmp_path):
+    """The report compares a quick run's key numbers with the committed (full) report."""
+    (_, quick), _ = two_runs
+    full = run(tmp_path, quick=False)
+    assert full.key_numbers == quick.key_numbers
