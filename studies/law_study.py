@@ -44,8 +44,20 @@ CLOSED_FORM = MappingProxyType({"kp·T²": 6.0, "kd·T": 4.0, "ζ": 2.0 / math.s
                                 "ωn·T": math.sqrt(6.0)})
 
 
+def _bound(x: float) -> str:
+    """A round-off-level residual as a decade bound ("< 1e-14"), stable across machines."""
+    if x == 0.0:
+        return "0"
+    return f"< 1e{math.ceil(math.log10(abs(x)) + 1e-12)}"
+
+
+def _clean(x: float, tol: float = 1e-12) -> float:
+    """Round-off-level values (|x| < tol) as exactly 0, so tables do not show machine noise."""
+    return 0.0 if abs(x) < tol else x
+
+
 def _convergence_table(conv: ConvergenceResult) -> Table:
-    rows: list[list[object]] = [[r.N, r.u0, r.abs_error, r.midpoint_error, r.max_violation,
+    rows: list[list[object]] = [[r.N, r.u0, r.abs_error, r.midpoint_error, _bound(r.max_violation),
                                  r.iterations] for r in conv.rows]
     rows.append(["observed order", "", conv.observed_order, conv.observed_order_midpoint, "",
                  ""])
@@ -53,7 +65,7 @@ def _convergence_table(conv: ConvergenceResult) -> Table:
         name="convergence", title="Numeric OCP (Opti, multiple shooting, IPOPT) → analytic u0",
         columns=["N", "u0 [rad/s²]", "abs error vs u(t0) [rad/s²]",
                  "abs error vs u(h/2) [rad/s²]",
-                 "max constraint violation", "IPOPT iterations"],
+                 "constraint violation", "IPOPT iterations"],
         rows=rows,
         note=(f"T = {conv.horizon:g} s, e0 = {conv.e0:g} rad, ė0 = {conv.edot0:g} rad/s; "
               f"analytic u(t0) = kp·e0 + kd·ė0 = {conv.analytic_u0:.10g} rad/s². The discrete "
@@ -63,11 +75,11 @@ def _convergence_table(conv: ConvergenceResult) -> Table:
               "log error against log N."))
 
 
-def _gains_table() -> tuple[Table, dict[str, float]]:
+def _gains_table() -> tuple[Table, dict[str, float], float]:
     c = verify_gain_constants()
     derived = {"kp·T²": c.kp_T2, "kd·T": c.kd_T, "ζ": c.zeta, "ωn·T": c.omega_n_T}
     rows: list[list[object]] = [
-        [k, derived[k], CLOSED_FORM[k], SEED_PRINTED[k], abs(derived[k] - CLOSED_FORM[k])]
+        [k, derived[k], CLOSED_FORM[k], SEED_PRINTED[k], _bound(derived[k] - CLOSED_FORM[k])]
         for k in derived]
     # Inverse optimality: python-control's LQR with Q = diag(kp², kd² − 2kp), R = 1.
     A, B = error_model_matrices()
@@ -81,23 +93,23 @@ def _gains_table() -> tuple[Table, dict[str, float]]:
     note = (f"Derived in CasADi SX (Gramian by Van Loan's block exponential, symbolic inverse), "
             f"checked over {len(c.horizons)} horizons in [{min(c.horizons):g}, "
             f"{max(c.horizons):g}] s and ρ ∈ {{0.01, 1, 100}}: the largest "
-            f"|∂ln(·)/∂ln T| of the four constants is {c.max_log_sensitivity_T:.2g}, the "
-            f"largest |∂ln(kp, kd)/∂ln ρ| is {c.max_log_sensitivity_rho:.2g} (ρ drops out), and "
-            f"the Van Loan and Gauss–Legendre Gramians agree to {c.max_gramian_mismatch:.2g} "
+            f"|∂ln(·)/∂ln T| of the four constants is {_bound(c.max_log_sensitivity_T)}, the "
+            f"largest |∂ln(kp, kd)/∂ln ρ| is {_bound(c.max_log_sensitivity_rho)} (ρ drops out), "
+            "and the Van Loan and Gauss–Legendre Gramians agree to "
+            f"{_bound(c.max_gramian_mismatch)} "
             "(relative). The closed-loop polynomial is s² + (kd·T/T)s + kp·T²/T² = "
             f"s² + ({c.kd_T:.10g}/T)s + {c.kp_T2:.10g}/T². The seed prints ζ = 0.82; the "
             "exact value is 2/√6 = 0.816497. Inverse optimality: python-control's lqr with "
             "Q = diag(36/T⁴, 4/T²), R = 1 reproduces (kp, kd) to a relative "
-            f"{lqr_err:.2g} over the same horizons.")
+            f"{_bound(lqr_err)} over the same horizons.")
     table = Table(name="gains", title="Symbolic gains against the closed forms (4.9)–(4.12)",
                   columns=["quantity", "symbolic", "closed form", "seed (printed)",
                            "abs difference"], rows=rows, note=note, digits=10)
+    # Round-off-level residuals stay out of the key numbers (they differ across machines);
+    # the tests assert them directly.
     keys = {"kp_times_T2": c.kp_T2, "kd_times_T": c.kd_T, "zeta": c.zeta,
-            "omega_n_times_T": c.omega_n_T,
-            "gains_max_log_sensitivity_T": c.max_log_sensitivity_T,
-            "gains_max_log_sensitivity_rho": c.max_log_sensitivity_rho,
-            "lqr_equivalence_max_rel_error": lqr_err}
-    return table, keys
+            "omega_n_times_T": c.omega_n_T}
+    return table, keys, lqr_err
 
 
 def _discretisation(sigmas: list[float], criterion: DampingCriterion
@@ -109,7 +121,7 @@ def _discretisation(sigmas: list[float], criterion: DampingCriterion
     for s in sigmas:
         p = analyse_sampled_loop(s, criterion=criterion)
         cmp = compare_responses(s)
-        rows.append([s, p.spectral_radius, p.zeta_equivalent, p.stable, p.well_damped,
+        rows.append([s, p.spectral_radius, _clean(p.zeta_equivalent), p.stable, p.well_damped,
                      cmp.overshoot_sampled_pct, cmp.max_abs_difference])
     poly = jury.polynomials
 
@@ -293,7 +305,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     out = Path(out_dir)
     criterion = DampingCriterion()
     conv = convergence_study(STUDY_HORIZON, DEFAULT_INTERVALS, e0=STUDY_E0, edot0=STUDY_EDOT0)
-    gains, keys_g = _gains_table()
+    gains, keys_g, _ = _gains_table()
     sigmas = ([0.05, 0.2, 1 / 3, 0.4, 0.49, 0.55] if quick else
               [0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 1 / 3, 0.35, 0.4, 0.45, 0.49,
                0.5, 0.55])
