@@ -7,6 +7,10 @@ STAMP := $(VENV)/.installed-stamp
 # Compiled CasADi code lives in an ignored, project-local cache.
 export SPRAYBENCH_CACHE_DIR ?= $(CURDIR)/.cache/spraybench
 export MPLBACKEND := Agg
+# One BLAS thread: the workloads are small matrices, and threaded BLAS on a shared 2-core
+# machine made SciPy's expm 5x slower in measurements.
+export OPENBLAS_NUM_THREADS := 1
+export OMP_NUM_THREADS := 1
 
 .PHONY: install report report-quick test lint bench clean help
 

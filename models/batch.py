@@ -22,6 +22,32 @@ CHUNK = 512
 _CACHE = 16
 
 
+def call_columns(fn: ca.Function, args: list[np.ndarray]) -> list[np.ndarray]:
+    """Call ``fn`` through the buffer interface with column-major data, no conversions.
+
+    Each input k of shape (r, c) is passed as a C-order NumPy array of shape (c, r) (or (r,)
+    when c == 1), which is the same memory; each output of shape (r, c) comes back as a C-order
+    array of shape (c, r). For a map/mapaccum over N steps, that is (N, n): one row per step.
+    """
+    ins = []
+    for k, a in enumerate(args):
+        arr = np.ascontiguousarray(a, dtype=float)
+        if arr.size != fn.nnz_in(k):
+            raise ValueError(f"{fn.name()}: input {k} needs {fn.nnz_in(k)} numbers, "
+                             f"got {arr.size}")
+        ins.append(arr)
+    outs = [np.empty((fn.size2_out(k), fn.size1_out(k))) for k in range(fn.n_out())]
+    buf, trigger = fn.buffer()
+    for k, a in enumerate(ins):
+        buf.set_arg(k, a.data)
+    for k, o in enumerate(outs):
+        buf.set_res(k, o.data)
+    trigger()
+    if buf.ret() != 0:
+        raise RuntimeError(f"evaluation of {fn.name()} failed (return code {buf.ret()})")
+    return outs
+
+
 class BatchEvaluator:
     """Batched NumPy evaluation of one CasADi function.
 
