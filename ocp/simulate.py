@@ -147,7 +147,7 @@ class SimResult:
 
     @property
     def position_error(self) -> np.ndarray:
-        """e = q_d − q [rad] (N+1, 6)."""
+        """E = q_d − q [rad] (N+1, 6)."""
         return self.q_ref - self.q
 
     @property
@@ -168,7 +168,7 @@ class SimResult:
         ∫ τᵀτ dt (the OCP's actuator-effort index).
         """
         e, ed = np.abs(self.position_error), np.abs(self.speed_error)
-        n_tail = max(1, int(math.ceil(0.1 * len(self.t))))
+        n_tail = max(1, math.ceil(0.1 * len(self.t)))
         # torque is held over a period; use the mean rate over the period for the power
         qd_mid = 0.5 * (self.qd[:-1] + self.qd[1:])
         power = self.tau * qd_mid
@@ -182,7 +182,7 @@ class SimResult:
             "net_work_J": float(power.sum() * dt),
             "effort_N2m2s": float((self.tau ** 2).sum() * dt),
             "model_updates": int(self.updated.sum()),
-            "steps": int(len(self.tau)),
+            "steps": len(self.tau),
             "wall_s": float(self.wall_s),
             "real_time_factor": float(self.t[-1] / self.wall_s) if self.wall_s > 0 else None,
         }
@@ -257,7 +257,7 @@ class Simulator:
         cfg = self.config
         period = 1.0 / cfg.rate_hz
         T_end = traj.duration if duration_s is None else float(duration_s)
-        n = max(1, int(round(T_end / period)))
+        n = max(1, round(T_end / period))
         t = np.arange(n + 1) * period
         q_ref, qd_ref, qdd_ref = traj.sample(t)
         mid = traj.sample(t[:-1] + 0.5 * period)
@@ -273,7 +273,7 @@ class Simulator:
         if cfg.policy == "every-step":
             forced = np.ones(n)
         elif cfg.policy == "period":
-            every = max(1, int(round(cfg.period_s / period)))
+            every = max(1, round(cfg.period_s / period))
             forced = (k % every == 0).astype(float)
         else:
             forced = (k == 0).astype(float)

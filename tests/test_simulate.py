@@ -121,7 +121,7 @@ def test_mismatch_and_limits_and_noise(seed_robot, cubic) -> None:
 def test_start_from_rest_gives_the_seeds_torque_peak(seed_robot, cubic) -> None:
     rest = simulate(seed_robot, cubic, SimConfig(horizon_s=0.05))
     moving = simulate(seed_robot, cubic, SimConfig(horizon_s=0.05, start_at_rest=False))
-    m_rest, m_mov = rest.metrics(), moving.metrics()
+    m_rest = rest.metrics()
     assert m_rest["max_speed_error_rad_s"] == pytest.approx(np.abs(cubic.coeffs[1]).max())
     peak_rest = np.abs(rest.tau[:20]).max()
     assert peak_rest > 2 * np.abs(moving.tau[:20]).max()
