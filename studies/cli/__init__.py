@@ -17,6 +17,7 @@ from studies.cli.common import OneLineArgumentParser, run_guarded
 COMMAND_MODULES: tuple[str, ...] = (
     "studies.cli.robot_cmd",
     "studies.cli.law_cmd",
+    "studies.cli.ocp_cmd",
     "studies.cli.bench_cmd",
     "studies.cli.report_cmd",
 )

@@ -1,0 +1,205 @@
+"""The ``spraybench ocp`` command group: full nonlinear optimal control of the robot.
+
+``ocp transfer`` solves problem 1 (from rest at q_d(0) onto the reference at T) and compares
+it with the law on the same index. The group is a parser of its own so that ``ocp paint
+SCENARIO`` (problem 2) can be added next to it.
+
+A failed solve prints the solver's status and the largest violated constraint (name, stage,
+time) — as JSON too with ``--json`` — and exits with code 3; contradictory inputs exit with 2
+before any solve.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from models.exceptions import SolveFailed
+from models.robot import load_robot
+from ocp.solution import OCPSolution
+from ocp.solvers import SOLVERS, SolverOptions
+from ocp.transcription import TRANSCRIPTIONS, TranscriptionOptions
+from ocp.transfer import (
+    DEFAULT_HORIZON_S,
+    DEFAULT_INTERVALS,
+    TAU_STARTS,
+    TRANSFER_RATE_LIMIT,
+    TransferConfig,
+    binding_torque_limits,
+    default_reference,
+    law_motion,
+    motion_trajectory,
+    solve_transfer,
+    transfer_problem,
+)
+from studies.cli.common import add_common, positive_float, positive_int, print_json
+
+
+def _limits(text: str, option: str, unit: str) -> np.ndarray | str | None:
+    """``none``, ``binding`` (torque only), one number for all joints, or six numbers."""
+    low = text.strip().lower()
+    if low in ("none", "off"):
+        return None
+    if low == "binding":
+        return "binding"
+    try:
+        vals = [float(v) for v in text.replace(",", " ").split()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{option} must be 'none', six numbers [{unit}] or one "
+                                         f"number, got {text!r}") from None
+    if len(vals) == 1:
+        vals *= 6
+    if len(vals) != 6 or any(not (v > 0) or math.isnan(v) for v in vals):
+        raise argparse.ArgumentTypeError(f"{option} needs one or six numbers > 0 [{unit}], got "
+                                         f"{text!r}")
+    return np.array(vals)
+
+
+def torque_limits_arg(text: str) -> np.ndarray | str | None:
+    """Argparse type of ``--torque-limits``."""
+    return _limits(text, "--torque-limits", "N m")
+
+
+def rate_limits_arg(text: str) -> np.ndarray | str | None:
+    """Argparse type of ``--rate-limits``."""
+    out = _limits(text, "--rate-limits", "rad/s")
+    if isinstance(out, str):
+        raise argparse.ArgumentTypeError("--rate-limits takes 'none' or numbers [rad/s]")
+    return out
+
+
+def transfer_config(args: argparse.Namespace, robot: Any) -> TransferConfig:
+    """The :class:`TransferConfig` of the command-line options (``binding`` resolved)."""
+    trans = TranscriptionOptions(method=args.transcription, codegen=args.codegen)
+    cfg = TransferConfig(horizon_s=args.horizon, intervals=args.N, objective=args.objective,
+                         dynamics=args.dynamics, hold=args.hold, transcription=trans,
+                         rate_limits=args.rate_limits, torque_limits=None)
+    limits = args.torque_limits
+    if isinstance(limits, str):  # "binding": from the law's peaks on this very problem
+        problem = transfer_problem(robot, default_reference(), cfg)
+        law = motion_trajectory(problem, law_motion(problem), "law")
+        limits = binding_torque_limits(problem, law)
+    return replace(cfg, torque_limits=limits)
+
+
+def _failure_json(err: SolveFailed) -> dict[str, Any]:
+    sol = err.result
+    out: dict[str, Any] = {"status": "failed", "message": str(err)}
+    if isinstance(sol, OCPSolution):
+        out.update({"status": sol.status, "solver": sol.solver, "iterations": sol.iterations,
+                    "wall_s": sol.wall_s, "objective_value": sol.objective,
+                    "max_violation": sol.max_violation.as_dict(),
+                    "violations": {k: v.as_dict() for k, v in sol.violations.items()}})
+    return out
+
+
+def cmd_transfer(args: argparse.Namespace) -> int:
+    """Solve the terminal transfer and compare it with the law."""
+    robot = load_robot(args.robot)
+    cfg = transfer_config(args, robot)
+    starts = tuple(args.starts) if args.starts else None
+    try:
+        res = solve_transfer(robot, default_reference(), cfg, solver=args.solver,
+                             solver_options=SolverOptions(max_iter=args.max_iter),
+                             starts=starts)
+    except SolveFailed as err:
+        if args.json:
+            print_json(_failure_json(err))
+            print(f"spraybench: error: {err}", file=sys.stderr)
+            return err.exit_code
+        raise
+    rep = res.summary()
+    if args.json:
+        print_json(rep)
+        return 0
+    b = res.best
+    print(f"terminal transfer '{rep['reference']}': rest at q_d(0) -> (q_d(T), qd_d(T)), "
+          f"T = {rep['horizon_s']:g} s, N = {rep['N']}, {rep['transcription']}, "
+          f"{rep['dynamics']} form ({rep['hold']}), objective {rep['objective']}")
+    print(f"  {b.solver}: {rep['status']} in {b.iterations} iterations, {b.wall_s:.3f} s "
+          f"(build {b.build_s:.2f} s); largest violation {b.max_violation.relative:.2g} "
+          f"({b.max_violation.constraint})")
+    print(f"  energy  OCP {rep['energy_ocp']:.10g}   law {rep['energy_law']:.10g}   "
+          f"ratio {rep['energy_ratio_ocp_over_law']:.8f}"
+          + ("" if rep["law_feasible"] else "   (the law violates the limits)"))
+    tl = rep["torque_limits_Nm"]
+    print("  peak |tau| [N m]   " + "  ".join(f"j{i + 1}" + " " * 7 for i in range(6)))
+    print("    OCP            " + "  ".join(f"{v:9.4g}" for v in rep["peak_torque_ocp_Nm"]))
+    print("    law            " + "  ".join(f"{v:9.4g}" for v in rep["peak_torque_law_Nm"]))
+    if tl is not None:
+        print("    limit          " + "  ".join(f"{v:9.4g}" for v in tl))
+    fo, fl = rep["final_error_ocp"], rep["final_error_law"]
+    print(f"  final error  OCP {fo['position_rad']:.2g} rad, {fo['rate_rad_s']:.2g} rad/s;  "
+          f"law {fl['position_rad']:.2g} rad, {fl['rate_rad_s']:.2g} rad/s")
+    if "starts" in rep:
+        print(f"  starts (spread {rep['spread_pct']:.3g} %):")
+        for s in rep["starts"]:
+            print(f"    {s['start']:<10} {s['status']:<20} {s['objective']:.10g}  "
+                  f"{s['iterations']:4d} it  {s['wall_s']:.3f} s")
+    if "fatrop_structure" in rep:
+        fs = rep["fatrop_structure"]
+        print(f"  fatrop structure: N = {fs['N']}, nx = {fs['nx_first']}, nu = {fs['nu_first']} "
+              f"({'detected' if fs['detected'] else 'NOT the stage structure'})")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register the ``ocp`` command group."""
+    group = sub.add_parser(
+        "ocp", help="full nonlinear optimal control of the robot (CasADi, IPOPT, fatrop)",
+        description="Optimal-control problems on the complete robot dynamics, compared with "
+                    "the seed's control law.")
+    ocp_sub = group.add_subparsers(dest="ocp_command", metavar="PROBLEM")
+
+    def show_help(_: argparse.Namespace) -> int:
+        group.print_help()
+        return 0
+
+    group.set_defaults(func=show_help)
+
+    p = ocp_sub.add_parser(
+        "transfer", help="problem 1: from rest at q_d(0) onto the reference at time T",
+        description="The seed's start-up: the robot rests at q_d(0) while the reference moves. "
+                    "Solve the transfer to (q_d(T), qd_d(T)) as an OCP on the full nonlinear "
+                    "robot, warm-started from the law's closed loop (shrinking horizon), and "
+                    "compare energy, peak torques and final error with the law on the same "
+                    "index. The OCP's cost is never above the law's when the law is feasible.")
+    p.add_argument("--objective", choices=("u", "tau"), default="u",
+                   help="u: the seed's index (4.8), ∫uᵀu with u = qdd − qdd_d; tau: ∫τᵀτ "
+                        "(multi-start, non-convex). Default u")
+    p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
+    p.add_argument("--N", type=positive_int("--N"), default=DEFAULT_INTERVALS,
+                   help=f"number of intervals (default {DEFAULT_INTERVALS})")
+    p.add_argument("--horizon", type=positive_float("--horizon"), default=DEFAULT_HORIZON_S,
+                   metavar="T", help=f"transfer time T [s] (default {DEFAULT_HORIZON_S:g})")
+    p.add_argument("--transcription", choices=tuple(TRANSCRIPTIONS),
+                   default="multiple-shooting", help="default multiple-shooting (RK4)")
+    p.add_argument("--dynamics", choices=("inverse", "forward"), default="inverse",
+                   help="inverse: u the control, τ = RNEA (default); forward: τ the control, "
+                        "qdd = ABA")
+    p.add_argument("--hold", choices=("foh", "zoh"), default="foh",
+                   help="control piecewise linear (foh, default) or constant (zoh)")
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=None,
+                   metavar="LIMITS",
+                   help="|τ| limits: 'none' (default), 'binding' (0.8 of the law's peaks, never "
+                        "below 1.1x the holding torque), one number or six [N m]")
+    p.add_argument("--rate-limits", type=rate_limits_arg,
+                   default=np.full(6, TRANSFER_RATE_LIMIT), metavar="LIMITS",
+                   help=f"|qd| limits: 'none', one number or six [rad/s] (default "
+                        f"{TRANSFER_RATE_LIMIT:g})")
+    p.add_argument("--starts", nargs="+", choices=TAU_STARTS, default=None,
+                   help="initial guesses (default: law for u; all for tau)")
+    p.add_argument("--codegen", action="store_true",
+                   help="compile the stage functions to C (slow build, faster solve)")
+    p.add_argument("--max-iter", type=positive_int("--max-iter"), default=500,
+                   help="solver iteration limit (default 500)")
+    add_common(p)
+    p.set_defaults(func=cmd_transfer)
+
+
+__all__ = ["cmd_transfer", "register", "transfer_config"]
