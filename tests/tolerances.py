@@ -11,3 +11,20 @@ NE_VS_LAGRANGE_ATOL = 1e-10
 #: round-off O(eps/h)=1e-10.
 FD_STEP = 1e-6
 FD_ATOL = 1e-7
+
+# ---- optimal control (tests/test_ocp_*.py)
+#: Relative round-off of a handful of O(1) double operations.
+REL_ROUNDOFF = 1e-13
+#: States and controls of an OCP solved with IPOPT at tol = 1e-12 on a problem whose optimum
+#: is known exactly: the interior-point iterate is within ~1e-10 of it (barrier parameter
+#: driven to ~tol, O(1) multipliers); we allow 1e-8 for the O(1e2) amplification of the
+#: terminal constraints' conditioning.
+OCP_SOLVER_ATOL = 1e-8
+#: Relative agreement of two solvers' objectives on the same NLP, each converged to tol = 1e-8
+#: on the O(1)-scaled problem.
+OCP_SOLVER_AGREEMENT = 1e-6
+#: States of two interior-point solvers at tol = 1e-10 on the torque-limited transfer: measured
+#: 1e-5 apart. At tol = 1e-8 they are 1e-3 apart although the objectives agree to 2e-9 — the
+#: primal error of an active, weakly-multiplied inequality scales like the square root of the
+#: barrier parameter — so states are compared at tol = 1e-10, with a 10x margin.
+OCP_STATE_AGREEMENT = 1e-4
