@@ -68,7 +68,8 @@ class OCPSolution:
         objective: the NLP objective at the returned point, unscaled, on the problem's index.
         iterations: solver iterations.
         wall_s: the solver's wall time [s] (excludes building the NLP).
-        build_s: time to transcribe and construct the solver [s].
+        build_s: time to transcribe the NLP and construct the solver [s], spent by the first
+            solve of an NLP with a given solver (0 for later solves, which reuse it).
         t: node times (N + 1,) [s].
         x: states at the nodes (N + 1, nx).
         w: controls on the intervals (N, nw).

@@ -117,7 +117,9 @@ class TransferConfig:
         objective: ``"u"`` or ``"tau"`` (or ``"electrical"`` with ``motor``).
         dynamics: ``"inverse"`` or ``"forward"``.
         hold: ``"foh"`` or ``"zoh"``.
-        transcription: transcription options.
+        transcription: transcription options (default: multiple shooting, path constraints
+            also at the interval midpoints for every objective but ∫uᵀu, see
+            :meth:`transcription_options`).
         torque_limits: |τ| limits (6,) [N m] or ``None``.
         rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :data:`TRANSFER_RATE_LIMIT`).
         joint_limits: impose the robot file's joint limits.
@@ -129,12 +131,24 @@ class TransferConfig:
     objective: str = "u"
     dynamics: str = "inverse"
     hold: str = "foh"
-    transcription: TranscriptionOptions = field(default_factory=TranscriptionOptions)
+    transcription: TranscriptionOptions | None = None
     torque_limits: np.ndarray | None = None
     rate_limits: np.ndarray | None = field(
         default_factory=lambda: np.full(N_JOINTS, TRANSFER_RATE_LIMIT))
     joint_limits: bool = True
     motor: Any = None
+
+
+    def transcription_options(self) -> TranscriptionOptions:
+        """The given transcription options, or the default for the objective.
+
+        ∫uᵀu has smooth optima (the dense model check finds no violation between the nodes), so
+        node constraints suffice; ∫τᵀτ chatters in the wrist between the nodes, so its path
+        constraints are also imposed at the midpoints.
+        """
+        if self.transcription is not None:
+            return self.transcription
+        return TranscriptionOptions(path_inside=self.objective != "u")
 
 
 def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferConfig
@@ -445,7 +459,7 @@ class TransferResult:
             "law_violation": self.law_violation.as_dict(),
             "iterations": b.iterations,
             "wall_s": b.wall_s,
-            "build_s": b.build_s,
+            "build_s": sum(s.solution.build_s for s in self.starts),
             "solver": b.solver,
             "transcription": b.transcription,
             "dynamics": self.config.dynamics,
@@ -532,7 +546,7 @@ def solve_transfer(robot: Robot, reference: JointTrajectory | None = None,
     motor_w = None if problem.motor is None else problem.motor.copper_weight
     energy_law = law_traj.energy(cfg.objective, motor_w)
     law_guess = guess_from_motion(problem, "law", law)
-    nlp = build_transfer_nlp(problem, cfg.transcription, law_guess, energy_law)
+    nlp = build_transfer_nlp(problem, cfg.transcription_options(), law_guess, energy_law)
     energy_law_nlp, g_law = nlp.evaluate(law_guess)
     law_violation = nlp.violations(g_law)[0]
     opts = solver_options or SolverOptions()

@@ -138,8 +138,16 @@ def bench_dynamics(n_states: int = 2000, quick: bool = False) -> list[BenchRow]:
     return rows
 
 
+def bench_ocp(quick: bool = False) -> list[BenchRow]:
+    """The optimal-control rows (:mod:`studies.ocp_bench`)."""
+    from studies.ocp_bench import bench_ocp as rows
+
+    return rows(quick=quick)
+
+
 #: Benchmark groups, run in this order. Other modules append theirs.
-GROUPS: dict[str, Callable[..., list[BenchRow]]] = {"dynamics": bench_dynamics}
+GROUPS: dict[str, Callable[..., list[BenchRow]]] = {"dynamics": bench_dynamics,
+                                                    "ocp": bench_ocp}
 
 
 def machine_line() -> str:

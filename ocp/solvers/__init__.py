@@ -53,7 +53,7 @@ def configure(ocp: TranscribedOCP, solver: str = "ipopt",
     if getattr(ocp, "_solver_key", None) == key:
         return False
     adapter = get_solver(solver)
-    adapter.configure(ocp.opti, expand=not ocp.options.codegen, options=opts)
+    adapter.configure(ocp.opti, expand=ocp.options.evaluation == "sx-vm", options=opts)
     ocp._solver_key = key  # type: ignore[attr-defined]
     ocp._adapter = adapter  # type: ignore[attr-defined]
     return True
@@ -108,12 +108,12 @@ def solve(ocp: TranscribedOCP, guess: Guess, solver: str = "ipopt",
     worst, per_family = ocp.violations(g)
     wall = report.wall_s if report.wall_s == report.wall_s else measured
     # the first solve after configuring also builds the solver (expansion, derivatives, JIT)
-    build = max(measured - wall, 0.0) if fresh else 0.0
+    build = ocp.build_s + max(measured - wall, 0.0) if fresh else 0.0
     stats.update({"extras": dict(report.extras)})
     sol = OCPSolution(
         name=ocp.model.name, solver=adapter.name, transcription=ocp.method, start=guess.name,
         status=report.status, success=report.success, objective=objective,
-        iterations=report.iterations, wall_s=wall, build_s=ocp.build_s + build, t=ocp.t.copy(),
+        iterations=report.iterations, wall_s=wall, build_s=build, t=ocp.t.copy(),
         x=x, w=w, outputs=ocp.node_outputs(x, w), max_violation=worst, violations=per_family,
         stats=stats)
     if raise_on_failure and not sol.success:

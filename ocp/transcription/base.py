@@ -50,12 +50,16 @@ class TranscriptionOptions:
         rk4_steps: RK4 steps per shooting interval.
         degree: collocation degree d (points per interval).
         scheme: ``"legendre"`` or ``"radau"`` collocation points.
-        codegen: compile the stage functions to C (CasADi JIT, NLP not expanded) instead of
-            expanding the NLP to one SX graph for CasADi's virtual machine.
+        codegen: compile the stage functions to C (CasADi JIT; the NLP stays an MX graph
+            around them) instead of evaluating in CasADi's virtual machine.
+        expand: without codegen, expand the NLP to one SX graph (``expand=True`` of the
+            solver, the default) or keep the MX graph of mapped SX stage functions.
         scale: scale variables, rows and cost (:mod:`ocp.scaling`); else all scales are 1.
         path_inside: impose the path constraints also inside each interval — at its midpoint
             (shooting: the state of an RK4 half step from x_k) or at its collocation points —
-            not only at the nodes.
+            not only at the nodes. It roughly doubles the constraint work; the dense model
+            check (:mod:`ocp.trajectory_eval`) shows when it is needed (∫τᵀτ, whose optimum
+            chatters in the nearly cost-free wrist) and when not (∫uᵀu: smooth).
     """
 
     method: str = "multiple-shooting"
@@ -63,8 +67,16 @@ class TranscriptionOptions:
     degree: int = 3
     scheme: str = "legendre"
     codegen: bool = False
+    expand: bool = True
     scale: bool = True
-    path_inside: bool = True
+    path_inside: bool = False
+
+    @property
+    def evaluation(self) -> str:
+        """``"codegen"``, ``"sx-vm"`` (expanded) or ``"mx-vm"``: how the NLP is evaluated."""
+        if self.codegen:
+            return "codegen"
+        return "sx-vm" if self.expand else "mx-vm"
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -391,4 +403,4 @@ class TranscribedOCP:
         n_var = sum(int(v.numel()) for v in self._order)
         return {"method": self.method, "N": self.model.intervals, "nx": self.model.nx,
                 "nw": self.model.nw, "variables": n_var, "constraints": self._n_rows,
-                "codegen": self.options.codegen}
+                "evaluation": self.options.evaluation}

@@ -75,7 +75,9 @@ def rate_limits_arg(text: str) -> np.ndarray | str | None:
 
 def transfer_config(args: argparse.Namespace, robot: Any) -> TransferConfig:
     """The :class:`TransferConfig` of the command-line options (``binding`` resolved)."""
-    trans = TranscriptionOptions(method=args.transcription, codegen=args.codegen)
+    inside = {"auto": args.objective != "u", "on": True, "off": False}[args.inside]
+    trans = TranscriptionOptions(method=args.transcription, codegen=args.codegen,
+                                 path_inside=inside)
     cfg = TransferConfig(horizon_s=args.horizon, intervals=args.N, objective=args.objective,
                          dynamics=args.dynamics, hold=args.hold, transcription=trans,
                          rate_limits=args.rate_limits, torque_limits=None)
@@ -122,7 +124,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
           f"T = {rep['horizon_s']:g} s, N = {rep['N']}, {rep['transcription']}, "
           f"{rep['dynamics']} form ({rep['hold']}), objective {rep['objective']}")
     print(f"  {b.solver}: {rep['status']} in {b.iterations} iterations, {b.wall_s:.3f} s "
-          f"(build {b.build_s:.2f} s); largest violation {b.max_violation.relative:.2g} "
+          f"(build {rep['build_s']:.2f} s); largest violation {b.max_violation.relative:.2g} "
           f"({b.max_violation.constraint})")
     print(f"  energy  OCP {rep['energy_ocp']:.10g}   law {rep['energy_law']:.10g}   "
           f"ratio {rep['energy_ratio_ocp_over_law']:.8f}"
@@ -194,6 +196,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"{TRANSFER_RATE_LIMIT:g})")
     p.add_argument("--starts", nargs="+", choices=TAU_STARTS, default=None,
                    help="initial guesses (default: law for u; all for tau)")
+    p.add_argument("--inside", choices=("auto", "on", "off"), default="auto",
+                   help="also impose the limits inside each interval (midpoint or collocation "
+                        "points); auto: for tau only (default)")
     p.add_argument("--codegen", action="store_true",
                    help="compile the stage functions to C (slow build, faster solve)")
     p.add_argument("--max-iter", type=positive_int("--max-iter"), default=500,
