@@ -53,14 +53,15 @@ def analytic(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 TRANSCRIPTIONS = [
     TranscriptionOptions(method="multiple-shooting"),
-    TranscriptionOptions(method="multiple-shooting", rk4_steps=3),
+    TranscriptionOptions(method="multiple-shooting", rk4_steps=3, quadrature="rk4"),
+    TranscriptionOptions(method="multiple-shooting", quadrature="gauss3"),
     TranscriptionOptions(method="collocation", scheme="legendre", degree=3),
     TranscriptionOptions(method="collocation", scheme="radau", degree=3),
 ]
 
 
 @pytest.mark.parametrize("opts", TRANSCRIPTIONS, ids=lambda o: f"{o.method}-{o.scheme}"
-                         f"-{o.rk4_steps}")
+                         f"-{o.rk4_steps}-{o.quadrature}")
 def test_first_order_hold_reproduces_the_law_exactly(opts):
     N = 8
     model = double_integrator(N, "foh")

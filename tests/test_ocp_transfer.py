@@ -178,10 +178,7 @@ def test_fatrop_and_ipopt_agree_and_fatrop_detects_the_stages(seed_robot, limits
     fat = solve_transfer(seed_robot, None, cfg, solver="fatrop")
     assert fat.best.success
     assert fat.energy_ocp == pytest.approx(limited_ipopt.energy_ocp, rel=OCP_SOLVER_AGREEMENT)
-    tight = SolverOptions(tol=1e-10)
-    a = solve_transfer(seed_robot, None, cfg, solver="fatrop", solver_options=tight)
-    b = solve_transfer(seed_robot, None, cfg, solver="ipopt", solver_options=tight)
-    np.testing.assert_allclose(a.best.x, b.best.x, atol=OCP_STATE_AGREEMENT)
+    np.testing.assert_allclose(fat.best.x, limited_ipopt.best.x, atol=OCP_STATE_AGREEMENT)
     st = fat.best.stats["extras"]["structure"]
     assert st["N"] == N_SMALL
     assert st["nx"] == [18] * (N_SMALL + 1)
@@ -301,3 +298,62 @@ def test_forward_form_solves_and_its_reintegration_agrees(seed_robot):
     fine = reconstruct(res.problem, res.best.x, res.best.w, substeps=32)
     assert np.abs(fine.q[i] - res.problem.terminal.q).max() < 1e-4
     assert res.energy_ocp == pytest.approx(res.energy_law, rel=0.05)
+
+
+def test_nlp_jacobian_matches_finite_differences(seed_robot):
+    """CasADi's derivative of every NLP row (dynamics, boundary, torque, limits) against
+    central differences at a random point near the law."""
+    import casadi as ca
+
+    from ocp.transfer import build_transfer_nlp
+
+    cfg = TransferConfig(intervals=3, torque_limits=np.full(6, 1e3),
+                         transcription=TranscriptionOptions(path_inside=True))
+    problem = transfer_problem(seed_robot, default_reference(), cfg)
+    guess = guess_from_motion(problem, "law", law_motion(problem))
+    nlp = build_transfer_nlp(problem, cfg.transcription_options(), guess, 1.0)
+    xs = ca.vertcat(*[ca.vec(v) for v in nlp._order])
+    jac = ca.Function("nlp_jacobian", [xs],
+                      [ca.jacobian(nlp.g, xs), ca.gradient(nlp.objective, xs)])
+    rng = np.random.default_rng(11)
+    flat = np.concatenate([v.ravel(order="F") for v in nlp._flat(guess)])
+    x0 = flat + 1e-3 * rng.normal(size=flat.size) * (1 + np.abs(flat))
+    J, grad = (np.asarray(ca.densify(m)) for m in jac(x0))
+    g_f = ca.Function("nlp_rows", [xs], [nlp.g, nlp.objective])
+    h = FD_STEP
+    for i in rng.choice(flat.size, 12, replace=False):
+        e = np.zeros(flat.size)
+        e[i] = h * (1 + abs(x0[i]))
+        gp, fp = (np.asarray(v).ravel() for v in g_f(x0 + e))
+        gm, fm = (np.asarray(v).ravel() for v in g_f(x0 - e))
+        np.testing.assert_allclose((gp - gm) / (2 * e[i]), J[:, i], rtol=1e-5, atol=1e-5)
+        assert (fp[0] - fm[0]) / (2 * e[i]) == pytest.approx(grad[i, 0], rel=1e-5, abs=1e-5)
+
+
+def test_electrical_objective_is_weighted_effort_plus_the_energy_change(seed_robot):
+    """The electrical cost is W·∫τᵀτ + ∫τ·q̇, the last term the change of mechanical energy by
+    the work–energy theorem, up to the quadrature error; the electrical optimum costs no more
+    than the ∫τᵀτ optimum does on the electrical index (a feasible point)."""
+    from ocp.guess import Guess
+    from ocp.problem import MotorModel
+
+    motor = MotorModel(gear_ratio=np.full(6, 100.0), torque_constant=np.full(6, 0.5),
+                       resistance=np.full(6, 1.0))
+    W = float(motor.copper_weight[0])
+    base = dict(intervals=8, transcription=TranscriptionOptions(path_inside=True))
+    el = solve_transfer(seed_robot, None, TransferConfig(objective="electrical", motor=motor,
+                                                         **base), starts=("law",))
+    tau = solve_transfer(seed_robot, None, TransferConfig(objective="tau", **base),
+                         starts=("law",))
+    ends = law_motion(el.problem)(np.array([0.0, el.problem.horizon]))
+    ke, pe = seed_robot.energy(ends["q"], ends["qd"])
+    d_mech = (ke[1] + pe[1]) - (ke[0] + pe[0])
+    # on the smooth law the 2-point Gauss quadrature (degree 3) leaves ~4e-6 J at N = 8
+    el_law, _ = el.nlp.evaluate(el.law_guess)
+    tau_law, _ = tau.nlp.evaluate(tau.law_guess)
+    assert abs(el_law - W * tau_law - d_mech) < 1e-4
+    el_of_tau_opt, _ = el.nlp.evaluate(Guess("tau-opt", tau.best.x, tau.best.w))
+    assert el.energy_ocp <= el_of_tau_opt * (1 + INVARIANT_RTOL_PER_TOL * TOL)
+    # the optimum on a dense grid with the model's functions (exact states, 4 Gauss points)
+    dense_el = el.ocp.energy("electrical", motor.copper_weight)
+    assert abs(dense_el - W * el.ocp.energy("tau") - d_mech) < 1e-5

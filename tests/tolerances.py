@@ -23,8 +23,8 @@ OCP_SOLVER_ATOL = 1e-8
 #: Relative agreement of two solvers' objectives on the same NLP, each converged to tol = 1e-8
 #: on the O(1)-scaled problem.
 OCP_SOLVER_AGREEMENT = 1e-6
-#: States of two interior-point solvers at tol = 1e-10 on the torque-limited transfer: measured
-#: 1e-5 apart. At tol = 1e-8 they are 1e-3 apart although the objectives agree to 2e-9 — the
-#: primal error of an active, weakly-multiplied inequality scales like the square root of the
-#: barrier parameter — so states are compared at tol = 1e-10, with a 10x margin.
-OCP_STATE_AGREEMENT = 1e-4
+#: States of IPOPT and fatrop on the torque-limited transfer at tol = 1e-8: measured 3e-13 apart
+#: (both take the same 14 iterations). The bound leaves room for the primal error of an active
+#: inequality with a small multiplier, which scales like √μ: with the RK4-stage cost quadrature
+#: the two solvers ended 1e-3 apart at tol = 1e-8 while their objectives agreed to 2e-9.
+OCP_STATE_AGREEMENT = 1e-6

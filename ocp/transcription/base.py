@@ -55,6 +55,8 @@ class TranscriptionOptions:
         expand: without codegen, expand the NLP to one SX graph (``expand=True`` of the
             solver, the default) or keep the MX graph of mapped SX stage functions.
         scale: scale variables, rows and cost (:mod:`ocp.scaling`); else all scales are 1.
+        quadrature: cost quadrature of multiple shooting, ``"gauss2"`` (default),
+            ``"gauss3"`` or ``"rk4"`` (:mod:`ocp.transcription.multiple_shooting`).
         path_inside: impose the path constraints also inside each interval — at its midpoint
             (shooting: the state of an RK4 half step from x_k) or at its collocation points —
             not only at the nodes. It roughly doubles the constraint work; the dense model
@@ -68,6 +70,7 @@ class TranscriptionOptions:
     scheme: str = "legendre"
     codegen: bool = False
     expand: bool = True
+    quadrature: str = "gauss2"
     scale: bool = True
     path_inside: bool = False
 
@@ -82,6 +85,9 @@ class TranscriptionOptions:
         if self.method not in METHODS:
             raise InputError("TranscriptionOptions.method",
                              f"use one of {', '.join(METHODS)}, got {self.method!r}")
+        if self.quadrature not in ("rk4", "gauss2", "gauss3"):
+            raise InputError("TranscriptionOptions.quadrature",
+                             f"use rk4, gauss2 or gauss3, got {self.quadrature!r}")
         if self.scheme not in SCHEMES:
             raise InputError("TranscriptionOptions.scheme",
                              f"use one of {', '.join(SCHEMES)}, got {self.scheme!r}")
