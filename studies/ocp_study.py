@@ -5,9 +5,9 @@ T = 0.3 s) on the full robot and compares it with the law run in closed loop on 
 boundary conditions. Tables: ``transfer`` (energy, peak torque per joint, final error: OCP,
 analytic law, simulated law), ``coincidence`` (∫uᵀu without limits: OCP = law up to
 discretisation, against N), ``torque_limited`` (limits that bind: where OCP and law part),
-``tau_multistart`` (∫τᵀτ from several starts: spread), ``solvers`` (IPOPT against fatrop) and,
-in full mode, ``forms`` (inverse against forward dynamics). No timings: they go to the
-benchmark (:mod:`studies.ocp_bench`).
+``tau_multistart`` (∫τᵀτ from several starts: spread), ``solvers`` (IPOPT against fatrop)
+and, in full mode, ``tau_levers`` (what formulation, scaling and start do to ∫τᵀτ). No
+timings: they go to the benchmark (:mod:`studies.ocp_bench`).
 
 Key numbers are computed with the same settings in quick and full mode; values at solver- or
 round-off level enter them as decade bounds, so they do not differ across machines.
@@ -25,6 +25,8 @@ from models.robot import Robot, load_robot
 from ocp.law_numeric import observed_order
 from ocp.solution import OCPSolution
 from ocp.solvers import solve
+from ocp.trajectory_eval import reconstruct
+from ocp.transcription import TranscriptionOptions
 from ocp.transfer import (
     TRANSFER_RATE_LIMIT,
     SimulatedLaw,
@@ -256,24 +258,46 @@ def _solvers_table(pairs: list[tuple[str, TransferResult, OCPSolution]]
     return table, worst, detected
 
 
-def _forms_table(robot: Robot) -> Table:
-    rows: list[list[object]] = []
+def _levers_table(robot: Robot) -> Table:
+    """∫τᵀτ: what scaling, formulation and the initial guess do to the solver (N = 20)."""
     N = 20
-    for dynamics, hold in (("inverse", "foh"), ("inverse", "zoh"), ("forward", "zoh")):
-        res = solve_transfer(robot, None, TransferConfig(intervals=N, objective="tau",
-                                                         dynamics=dynamics, hold=hold),
-                             starts=("law",))
-        d = res.nlp.describe()
-        rows.append([dynamics, hold, d["variables"], d["constraints"], res.best.iterations,
-                     res.energy_ocp, res.energy_ocp / res.energy_law])
-    note = (f"∫τᵀτ, N = {N}, from the law. The inverse form (u the control, τ = RNEA an "
-            "expression, linear dynamics) and the forward form (τ the control, q̈ = ABA) reach "
-            "the same optimum up to discretisation with similar iteration counts; the forward "
-            "form's ABA inside RK4 makes every iteration several times more expensive (exact "
-            "Hessian of the ABA) — see the benchmark. Hence the inverse form for both indices.")
-    return Table(name="forms", title="Inverse against forward dynamics (∫τᵀτ)",
-                 columns=["form", "hold", "variables", "constraints", "iterations",
-                          "∫τᵀτ [N²m²s]", "/ law"], rows=rows, note=note)
+    default = TranscriptionOptions(path_inside=True)
+    variants = [
+        ("inverse, FOH, Gauss cost, scaled (default)", "inverse", "foh", default, True),
+        ("… cost at the RK4 stages", "inverse", "foh",
+         TranscriptionOptions(path_inside=True, quadrature="rk4"), True),
+        ("… unscaled", "inverse", "foh", TranscriptionOptions(path_inside=True, scale=False),
+         True),
+        ("… no rate limits", "inverse", "foh", default, False),
+        ("forward, ZOH τ, Gauss cost, scaled", "forward", "zoh", default, True),
+        ("forward, ZOH τ, RK4 cost, unscaled, nodes only", "forward", "zoh",
+         TranscriptionOptions(quadrature="rk4", scale=False), True),
+    ]
+    rows: list[list[object]] = []
+    for label, dynamics, hold, trans, rate in variants:
+        cfg = TransferConfig(intervals=N, objective="tau", dynamics=dynamics, hold=hold,
+                             transcription=trans,
+                             rate_limits=np.full(6, TRANSFER_RATE_LIMIT) if rate else None)
+        res = solve_transfer(robot, None, cfg, starts=("law", "linear"))
+        for st in res.starts:
+            sol = st.solution
+            dense = reconstruct(res.problem, sol.x, sol.w).energy("tau")
+            rows.append([label, st.start, "success" if sol.success else sol.status,
+                         sol.iterations, sol.objective / res.energy_law,
+                         dense / res.energy_law, float(np.abs(sol.output("qd")).max())])
+    note = (f"∫τᵀτ, N = {N}, starts from the law and from a linear interpolation. Levers that "
+            "bring the iteration count down honestly: the inverse form (linear dynamics; the "
+            "nonlinearity only in the cost and the torque rows), scaling (:mod:`ocp.scaling`: "
+            "states and controls by the law's magnitudes rounded to powers of two, torque rows "
+            "by the limits, the cost by the law's), a cost quadrature on the trajectory "
+            "(Gauss points; the RK4-stage quadrature evaluates the cost at Euler-predicted "
+            "states, which the optimiser exploits at coarse N — compare the NLP's and the "
+            "dense model value), and the rate limit, without which the nearly cost-free wrist "
+            "runs at tens of rad/s. '/ law (dense)' recomputes the cost of the returned "
+            "trajectory with the robot's RNEA on a dense grid. Timings: the benchmark.")
+    return Table(name="tau_levers", title="∫τᵀτ: formulation, scaling and start",
+                 columns=["variant", "start", "status", "iterations", "∫τᵀτ / law (NLP)",
+                          "∫τᵀτ / law (dense)", "max |q̇| [rad/s]"], rows=rows, note=note)
 
 
 # ---------------------------------------------------------------------- figures
@@ -363,7 +387,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     Args:
         out_dir: report directory.
         quick: fewer N in the coincidence table, one simulator rate, the ∫τᵀτ tables at
-            N = 30 instead of 100, no ∫τᵀτ row in the solver table, no forms table; the key
+            N = 30 instead of 100, no ∫τᵀτ row in the solver table, no levers table; the key
             numbers do not change.
 
     Returns:
@@ -397,7 +421,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     tables = [_transfer_table(free, tau, sims), coincidence,
               _limited_table(free, lim, saturated), multistart, solvers]
     if not quick:
-        tables.append(_forms_table(robot))
+        tables.append(_levers_table(robot))
     figs = out / "figures"
     _figure_limited(lim, figs / "ocp_torque_limited.png")
     _figure_coincidence(Ns, series, figs / "ocp_coincidence.png")
