@@ -121,8 +121,8 @@ def _coincidence(robot: Robot, Ns: tuple[int, ...]) -> tuple[Table, dict[str, fl
     for hold in ("foh", "zoh"):
         dq, dv, gap = [], [], []
         for N in Ns:
-            res = solve_transfer(robot, None, TransferConfig(intervals=N, hold=hold),
-                                 check_invariant=(hold == "foh"))
+            # the invariant check decides itself: the law is infeasible for the ZOH NLP
+            res = solve_transfer(robot, None, TransferConfig(intervals=N, hold=hold))
             law_nodes = law_motion(res.problem)(res.problem.node_times())
             d_q = float(np.abs(res.best.output("q") - law_nodes["q"]).max())
             d_v = float(np.abs(res.best.output("qd") - law_nodes["qd"]).max())
@@ -130,7 +130,9 @@ def _coincidence(robot: Robot, Ns: tuple[int, ...]) -> tuple[Table, dict[str, fl
             dq.append(d_q)
             dv.append(d_v)
             gap.append(g)
-            rows.append([hold, N, _small(d_q), _small(d_v), _small(g, 1e-9),
+            # FOH: solver-level differences as decade bounds; ZOH: discretisation errors
+            tiny = 1e-6 if hold == "foh" else 1e-12
+            rows.append([hold, N, _small(d_q, tiny), _small(d_v, tiny), _small(g, tiny),
                          res.best.iterations])
         if hold == "zoh":
             rows.append([hold, "observed order", observed_order(Ns, dq), observed_order(Ns, dv),
@@ -217,9 +219,11 @@ def _multistart_table(tau: TransferResult) -> tuple[Table, dict[str, float]]:
             f"costs {tau.energy_law:.8g}; the optimum is {saving:.3g} % lower."
             " ∫τᵀτ is non-convex (gravity) and nearly flat in the wrist: joints 4–6 carry "
             "little torque, so their trajectories differ more between starts than the cost "
-            "does (last two columns). Path constraints also at the interval midpoints; the "
-            f"rate limit |q̇| ≤ {TRANSFER_RATE_LIMIT:g} rad/s keeps the wrist from running "
-            "to its joint limits (without it the optimum spins joints 4–6 at up to ~90 rad/s).")
+            "does (last two columns). The optimum moves the wrist at its rate limit "
+            f"|q̇| ≤ {TRANSFER_RATE_LIMIT:g} rad/s (an assumption, see ocp/transfer.py) to shift "
+            "the wrist's mass and ease joints 2–3 (figure), so the saving depends on that "
+            "limit; without it the wrist runs at ~85 rad/s (levers table). Path constraints "
+            "are also imposed at the interval midpoints.")
     keys = {"transfer_tau_spread_pct": (TAU_SPREAD_FLOOR_PCT if spread <= TAU_SPREAD_FLOOR_PCT
                                         else _sig(spread, 2)),
             "transfer_tau_energy_ratio_ocp_over_law": _sig(tau.energy_ocp / tau.energy_law),
@@ -366,7 +370,7 @@ def _figure_tau(tau: TransferResult, path: Path) -> None:
                      label=f"{name} q̇{j + 1}")
     ax1.set_xlabel("t [s]")
     ax1.set_ylabel("torque [N m]")
-    ax1.set_title("Joints 1–3: the optimum eases the gravity load")
+    ax1.set_title("Joints 1–3: torques of the ∫τᵀτ optimum and the law")
     ax1.grid(True, alpha=0.3)
     ax1.legend(fontsize=7, ncol=2)
     ax2.axhline(TRANSFER_RATE_LIMIT, color="k", lw=0.6, ls=":")
