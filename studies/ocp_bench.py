@@ -13,6 +13,8 @@ Measured side by side in one run:
   not hidden; ``--quick`` skips these rows.
 - **transfer, ∫τᵀτ**: every start of the multi-start, iterations and wall time per start
   (each solved once — a start is a different problem for the solver, so it is not repeated).
+- **receding horizon**: the NMPC's time per solve (mean and max over the run), IPOPT against
+  fatrop.
 """
 
 from __future__ import annotations
@@ -129,4 +131,35 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
                              f"{sol.iterations} it, {status}, objective {sol.objective:.8g}"))
     rows.append(BenchRow(group, case, "ipopt, spread of the starts", tau.spread_pct, "%",
                          None, f"best/law = {tau.energy_ocp / tau.energy_law:.6f}"))
+    rows += bench_mpc(quick=quick)
+    return rows
+
+
+def bench_mpc(quick: bool = False) -> list[BenchRow]:
+    """Time per solve of the receding-horizon NMPC (problem 3), IPOPT against fatrop."""
+    from models import load_robot
+    from ocp.mpc import MPCConfig, binding_limits_for_run, run_mpc
+    from ocp.transfer import default_reference
+
+    robot = load_robot()
+    ref = default_reference()
+    duration = 0.6 if quick else 1.5
+    lim = binding_limits_for_run(robot, ref, 0.3, duration)
+    group = "ocp receding horizon"
+    case = (f"NMPC, T = 0.3 s, N = 15 (every 20 ms), binding torque limits, {duration:g} s of "
+            "the start-up")
+    rows: list[BenchRow] = []
+    ref_mean = None
+    for solver in ("ipopt", "fatrop"):
+        s = run_mpc(robot, ref, MPCConfig(duration_s=duration, torque_limits=lim,
+                                          solver=solver)).summary()
+        mean = s["time_per_solve_mean_s"]
+        ref_mean = mean if ref_mean is None else ref_mean
+        rows.append(BenchRow(group, case, f"{solver}, mean per solve", mean, "s",
+                             None if solver == "ipopt" else mean / ref_mean,
+                             f"{s['solves']} solves, {s['iterations_mean']:.1f} it on average, "
+                             "warm-started from the shifted plan"))
+        rows.append(BenchRow(group, case, f"{solver}, max per solve",
+                             s["time_per_solve_max_s"], "s", None,
+                             f"real time needs < 0.02 s; max {s['iterations_max']} it"))
     return rows

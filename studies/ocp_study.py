@@ -1,13 +1,14 @@
-"""Study: full nonlinear optimal control of the 6R robot against the seed's law (problem 1).
+"""Study: full nonlinear optimal control of the 6R robot against the seed's law (problems 1, 3).
 
 ``run(out_dir, quick=False)`` solves the terminal transfer (rest at q_d(0) onto the reference at
 T = 0.3 s) on the full robot and compares it with the law run in closed loop on the same
 boundary conditions. Tables: ``transfer`` (energy, peak torque per joint, final error: OCP,
 analytic law, simulated law), ``coincidence`` (∫uᵀu without limits: OCP = law up to
 discretisation, against N), ``torque_limited`` (limits that bind: where OCP and law part),
-``tau_multistart`` (∫τᵀτ from several starts: spread), ``solvers`` (IPOPT against fatrop)
-and, in full mode, ``tau_levers`` (what formulation, scaling and start do to ∫τᵀτ). No
-timings: they go to the benchmark (:mod:`studies.ocp_bench`).
+``tau_multistart`` (∫τᵀτ from several starts: spread), ``solvers`` (IPOPT against fatrop),
+``mpc`` (problem 3: the law's fixed time-to-go against a nonlinear MPC) and, in full mode,
+``tau_levers`` (what formulation, scaling and start do to ∫τᵀτ). No timings: they go to the
+benchmark (:mod:`studies.ocp_bench`).
 
 Key numbers are computed with the same settings in quick and full mode; values at solver- or
 round-off level enter them as decade bounds, so they do not differ across machines.
@@ -55,6 +56,9 @@ QUICK_COINCIDENCE_N = (20, 40)
 SIM_RATES = (2000.0, 8000.0)
 QUICK_SIM_RATES = (2000.0,)
 JOINTS = tuple(f"j{i + 1}" for i in range(6))
+#: Length of the receding-horizon runs [s] (quick: shorter).
+MPC_DURATION_S = 1.5
+QUICK_MPC_DURATION_S = 0.3
 #: Spreads of the ∫τᵀτ optima below this [%] (1e-6 relative) are at the solver's tolerance:
 #: the key number reports this floor instead of machine-dependent noise.
 TAU_SPREAD_FLOOR_PCT = 1e-4
@@ -189,6 +193,43 @@ def _limited_table(free: TransferResult, lim: TransferResult, saturated: Simulat
                  columns=["joint", "limit [N m]", "law peak [N m]", "OCP peak [N m]",
                           "law excess [N m]", "binding", "max |q_OCP − q_law| [rad]"],
                  rows=rows, note=note)
+
+
+def _mpc_table(robot: Robot, duration: float) -> Table:
+    from ocp.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
+
+    ref = default_reference()
+    T = 0.3
+    lim = binding_limits_for_run(robot, ref, T, duration)
+    rows: list[list[object]] = []
+    for label, limits in (("none", None), ("binding", lim)):
+        law = receding_law(robot, ref, horizon_s=T, duration_s=duration, torque_limits=limits)
+        rows.append(["law, fixed T (simulator 2000 Hz)", label, law["max_tracking_error_rad"],
+                     law["final_tracking_error_rad"], law["energy_u"], law["energy_tau"],
+                     *law["peak_torque_Nm"][:2], law["max_torque_limit_excess_Nm"], "", ""])
+        for solver in ("ipopt", "fatrop"):
+            r = run_mpc(robot, ref, MPCConfig(horizon_s=T, duration_s=duration,
+                                              torque_limits=limits, solver=solver))
+            s = r.summary()
+            rows.append([f"NMPC, {solver}", label, s["max_tracking_error_rad"],
+                         s["final_tracking_error_rad"], s["energy_u"], s["energy_tau"],
+                         *s["peak_torque_Nm"][:2], s["max_torque_limit_excess_Nm"],
+                         s["iterations_mean"], s["solves"]])
+    note = (f"The seed's start-up over {duration:g} s of the reference: the law with the fixed "
+            f"time-to-go T = {T:g} s (receding horizon; with 'binding' limits its computed "
+            "torque saturates) against a nonlinear MPC that solves the terminal OCP over "
+            f"[t, t + {T:g} s] (∫uᵀu, inverse form, 15 intervals) every 20 ms on the full "
+            "robot and applies the first interval (plant: exact computed torque). Binding "
+            f"limits: {np.round(lim, 1).tolist()} N m — the transfer's set raised to 1.1 × the "
+            "torque that tracks the reference itself over the run (else the reference becomes "
+            "infeasible later on). Without limits the MPC is the law up to the re-planning "
+            "period (first order in it, tests/test_ocp_mpc.py); with them it rides the joint-1 "
+            "limit instead of saturating. Time per solve: the benchmark.")
+    return Table(name="mpc", title="Receding horizon: the law's fixed T against NMPC",
+                 columns=["controller", "torque limits", "max |e| [rad]", "final |e| [rad]",
+                          "∫uᵀu [rad²/s³]", "∫τᵀτ [N²m²s]", "peak |τ1| [N m]",
+                          "peak |τ2| [N m]", "limit excess [N m]", "iterations (mean)",
+                          "solves"], rows=rows, note=note)
 
 
 def _excess(res: TransferResult) -> str:
@@ -423,7 +464,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                       solve(tau.nlp, tau.law_guess, "fatrop")))
     solvers, _, _ = _solvers_table(pairs)
     tables = [_transfer_table(free, tau, sims), coincidence,
-              _limited_table(free, lim, saturated), multistart, solvers]
+              _limited_table(free, lim, saturated), multistart, solvers,
+              _mpc_table(robot, QUICK_MPC_DURATION_S if quick else MPC_DURATION_S)]
     if not quick:
         tables.append(_levers_table(robot))
     figs = out / "figures"

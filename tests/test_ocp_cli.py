@@ -85,3 +85,12 @@ def test_text_output(capsys):
     assert main(["ocp", "transfer", "--N", "6"]) == 0
     out = capsys.readouterr().out
     assert "energy  OCP" in out and "peak |tau|" in out and "final error" in out
+
+
+def test_mpc_json(capsys):
+    rep, _ = run_json(capsys, ["ocp", "mpc", "--duration", "0.3", "--N", "5", "--json"])
+    for key in ("status", "solves", "time_per_solve_mean_s", "time_per_solve_max_s",
+                "iterations_mean", "max_tracking_error_rad", "energy_u", "law"):
+        assert key in rep, key
+    assert rep["solves"] == 5 and rep["status"] == "success"
+    assert rep["law"]["max_tracking_error_rad"] > 0

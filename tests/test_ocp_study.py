@@ -19,7 +19,7 @@ def quick_run(tmp_path_factory):
 def test_tables_figures_and_key_numbers(quick_run):
     out, res = quick_run
     assert [t.name for t in res.tables] == ["transfer", "coincidence", "torque_limited",
-                                            "tau_multistart", "solvers"]
+                                            "tau_multistart", "solvers", "mpc"]
     for fig in res.figures:
         path = out / "figures" / fig.file
         assert path.is_file() and path.stat().st_size > 1000

@@ -57,6 +57,10 @@ class TranscriptionOptions:
         scale: scale variables, rows and cost (:mod:`ocp.scaling`); else all scales are 1.
         quadrature: cost quadrature of multiple shooting, ``"gauss2"`` (default),
             ``"gauss3"`` or ``"rk4"`` (:mod:`ocp.transcription.multiple_shooting`).
+        parametric: make the signal samples and the boundary values Opti parameters, so that
+            one built NLP can be re-solved at another time offset or from another initial
+            state (:meth:`TranscribedOCP.set_time_offset`, :meth:`TranscribedOCP.set_boundary`;
+            receding-horizon control) without rebuilding.
         path_inside: impose the path constraints also inside each interval — at its midpoint
             (shooting: the state of an RK4 half step from x_k) or at its collocation points —
             not only at the nodes. It roughly doubles the constraint work; the dense model
@@ -73,6 +77,7 @@ class TranscriptionOptions:
     quadrature: str = "gauss2"
     scale: bool = True
     path_inside: bool = False
+    parametric: bool = False
 
     @property
     def evaluation(self) -> str:
@@ -186,18 +191,76 @@ class TranscribedOCP:
         self._rows: list[ca.MX] = []
         self.blocks: list[ConstraintBlock] = []
         self._n_rows = 0
+        self.t0 = 0.0
+        self._signals: list[tuple[ca.MX, np.ndarray]] = []
+        self._params: list[ca.MX] = []
+        self._param_values: dict[int, np.ndarray] = {}
+        self._boundary: dict[str, tuple[ca.MX, int]] = {}  # which -> (parameter, block index)
         self.objective: ca.MX = ca.MX(0)
         self._build()
         self.opti.minimize(self.objective, self.scaling.cost)
         g = ca.vertcat(*self._rows) if self._rows else ca.MX(0, 1)
         self.g = g
-        self._eval = ca.Function("nlp_eval", self._order, [self.objective, g])
-        t = model.node_times()
-        self.t = t
-        self._r_nodes = model.sample_signal(t)
+        self._eval = ca.Function("nlp_eval", self._order + self._params, [self.objective, g])
+        self.t = model.node_times()
         self.build_s = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ building blocks
+    def _parameter(self, value: np.ndarray) -> ca.MX:
+        p = self.opti.parameter(*value.shape) if value.ndim == 2 else self.opti.parameter(
+            value.size)
+        self._params.append(p)
+        self._set_param(p, value)
+        return p
+
+    def _set_param(self, p: ca.MX, value: np.ndarray) -> None:
+        self.opti.set_value(p, ca.DM(value))
+        self._param_values[id(p)] = np.asarray(value, dtype=float)
+
+    def _signal(self, t_local: np.ndarray) -> ca.MX | ca.DM:
+        """The signal at local times ``t_local`` (+ the time offset): a parameter or numbers."""
+        t_local = np.asarray(t_local, dtype=float).ravel()
+        value = self.model.sample_signal(t_local + self.t0)
+        if not self.options.parametric:
+            return ca.DM(value)
+        p = self._parameter(value)
+        self._signals.append((p, t_local))
+        return p
+
+    def set_time_offset(self, t0: float) -> None:
+        """Shift the signal by ``t0`` [s] (parametric NLPs only).
+
+        The NLP's t = 0 is then the signal's time t0.
+        """
+        if not self.options.parametric:
+            raise InputError("set_time_offset", "the NLP was built without parametric=True")
+        self.t0 = float(t0)
+        for p, t_local in self._signals:
+            self._set_param(p, self.model.sample_signal(t_local + self.t0))
+
+    def set_boundary(self, which: str, values: np.ndarray) -> None:
+        """New values of the initial or terminal condition (parametric NLPs only).
+
+        Args:
+            which: ``"initial"`` or ``"terminal"``.
+            values: one value per fixed component of that condition.
+        """
+        if which not in self._boundary:
+            raise InputError("set_boundary", f"no parametric {which} condition in this NLP")
+        p, _ = self._boundary[which]
+        values = np.asarray(values, dtype=float).ravel()
+        if values.size != p.numel():
+            raise InputError("set_boundary", f"need {p.numel()} values, got {values.size}")
+        self._set_param(p, values)
+
+    def boundary_values(self, which: str) -> np.ndarray:
+        """The current values of a condition (``"initial"`` or ``"terminal"``)."""
+        bc = self.model.initial if which == "initial" else self.model.terminal
+        if which in self._boundary:
+            p, _ = self._boundary[which]
+            return self._param_values[id(p)].copy()
+        return np.zeros(0) if bc is None else np.asarray(bc.values, dtype=float).copy()
+
     def _jit(self, name: str) -> dict[str, Any]:
         return jit_options(name) if self.options.codegen else {}
 
@@ -249,6 +312,13 @@ class TranscribedOCP:
         if bc is None or not bc.indices:
             return
         idx = list(bc.indices)
+        if self.options.parametric:
+            p = self._parameter(np.asarray(bc.values, dtype=float))
+            self._boundary[which] = (p, len(self.blocks))
+            zeros = np.zeros(len(idx))
+            self._add(bc.name, k, self.X[k][idx] - p, zeros, zeros, self.scaling.state[idx],
+                      bc.labels, bc.unit)
+            return
         self._add(bc.name, k, self.X[k][idx], bc.values, bc.values, self.scaling.state[idx],
                   bc.labels, bc.unit)
 
@@ -268,7 +338,7 @@ class TranscribedOCP:
             self._add(name, k, c, np.tile(pc.lower, n_pts), np.tile(pc.upper, n_pts),
                       np.tile(pc.scale, n_pts), labels, (pc.unit,) * (pc.size * n_pts))
 
-    def _path_values(self, X: ca.MX, W: ca.MX, R: np.ndarray, points: int = 1
+    def _path_values(self, X: ca.MX, W: ca.MX, t_local: np.ndarray, points: int = 1
                      ) -> list[list[ca.MX]]:
         """Each path constraint at the columns of X (controls W, signal R), grouped per stage.
 
@@ -276,6 +346,7 @@ class TranscribedOCP:
         stacked: the result is ``[stage][constraint]``.
         """
         n = X.size2()
+        R = self._signal(t_local) if self.model.path else None
         per_constraint = []
         for pc in self.model.path:
             fn = pc.function
@@ -283,7 +354,7 @@ class TranscribedOCP:
                 xs, ws, rs = (ca.SX.sym(name, fn.size1_in(i)) for i, name in enumerate("xwr"))
                 fn = ca.Function(f"{pc.name.replace(' ', '_')}_c", [xs, ws, rs],
                                  [fn(xs, ws, rs)], self._jit(pc.name.replace(" ", "_")))
-            per_constraint.append(fn.map(n)(X, W, ca.DM(R)))
+            per_constraint.append(fn.map(n)(X, W, R))
         return [[ca.vec(C[:, k * points:(k + 1) * points]) for C in per_constraint]
                 for k in range(n // points)]
 
@@ -291,7 +362,7 @@ class TranscribedOCP:
         """Each path constraint at every node: ``[node][constraint]``."""
         Xm = ca.horzcat(*self.X)
         Wm = ca.horzcat(*self.W, self.W[-1])
-        return self._path_values(Xm, Wm, self.model.sample_signal(self.model.node_times()))
+        return self._path_values(Xm, Wm, self.model.node_times())
 
     def _build(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -327,6 +398,7 @@ class TranscribedOCP:
         """The unscaled objective and the rows g at variable values given in creation order."""
         args = [ca.DM(np.asarray(v, dtype=float).reshape(var.shape, order="F"))
                 for var, v in zip(self._order, values, strict=True)]
+        args += [ca.DM(self._param_values[id(p)]) for p in self._params]
         f, g = self._eval(*args)
         return float(f), np.asarray(g, dtype=float).ravel()
 
@@ -382,7 +454,8 @@ class TranscribedOCP:
             return {}
         N = self.model.intervals
         wn = np.vstack([w, w[-1:]])
-        res = fn.map(N + 1)(ca.DM(x.T), ca.DM(wn.T), ca.DM(self._r_nodes))
+        r_nodes = self.model.sample_signal(self.t + self.t0)
+        res = fn.map(N + 1)(ca.DM(x.T), ca.DM(wn.T), ca.DM(r_nodes))
         res = res if isinstance(res, tuple) else (res,)
         return {fn.name_out(i): np.asarray(v, dtype=float).T for i, v in enumerate(res)}
 

@@ -1,8 +1,9 @@
 """The ``spraybench ocp`` command group: full nonlinear optimal control of the robot.
 
 ``ocp transfer`` solves problem 1 (from rest at q_d(0) onto the reference at T) and compares
-it with the law on the same index. The group is a parser of its own so that ``ocp paint
-SCENARIO`` (problem 2) can be added next to it.
+it with the law on the same index; ``ocp mpc`` runs problem 3 (receding horizon) offline. The
+group is a parser of its own so that ``ocp paint SCENARIO`` (problem 2) can be added next to
+them.
 
 A failed solve prints the solver's status and the largest violated constraint (name, stage,
 time) — as JSON too with ``--json`` — and exits with code 3; contradictory inputs exit with 2
@@ -150,6 +151,39 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_mpc(args: argparse.Namespace) -> int:
+    """Run the receding-horizon NMPC and the law with the same fixed time-to-go."""
+    from ocp.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
+
+    robot = load_robot(args.robot)
+    ref = default_reference()
+    limits = args.torque_limits
+    if isinstance(limits, str):
+        limits = binding_limits_for_run(robot, ref, args.horizon, args.duration)
+    cfg = MPCConfig(horizon_s=args.horizon, intervals=args.N, duration_s=args.duration,
+                    torque_limits=limits, solver=args.solver)
+    rep = run_mpc(robot, ref, cfg).summary()
+    law = receding_law(robot, ref, horizon_s=args.horizon, duration_s=args.duration,
+                       torque_limits=limits)
+    rep["status"] = "success"
+    rep["law"] = {k: v for k, v in law.items() if k not in ("t", "e", "tau", "u")}
+    rep["torque_limits_Nm"] = limits
+    if args.json:
+        print_json(rep)
+        return 0
+    print(f"receding horizon over {args.duration:g} s of '{ref.name}': T = {args.horizon:g} s, "
+          f"re-planned every {rep['period_s'] * 1e3:g} ms with {args.solver}")
+    print(f"  NMPC  {rep['solves']} solves, {rep['time_per_solve_mean_s'] * 1e3:.2f} ms mean, "
+          f"{rep['time_per_solve_max_s'] * 1e3:.2f} ms max, {rep['iterations_mean']:.1f} it "
+          "mean")
+    for name, r in (("NMPC", rep), ("law ", rep["law"])):
+        print(f"  {name}  max |e| {r['max_tracking_error_rad']:.4g} rad, final |e| "
+              f"{r['final_tracking_error_rad']:.3g} rad, ∫uᵀu {r['energy_u']:.6g}, peak |tau| "
+              + " ".join(f"{v:.4g}" for v in r["peak_torque_Nm"])
+              + f", limit excess {r['max_torque_limit_excess_Nm']:.3g} N m")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``ocp`` command group."""
     group = sub.add_parser(
@@ -206,5 +240,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_common(p)
     p.set_defaults(func=cmd_transfer)
 
+    p = ocp_sub.add_parser(
+        "mpc", help="problem 3: the law's fixed time-to-go against a nonlinear MPC (offline)",
+        description="Run the seed's start-up under a receding-horizon nonlinear MPC (the "
+                    "terminal OCP over [t, t + T] on the full robot, re-solved every T/N) and "
+                    "under the law with the same fixed time-to-go T; report tracking, energy, "
+                    "torques and the time per solve.")
+    p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
+    p.add_argument("--horizon", type=positive_float("--horizon"), default=0.3, metavar="T",
+                   help="time-to-go T [s] (default 0.3)")
+    p.add_argument("--N", type=positive_int("--N"), default=15,
+                   help="intervals per OCP; the period is T/N (default 15)")
+    p.add_argument("--duration", type=positive_float("--duration"), default=1.5,
+                   help="run length [s] (default 1.5)")
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=None, metavar="LIMITS",
+                   help="'none' (default), 'binding' (the transfer's binding set, raised to "
+                        "1.1x the reference's own torque over the run), one or six [N m]")
+    add_common(p)
+    p.set_defaults(func=cmd_mpc)
 
-__all__ = ["cmd_transfer", "register", "transfer_config"]
+
+__all__ = ["cmd_mpc", "cmd_transfer", "register", "transfer_config"]
