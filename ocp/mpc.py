@@ -290,4 +290,5 @@ def receding_law_closed_form(reference: JointTrajectory, horizon_s: float, t: np
     return edot0 / wd * np.exp(-law.zeta * law.omega_n * ts) * np.sin(wd * ts)
 
 
-__all__ = ["MPCConfig", "MPCResult", "binding_limits_for_run", "receding_law", "receding_law_closed_form", "run_mpc"]
+__all__ = ["MPCConfig", "MPCResult", "binding_limits_for_run", "receding_law",
+           "receding_law_closed_form", "run_mpc"]

@@ -50,12 +50,12 @@ def configure(ocp: TranscribedOCP, solver: str = "ipopt",
     """
     opts = options or SolverOptions()
     key = (solver, repr(opts))
-    if getattr(ocp, "_solver_key", None) == key:
+    if ocp.solver_key == key:
         return False
     adapter = get_solver(solver)
     adapter.configure(ocp.opti, expand=ocp.options.evaluation == "sx-vm", options=opts)
-    ocp._solver_key = key  # type: ignore[attr-defined]
-    ocp._adapter = adapter  # type: ignore[attr-defined]
+    ocp.solver_key = key
+    ocp.adapter = adapter
     return True
 
 
@@ -79,7 +79,7 @@ def solve(ocp: TranscribedOCP, guess: Guess, solver: str = "ipopt",
         InputError: unknown solver or a guess of the wrong shape.
     """
     fresh = configure(ocp, solver, options)
-    adapter: SolverAdapter = ocp._adapter  # type: ignore[attr-defined]
+    adapter: SolverAdapter = ocp.adapter
     ocp.set_initial(guess)
     t0 = time.perf_counter()
     error = ""

@@ -196,6 +196,8 @@ class TranscribedOCP:
         self._params: list[ca.MX] = []
         self._param_values: dict[int, np.ndarray] = {}
         self._boundary: dict[str, tuple[ca.MX, int]] = {}  # which -> (parameter, block index)
+        self.solver_key: tuple[str, str] | None = None  # the configured backend and options
+        self.adapter: Any = None  # its adapter (ocp.solvers.base.SolverAdapter)
         self.objective: ca.MX = ca.MX(0)
         self._build()
         self.opti.minimize(self.objective, self.scaling.cost)
