@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -160,7 +161,7 @@ class SimResult:
         """Controller period [s]."""
         return 1.0 / self.config.rate_hz
 
-    def metrics(self) -> dict[str, object]:
+    def metrics(self) -> dict[str, Any]:
         """The summary numbers of ``spraybench simulate --json``.
 
         ``energy_J`` is the actuators' positive mechanical work ∫ Σ max(τᵢ q̇ᵢ, 0) dt (no

@@ -138,8 +138,57 @@ def bench_dynamics(n_states: int = 2000, quick: bool = False) -> list[BenchRow]:
     return rows
 
 
-#: Benchmark groups, run in this order. Other modules append theirs.
-GROUPS: dict[str, Callable[..., list[BenchRow]]] = {"dynamics": bench_dynamics}
+def _reaching_motion(duration: float):  # type: ignore[no-untyped-def]
+    from models.trajectory import PolynomialTrajectory
+
+    c = np.zeros((4, 6))
+    c[0] = [0.3, 0.8, -1.2, 0.4, 1.0, 0.2]
+    c[1] = [0.2, -0.1, 0.15, 0.3, -0.2, 0.25]
+    c[2] = [-0.02, 0.01, 0.004, -0.02, 0.02, 0.01]
+    c[3] = [0.0005, -0.0005, 0.0002, 0.0005, -0.001, 0.0005]
+    return PolynomialTrajectory("reaching", c, duration)
+
+
+def bench_simulation(quick: bool = False) -> list[BenchRow]:
+    """Closed loop: 10 s of the seed robot at 1 kHz with RK4, and the updating policies."""
+    from models import load_robot
+    from ocp.simulate import SimConfig, Simulator
+
+    robot = load_robot()
+    traj = _reaching_motion(10.0)
+    sims = {
+        "every-step, generated C": Simulator(robot, SimConfig(horizon_s=0.05)),
+        "every-step, CasADi VM": Simulator(robot, SimConfig(horizon_s=0.05, codegen=False)),
+        "strata, generated C": Simulator(robot, SimConfig(horizon_s=0.05, policy="strata")),
+        "period 0.1 s, generated C": Simulator(robot, SimConfig(horizon_s=0.05, policy="period",
+                                                               period_s=0.1)),
+    }
+    runs = {k: s.run(traj) for k, s in sims.items()}
+    # interleaved rounds; the figure is the closed loop's own wall time (SimResult.wall_s),
+    # which excludes sampling the reference and post-processing
+    walls: dict[str, list[float]] = {k: [] for k in sims}
+    for _ in range(3 if quick else 7):
+        for k, s in sims.items():
+            walls[k].append(s.run(traj).wall_s)
+    times = {k: median(v) for k, v in walls.items()}
+    ref = times["every-step, generated C"]
+    rows = []
+    for k, wall in times.items():
+        m = runs[k].metrics()
+        rows.append(BenchRow(
+            group="simulation", case="10 s at 1 kHz, RK4, seed robot", implementation=k,
+            value=wall, unit="s wall", ratio=None if k.startswith("every-step, generated")
+            else wall / ref,
+            note=f"real-time factor {10.0 / wall:.0f}x; {m['model_updates']} model updates; "
+                 f"max |e| {m['max_position_error_rad']:.2e} rad"))
+    return rows
+
+
+#: Benchmark groups, run in this order.
+GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
+    "dynamics": bench_dynamics,
+    "simulation": bench_simulation,
+}
 
 
 def machine_line() -> str:
