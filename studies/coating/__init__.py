@@ -1,0 +1,19 @@
+"""Coating studies: paint deposition on the seed's plate and the spray rules of its chapter II.
+
+Each module exposes ``run(out_dir, *, quick=False) -> StudyResult``:
+
+* :mod:`studies.coating.overlap`: the CV of an infinite raster against the pass overlap;
+* :mod:`studies.coating.arcing`: the seed's "arcing 45° wastes 65 % of the paint";
+* :mod:`studies.coating.sensitivity`: film against standoff and speed errors;
+* :mod:`studies.coating.plate`: the seed's 3-pass plate, ideally executed.
+"""
+
+from __future__ import annotations
+
+#: Study modules, in report order.
+STUDY_MODULES: tuple[str, ...] = (
+    "studies.coating.overlap",
+    "studies.coating.arcing",
+    "studies.coating.sensitivity",
+    "studies.coating.plate",
+)
