@@ -16,6 +16,7 @@ from studies.cli.common import OneLineArgumentParser, run_guarded
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "studies.cli.robot_cmd",
+    "studies.cli.coat_cmd",
 )
 
 

@@ -1,0 +1,168 @@
+"""Coating subcommands: ``coat overlap`` and ``coat plate`` (a subcommand group).
+
+``spraybench coat overlap --beta B`` finds the overlap (5–50 %) that minimises the film CV
+of an infinite raster of identical straight passes; ``spraybench coat plate --source ideal``
+coats the seed's plate and writes a heat map. Sources other than ``ideal`` (the robot's
+reference, closed-loop and OCP trajectories) are wired by the trajectory studies.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+from models.coating import CoatingResult
+from models.exceptions import InputError
+from models.raster import RasterSpec, pass_spacing
+from models.spray_gun import SEED_HALF_ANGLE, SprayGun
+from studies.cli.common import add_common, positive_float, positive_int, print_json
+
+#: Sources of gun-pose histories for ``coat plate``; only ``ideal`` is wired here.
+PLATE_SOURCES: tuple[str, ...] = ("ideal", "reference", "closed-loop", "ocp")
+ML_MIN = 1e-6 / 60.0  # 1 mL/min in m^3/s
+
+
+#: Which CLI option sets which :class:`SprayGun` field (for one-line errors).
+GUN_OPTIONS = {"spray gun beta": "--beta", "spray gun half_angle": "--half-angle-deg",
+               "spray gun standoff": "--standoff", "spray gun flow_rate": "--flow-ml-min"}
+
+
+def _gun(args: argparse.Namespace) -> SprayGun:
+    """The gun from the shared options (validated by :class:`SprayGun`)."""
+    try:
+        return SprayGun(beta=args.beta, half_angle=math.radians(args.half_angle_deg),
+                        standoff=args.standoff, flow_rate=args.flow_ml_min * ML_MIN)
+    except InputError as err:
+        option = GUN_OPTIONS.get(err.where)
+        if option is None:
+            raise
+        raise InputError(f"coat {args.coat_command} {option}", err.reason) from err
+
+
+def _add_gun_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--beta", type=positive_float("--beta"), default=1.5,
+                   help="beta-pattern exponent β > 0 (1 = uniform disc, 1.5 = parabolic "
+                        "cross profile; default 1.5)")
+    p.add_argument("--standoff", type=positive_float("--standoff"), default=0.20,
+                   help="nominal standoff [m] (default 0.20)")
+    p.add_argument("--half-angle-deg", type=float, default=math.degrees(SEED_HALF_ANGLE),
+                   help="cone half-angle in (0, 90) [deg] (default 36.87: a 30 cm pattern "
+                        "at 0.20 m, the seed's spray width)")
+    p.add_argument("--flow-ml-min", type=positive_float("--flow-ml-min"), default=120.0,
+                   help="solids volume flow [mL/min] (default 120 = 2e-6 m^3/s)")
+
+
+def cmd_overlap(args: argparse.Namespace) -> int:
+    """Optimal overlap of an infinite raster for one β."""
+    from studies.coating.overlap import overlap_summary
+
+    gun = _gun(args)
+    out = overlap_summary(gun.beta, samples=args.samples)
+    out["pattern_width_m"] = gun.width
+    out["pass_spacing_at_optimum_m"] = (1.0 - out["optimal_overlap"]) * gun.width
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"infinite raster, β = {gun.beta:g}, W = {gun.width:.3f} m "
+          "(overlap: spacing d = (1 − overlap)·W)")
+    bound = " (on the 50 % bound)" if out["optimum_on_bound"] else ""
+    print(f"  optimal overlap in 5–50 %: {out['optimal_overlap']:.4f}{bound}, "
+          f"CV {out['cv_at_optimum']:.5f}")
+    print(f"  50 % rule of thumb:        CV {out['cv_at_50pct']:.5f}")
+    print(f"  pass spacing at optimum:   {out['pass_spacing_at_optimum_m']:.4f} m")
+    return 0
+
+
+def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
+    if args.source != "ideal":
+        raise InputError(f"coat plate --source {args.source}",
+                         "this source is not wired yet (it needs the trajectory studies); "
+                         "use --source ideal")
+    from studies.coating.plate import coat_ideal, seed_plate
+
+    plate = seed_plate(args.resolution_mm / 1000.0)
+    return coat_ideal(plate, gun, n_passes=args.passes, overlap=args.overlap,
+                      speed=args.speed)
+
+
+def cmd_plate(args: argparse.Namespace) -> int:
+    """Coat the seed's plate and write a heat map."""
+    if not (0.0 <= args.overlap < 1.0):
+        raise InputError("coat plate --overlap", f"must lie in [0, 1), got {args.overlap}")
+    if not (0.5 <= args.resolution_mm <= 50.0):
+        raise InputError("coat plate --resolution-mm",
+                         f"must lie in [0.5, 50] mm, got {args.resolution_mm}")
+    gun = _gun(args)
+    t0 = time.perf_counter()
+    result = _plate_result(args, gun)
+    wall = time.perf_counter() - t0
+    from studies.coating.plots import plot_thickness_map
+
+    png = Path(args.out) / f"coat_plate_{args.source}.png"
+    plot_thickness_map(result, png, title=f"Seed plate, source '{args.source}'")
+    m = result.metrics
+    out = {"source": args.source, **m.as_dict(), "wall_s": wall, "heatmap_png": str(png),
+           "beta": gun.beta, "standoff_m": gun.standoff, "pattern_width_m": gun.width,
+           "passes": args.passes, "overlap": args.overlap,
+           "pass_spacing_m": pass_spacing(gun, RasterSpec(overlap=args.overlap)),
+           "speed_m_s": args.speed, "resolution_mm": args.resolution_mm,
+           "n_samples": result.surface.n_samples, "n_gun_samples": result.history.n_samples}
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"seed plate 30 x 50 cm, source '{args.source}': {args.passes} passes, "
+          f"{args.overlap:.0%} overlap, {args.speed:g} m/s, {args.resolution_mm:g} mm grid")
+    print(f"  film over the part:  mean {out['thickness_mean_um']:.2f} µm, "
+          f"CV {out['thickness_cv']:.4f}, min {out['thickness_min_um']:.2f}, "
+          f"max {out['thickness_max_um']:.2f} µm")
+    print(f"  interior:            mean {out['interior_thickness_mean_um']:.2f} µm, "
+          f"CV {out['interior_thickness_cv']:.4f}")
+    print(f"  overspray {out['overspray_fraction']:.1%}, transfer efficiency "
+          f"{out['transfer_efficiency']:.1%}, mass-balance residual "
+          f"{out['mass_balance_residual']:.1e}")
+    print(f"  heat map: {png}  ({wall:.2f} s)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register the ``coat`` subcommand group."""
+    coat = sub.add_parser("coat", help="paint deposition: overlap and plate coating",
+                          description="Paint deposition model: film thickness, uniformity "
+                                      "and overspray of spray-gun motions.")
+    coat_sub = coat.add_subparsers(dest="coat_command", metavar="WHAT")
+    coat.set_defaults(func=lambda args: coat.print_help() or 0)
+
+    p = coat_sub.add_parser(
+        "overlap", help="optimal pass overlap of an infinite raster",
+        description="Overlap in 5–50 % minimising the film CV of an infinite raster of "
+                    "identical straight passes (perpendicular gun, constant speed and "
+                    "standoff). Overlap is defined on the full pattern width W = 2R: pass "
+                    "spacing d = (1 - overlap) W.")
+    _add_gun_options(p)
+    p.add_argument("--samples", type=positive_int("--samples"), default=512,
+                   help="quadrature nodes per raster period (default 512)")
+    add_common(p, robot=False)
+    p.set_defaults(func=cmd_overlap)
+
+    p = coat_sub.add_parser(
+        "plate", help="coat the seed's 30 x 50 cm plate and write a heat map",
+        description="Film thickness map, uniformity and paint budget of the seed's plate. "
+                    "Only --source ideal (the ideal raster) is available until the robot's "
+                    "trajectories are wired.")
+    p.add_argument("--source", choices=PLATE_SOURCES, default="ideal",
+                   help="gun-pose history to coat (default ideal)")
+    _add_gun_options(p)
+    p.add_argument("--passes", type=positive_int("--passes"), default=3,
+                   help="passes of the ideal raster (default 3, the seed's)")
+    p.add_argument("--overlap", type=float, default=0.5,
+                   help="overlap fraction of W of the ideal raster (default 0.5)")
+    p.add_argument("--speed", type=positive_float("--speed"), default=0.5,
+                   help="gun speed [m/s] (default 0.5, the seed's)")
+    p.add_argument("--resolution-mm", type=float, default=2.0,
+                   help="plate grid cell [mm] (default 2)")
+    p.add_argument("--out", metavar="DIR", default=".",
+                   help="directory of the heat map coat_plate_<source>.png (default .)")
+    add_common(p, robot=False)
+    p.set_defaults(func=cmd_plate)
