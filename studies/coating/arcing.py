@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 from models.coating import CoatingResult, coat_plate
 from models.deposition import plane_capture_fractions
@@ -73,7 +74,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                                                       ("run-out R", gun.radius))
     passes_list = (3,) if quick else (1, 3)
     angles = (0.0, 45.0) if quick else ANGLES_DEG
-    rows = []
+    rows: list[list[Any]] = []
     results: dict[tuple[str, int, float], CoatingResult] = {}
     for stroke, run_out in strokes:
         length = plate.size_u + 2.0 * run_out
@@ -153,7 +154,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     figures.append(Figure(f"{NAME}_capture.png", "Fraction of the instantaneous spray that "
                           "lands on the part as the nozzle moves along the stroke."))
 
-    def row(stroke: str, passes: int, ang: float) -> list:
+    def row(stroke: str, passes: int, ang: float) -> list[Any]:
         for rr in rows:
             if rr[0] == stroke and rr[1] == passes and rr[2] == ang:
                 return rr

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def coat_ideal(plate: RectangularPlate, gun: SprayGun, *, n_passes: int = 3,
     return coat_plate(hist, plate, gun)
 
 
-def _metric_row(label: str, r: CoatingResult) -> list:
+def _metric_row(label: str, r: CoatingResult) -> list[Any]:
     m = r.metrics
     return [label, m.part.mean * 1e6, m.part.cv, m.part.min * 1e6, m.part.max * 1e6,
             m.interior.mean * 1e6, m.interior.cv, m.overspray_fraction,
