@@ -43,7 +43,7 @@ from models.spray_gun import SprayGun
 from models.surface import RectangularPlate, SurfaceSamples
 
 #: Gauss nodes of the plate's ray budget (see :func:`models.spray_gun.pattern_fraction`).
-RAY_NODES = 12
+RAY_NODES = 24
 
 
 @dataclass(frozen=True)

@@ -138,7 +138,7 @@ def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun) 
 
 
 def plane_capture_fractions(history: GunHistory, plate: RectangularPlate, gun: SprayGun, *,
-                            nodes: int = 12) -> tuple[np.ndarray, np.ndarray]:
+                            nodes: int = 24) -> tuple[np.ndarray, np.ndarray]:
     """Fraction of each pose's emitted paint whose rays land on the part / the sampled region.
 
     The part's rectangle and the rectangle of part plus margin, together with "the ray

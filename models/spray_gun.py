@@ -412,6 +412,10 @@ def pattern_quadrature(gun: SprayGun, n: int) -> tuple[np.ndarray, np.ndarray, n
     return math.tan(gun.half_angle) * s1, math.tan(gun.half_angle2) * s2, w
 
 
+#: Equal φ pieces the outer integral of :func:`pattern_fraction` starts from.
+FIXED_PIECES = 4
+
+
 def _breakpoints(c: np.ndarray) -> np.ndarray:
     """Breakpoints (M, B) in s1 where the half-plane integrand may lose smoothness.
 
@@ -439,7 +443,7 @@ def _breakpoints(c: np.ndarray) -> np.ndarray:
     return np.where(np.abs(out) < 1.0, out, np.nan)
 
 
-def pattern_fraction(gun: SprayGun, constraints: np.ndarray, *, nodes: int = 12
+def pattern_fraction(gun: SprayGun, constraints: np.ndarray, *, nodes: int = 24
                      ) -> np.ndarray:
     """Fraction of the emitted paint whose rays satisfy linear constraints.
 
@@ -451,8 +455,10 @@ def pattern_fraction(gun: SprayGun, constraints: np.ndarray, *, nodes: int = 12
     the double-beta density is the regularised incomplete beta function, exactly. The outer
     integral, over ``s1 = sin φ`` with weight ``cos^(2β1) φ``, is split at every polygon
     vertex and every crossing of a constraint line with the unit circle, where the integrand
-    loses smoothness; Gauss–Legendre on each smooth piece then converges spectrally. Poses
-    whose constraint lines all miss the unit disc are decided at the pattern centre.
+    loses smoothness; each piece is mapped by the sine transformation
+    ``ψ(t) = t − sin(2πt)/(2π)`` (flattening the power-law behaviour at its ends) before
+    Gauss–Legendre. Poses whose constraint lines all miss the unit disc are decided at the
+    pattern centre.
 
     Args:
         gun: the gun.
@@ -472,16 +478,24 @@ def pattern_fraction(gun: SprayGun, constraints: np.ndarray, *, nodes: int = 12
     if not split.any():
         return out
     c = c[split]
-    brk = _breakpoints(c)
     m_poses = c.shape[0]
+    # Fixed extra breakpoints keep every piece shorter than π/FIXED_PIECES in φ.
+    fixed = np.sin(np.linspace(-np.pi / 2, np.pi / 2, FIXED_PIECES + 1)[1:-1])
+    brk = np.concatenate([_breakpoints(c), np.broadcast_to(fixed, (m_poses, len(fixed)))],
+                         axis=1)
     n_brk = max(1, int(np.isfinite(brk).sum(axis=1).max()))
     brk = np.sort(np.where(np.isfinite(brk), brk, -1.0), axis=1)[:, brk.shape[1] - n_brk:]
     phi = np.arcsin(np.concatenate(
         [np.full((m_poses, 1), -1.0), brk, np.full((m_poses, 1), 1.0)], axis=1))
     xg, wg = np.polynomial.legendre.leggauss(nodes)
+    tg = 0.5 * (xg + 1.0)
+    # Sine transformation of each piece: it flattens the (distance)^β2 behaviour of the
+    # inner integral where a line enters the disc, so Gauss–Legendre converges fast.
+    psi = tg - np.sin(2.0 * np.pi * tg) / (2.0 * np.pi)
+    dpsi = 0.5 * wg * (1.0 - np.cos(2.0 * np.pi * tg))
     a, b = phi[:, :-1, None], phi[:, 1:, None]  # (M, P, 1) pieces
-    ph = 0.5 * (a + b) + 0.5 * (b - a) * xg  # (M, P, n)
-    w = 0.5 * (b - a) * wg * np.cos(ph) ** (2.0 * gun.beta)
+    ph = a + (b - a) * psi  # (M, P, n)
+    w = (b - a) * dpsi * np.cos(ph) ** (2.0 * gun.beta)
     s1 = np.sin(ph).reshape(m_poses, 1, -1)
     r = np.cos(ph).reshape(m_poses, 1, -1)
     k = c[:, :, None, 0] + c[:, :, None, 1] * s1  # (M, J, P·n)

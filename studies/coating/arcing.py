@@ -61,14 +61,14 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: 3 passes edge to edge at 0° and 45° only, on an 8 mm grid.
+        quick: 3 passes edge to edge at 0° and 45° only, on a 10 mm grid.
 
     Returns:
         The study result.
     """
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
-    res = 0.008 if quick else 0.004
+    res = 0.01 if quick else 0.004
     plate = RectangularPlate(resolution=res)
     strokes = (("edge to edge", 0.0),) if quick else (("edge to edge", 0.0),
                                                       ("run-out R", gun.radius))
@@ -105,9 +105,9 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "along-stroke columns use the film averaged across the interior rows."))
 
     panel_rows = []
-    lengths = (0.5, 2.0) if quick else (0.5, 1.0, 2.0, 4.0)
+    lengths = (2.0,) if quick else (0.5, 1.0, 2.0, 4.0)
     for size_u in lengths:
-        big = RectangularPlate(size_u=size_u, resolution=0.008 if quick else 0.004)
+        big = RectangularPlate(size_u=size_u, resolution=0.016 if quick else 0.004)
         te = {}
         for ang in (0.0, 45.0):
             r = _coat(big, gun, passes=3, run_out=(0.5 - size_u) / 2.0, arc_deg=ang)

@@ -149,7 +149,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                   ref_rows, digits=8,
                   note="The period quadrature splits at the pass edges (models/overlap.py).")
 
-    levels = ((0.004, 0.0015),) if quick else ((0.004, 0.0015), (0.002, 0.00075),
+    levels = ((0.008, 0.003),) if quick else ((0.004, 0.0015), (0.002, 0.00075),
                                                 (0.001, 0.000375))
     cases = ((1.5, optima[1.5].overlap),) if quick else (
         (1.5, optima[1.5].overlap), (1.5, 0.5), (2.0, optima[2.0].overlap))
@@ -174,8 +174,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     opt2d_rows = []
     coarse = np.array([0.20, 0.25, 0.30, 0.35, 0.40])
     if quick:
-        o2d, _ = optimum_from_2d(1.5, coarse[1:4], 0.004)
-        opt2d_rows.append([1.5, 4.0, 1.5, "0.25–0.35 step 0.05", o2d, optima[1.5].overlap])
+        o2d, _ = optimum_from_2d(1.5, coarse[1:4], 0.008, max_step=0.003)
+        opt2d_rows.append([1.5, 8.0, 3.0, "0.25–0.35 step 0.05", o2d, optima[1.5].overlap])
     else:
         o_c, cvs = optimum_from_2d(1.5, coarse, 0.004)
         centre = float(coarse[int(np.argmin(cvs))])

@@ -76,14 +76,14 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: a 6 mm grid instead of 2 mm and a shorter refinement.
+        quick: a 10 mm grid instead of 2 mm and a shorter refinement.
 
     Returns:
         The study result.
     """
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
-    res = 0.006 if quick else 0.002
+    res = 0.01 if quick else 0.002
     plate = seed_plate(res)
     base = coat_ideal(plate, gun)
     plot_thickness_map(base, fig_dir / f"{NAME}_ideal.png",
@@ -110,7 +110,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                        title="Fan pattern rolled 90° (major axis along the stroke)")
 
     ref_rows = []
-    for cell in ((0.012, 0.006) if quick else (0.008, 0.004, 0.002, 0.001)):
+    for cell in ((0.02, 0.01) if quick else (0.008, 0.004, 0.002, 0.001)):
         r = base if cell == res else coat_ideal(seed_plate(cell), gun)
         m = r.metrics
         ref_rows.append([cell * 1000, m.part.mean * 1e6, m.part.cv, m.interior.cv,

@@ -121,14 +121,14 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: fewer cases on an 8 mm grid.
+        quick: fewer cases on a 10 mm grid.
 
     Returns:
         The study result.
     """
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
-    plate = RectangularPlate(resolution=0.008 if quick else 0.004)
+    plate = RectangularPlate(resolution=0.01 if quick else 0.004)
     nominal = coating_sensitivity(plate=plate, gun=gun)
     m0 = nominal.metrics
     d = pass_spacing(gun, RasterSpec())
@@ -140,7 +140,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     best = RasterSpec(overlap=round(opt.overlap, 3))
     d_best = pass_spacing(gun, best)
     rows_h = []
-    for dh_mm in pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0), (-25.0, 0.0, 25.0)):
+    for dh_mm in pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0), (0.0, 25.0)):
         m = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun).metrics
         mb = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, raster=best).metrics
         w_eff = 2.0 * (gun.standoff + dh_mm / 1000) * math.tan(gun.half_angle)
@@ -165,7 +165,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "signs raise the CV."))
 
     rows_r = []
-    for amp_mm in pick((0.0, 5.0, 10.0, 20.0, 30.0), (0.0, 20.0)):
+    for amp_mm in pick((0.0, 5.0, 10.0, 20.0, 30.0), (20.0,)):
         m = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun).metrics
         mb = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun,
                                  raster=best).metrics
@@ -182,7 +182,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "the mean is nearly unchanged."))
 
     rows_v = []
-    for dv in pick((-0.2, -0.1, 0.0, 0.1, 0.2), (-0.2, 0.0, 0.2)):
+    for dv in pick((-0.2, -0.1, 0.0, 0.1, 0.2), (0.0, 0.2)):
         r = coating_sensitivity(speed_error=dv, plate=plate, gun=gun)
         m = r.metrics
         rows_v.append([dv, m.part.mean * 1e6, m.part.mean * (1.0 + dv) / m0.part.mean,
@@ -194,7 +194,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         note="The film scales as 1/speed: the third column is 1 and the CV does not move.")
 
     rows_s = []
-    lam_list = pick((0.05, 0.10, 0.20, 0.40), (0.10, 0.40))
+    lam_list = pick((0.05, 0.10, 0.20, 0.40), (0.40,))
     for lam in lam_list:
         for eps in pick((0.05, 0.10, 0.20), (0.10,)):
             r = coating_sensitivity(speed_error=eps, mode="ripple", wavelength=lam,
