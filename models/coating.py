@@ -18,8 +18,11 @@ two discretisations of the same integral; it converges to zero as the grid and t
 quadrature are refined.
 
 Film statistics are reported over the whole part and over the *interior* (the part minus
-the edge band of :class:`models.surface.RectangularPlate`), because a raster's first and
-last passes only half-coat the part edges. All statistics are area-weighted.
+the edge band of :class:`models.surface.RectangularPlate`), because the edges are where a
+raster's defects concentrate: strokes that stop at the part ends half-coat them, and outer
+passes that are not centred on the part's edges leave them thin (at 50 % overlap with
+passes centred on the edges, as in the seed's plate, a β = 1.5 pattern happens to coat the
+edge line exactly like a pass centre). All statistics are area-weighted.
 """
 
 from __future__ import annotations

@@ -7,9 +7,9 @@ deposited volume. Every sample is labelled:
 * ``on_part``: the part to be painted. Everything else is the *margin*, a band of the
   surrounding surface (or its extension) that catches overspray landing just outside the
   part. Paint that misses both is accounted separately (:mod:`models.coating`).
-* ``interior``: the part minus an edge band. The first and last passes of a raster cover
-  the part edges with half a pattern, so film statistics are reported both over the whole
-  part and over the interior.
+* ``interior``: the part minus an edge band. Raster defects concentrate at the part edges
+  (stroke ends, outer passes), so film statistics are reported both over the whole part and
+  over the interior.
 
 Three builders: :class:`RectangularPlate` (cell-centred grid, the seed's plate), and, for
 any other shape, :func:`parametric_surface` and :func:`triangulated_surface`.
