@@ -300,10 +300,19 @@ def coat_plate(history: GunHistory, plate: RectangularPlate, gun: SprayGun, *,
     hist = _prepare(history, gun, max_step)
     surface = plate.samples()
     thick = film_thickness(hist, surface, gun)
-    _, on_sampled = plane_capture_fractions(hist, plate, gun, nodes=ray_nodes)
     w = hist.time_weights()
+    sprayed = np.flatnonzero(w > 0.0)
+    if len(sprayed) >= 2:  # the ray budget only needs the poses that emit paint
+        e1 = None if hist.pattern_axes is None else hist.pattern_axes[sprayed]
+        emitting = GunHistory(times=hist.times[sprayed],
+                              nozzle_positions=hist.nozzle_positions[sprayed],
+                              axes=hist.axes[sprayed], pattern_axes=e1)
+        _, on_sampled = plane_capture_fractions(emitting, plate, gun, nodes=ray_nodes)
+        beyond = float(gun.flow_rate * (w[sprayed] @ (1.0 - on_sampled)))
+    else:
+        _, on_sampled = plane_capture_fractions(hist, plate, gun, nodes=ray_nodes)
+        beyond = float(gun.flow_rate * (w @ (1.0 - on_sampled)))
     emitted = emitted_volume(hist, gun)
-    beyond = float(gun.flow_rate * (w @ (1.0 - on_sampled)))
     metrics = coating_metrics(thick, surface, emitted, beyond=beyond)
     return CoatingResult(surface=surface, thickness=thick, metrics=metrics, history=hist,
                          wall_s=time.perf_counter() - t0)

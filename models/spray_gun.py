@@ -471,22 +471,51 @@ def pattern_fraction(gun: SprayGun, constraints: np.ndarray, *, nodes: int = 24
     c = np.asarray(constraints, dtype=float)
     if c.ndim != 3 or c.shape[2] != 3:
         raise InputError("pattern fraction", f"constraints must be (M, J, 3), got {c.shape}")
-    # A pose none of whose lines meets the open unit disc is decided at the pattern centre:
-    # each half-plane then holds all of the disc or none of it.
-    split = np.any(c[:, :, 0] ** 2 < c[:, :, 1] ** 2 + c[:, :, 2] ** 2, axis=1)
-    out = np.where(np.all(c[:, :, 0] >= 0.0, axis=1), 1.0, 0.0)
-    if not split.any():
+    # A line that misses the open unit disc keeps all of it (drop the line) or none of it
+    # (the fraction is 0); poses left without a cutting line are then decided at once.
+    cuts = c[:, :, 0] ** 2 < c[:, :, 1] ** 2 + c[:, :, 2] ** 2
+    empty = np.any(~cuts & (c[:, :, 0] < 0.0), axis=1)
+    out = np.where(empty, 0.0, 1.0)
+    todo = ~empty & cuts.any(axis=1)
+    if not todo.any():
         return out
-    c = c[split]
+    c = np.where(cuts[:, :, None], c, np.array([1.0, 0.0, 0.0]))[todo]
+    brk = _breakpoints(c)
+    count = np.isfinite(brk).sum(axis=1)
+    frac = np.empty(len(c))
+    for n_brk in np.unique(count):  # group poses by their number of pieces
+        sel = count == n_brk
+        frac[sel] = _fraction_pieces(gun, c[sel], brk[sel], int(n_brk), nodes)
+    out[todo] = frac
+    return out
+
+
+def _symmetric_beta_cdf(b: float, v: np.ndarray) -> np.ndarray:
+    """CDF on [−1, 1] of the density ∝ (1 − v²)^(b−1), closed forms for common b."""
+    v = np.clip(v, -1.0, 1.0)
+    if b == 1.0:
+        return np.asarray(0.5 * (v + 1.0))
+    if b == 1.5:
+        return np.asarray(0.5 + (v * np.sqrt(1.0 - v * v) + np.arcsin(v)) / np.pi)
+    if b == 2.0:
+        return np.asarray(0.5 + 0.25 * v * (3.0 - v * v))
+    if b == 3.0:
+        v2 = v * v
+        return np.asarray(0.5 + (15.0 / 16.0) * v * (1.0 - v2 * (2.0 / 3.0 - v2 / 5.0)))
+    return np.asarray(special.betainc(b, b, 0.5 * (v + 1.0)))
+
+
+def _fraction_pieces(gun: SprayGun, c: np.ndarray, brk: np.ndarray, n_brk: int,
+                     nodes: int) -> np.ndarray:
+    """The outer quadrature of :func:`pattern_fraction` for poses with ``n_brk`` breakpoints."""
     m_poses = c.shape[0]
     # Fixed extra breakpoints keep every piece shorter than π/FIXED_PIECES in φ.
     fixed = np.sin(np.linspace(-np.pi / 2, np.pi / 2, FIXED_PIECES + 1)[1:-1])
-    brk = np.concatenate([_breakpoints(c), np.broadcast_to(fixed, (m_poses, len(fixed)))],
-                         axis=1)
-    n_brk = max(1, int(np.isfinite(brk).sum(axis=1).max()))
-    brk = np.sort(np.where(np.isfinite(brk), brk, -1.0), axis=1)[:, brk.shape[1] - n_brk:]
-    phi = np.arcsin(np.concatenate(
-        [np.full((m_poses, 1), -1.0), brk, np.full((m_poses, 1), 1.0)], axis=1))
+    inner_brk = np.sort(np.where(np.isfinite(brk), brk, -1.0), axis=1)[:, brk.shape[1] - n_brk:]
+    edges = np.sort(np.concatenate([np.full((m_poses, 1), -1.0), inner_brk,
+                                    np.broadcast_to(fixed, (m_poses, len(fixed))),
+                                    np.full((m_poses, 1), 1.0)], axis=1), axis=1)
+    phi = np.arcsin(edges)
     xg, wg = np.polynomial.legendre.leggauss(nodes)
     tg = 0.5 * (xg + 1.0)
     # Sine transformation of each piece: it flattens the (distance)^β2 behaviour of the
@@ -508,11 +537,6 @@ def pattern_fraction(gun: SprayGun, constraints: np.ndarray, *, nodes: int = 24
     lo = np.where(never, np.inf, lo).max(axis=1)
     hi = hi.min(axis=1)
     b2 = gun.beta2
-
-    def cdf(v: np.ndarray) -> np.ndarray:
-        return np.asarray(special.betainc(b2, b2, np.clip(0.5 * (v + 1.0), 0.0, 1.0)))
-
-    inner = np.where(hi > lo, cdf(hi) - cdf(lo), 0.0)
+    inner = np.where(hi > lo, _symmetric_beta_cdf(b2, hi) - _symmetric_beta_cdf(b2, lo), 0.0)
     total = float(special.beta(0.5, gun.beta + 0.5))
-    out[split] = np.einsum("mk,mk->m", inner, w.reshape(m_poses, -1)) / total
-    return out
+    return np.asarray(np.einsum("mk,mk->m", inner, w.reshape(m_poses, -1)) / total)

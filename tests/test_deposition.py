@@ -163,7 +163,7 @@ def test_film_scales_as_one_over_speed() -> None:
 
 def test_standoff_widens_the_pass_and_thins_its_centre() -> None:
     gun = SprayGun(beta=2.0)
-    y, near = cross_section(gun, single_pass(gun, standoff=0.2))
+    _, near = cross_section(gun, single_pass(gun, standoff=0.2))
     _, far = cross_section(gun, single_pass(gun, standoff=0.25))
     # Point source: the centre film falls as 1/h, the width grows as h, the paint stays.
     assert far.max() / near.max() == pytest.approx(0.2 / 0.25, rel=TOL["geometry"])

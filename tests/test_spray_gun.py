@@ -11,6 +11,7 @@ from scipy import special
 from models.exceptions import InputError
 from models.spray_gun import (
     SprayGun,
+    _symmetric_beta_cdf,
     deposition_rate,
     pass_profile,
     pattern_fraction,
@@ -151,7 +152,7 @@ def test_elliptical_pattern_needs_pattern_axes() -> None:
 
 def test_static_gun_standoff_and_tilt_move_the_footprint_as_expected() -> None:
     gun = SprayGun(beta=2.0)
-    pts, nrm, area = plane_samples(1.0, 0.004)
+    pts, nrm, _ = plane_samples(1.0, 0.004)
     axis = np.array([0.0, 0.0, -1.0])
     near = deposition_rate(gun, pts, nrm, np.array([0, 0, 0.2]), axis)
     far = deposition_rate(gun, pts, nrm, np.array([0, 0, 0.3]), axis)
@@ -220,3 +221,10 @@ def test_fraction_of_disjoint_or_containing_polygons() -> None:
     misses = np.array([[[-2.0, 1.0, 0.0]]])
     assert pattern_fraction(gun, contains)[0] == 1.0
     assert pattern_fraction(gun, misses)[0] == 0.0
+
+
+@pytest.mark.parametrize("b", [1.0, 1.5, 2.0, 3.0, 2.7])
+def test_closed_form_symmetric_beta_cdfs_match_betainc(b: float) -> None:
+    v = np.linspace(-1.0, 1.0, 41)
+    np.testing.assert_allclose(_symmetric_beta_cdf(b, v),
+                               special.betainc(b, b, 0.5 * (v + 1.0)), atol=1e-14)
