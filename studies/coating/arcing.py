@@ -51,9 +51,9 @@ def along_stroke(result: CoatingResult) -> tuple[float, float]:
 
 
 def _coat(plate: RectangularPlate, gun: SprayGun, *, passes: int, run_out: float,
-          arc_deg: float) -> CoatingResult:
+          arc_deg: float, max_step: float | None = None) -> CoatingResult:
     spec = RasterSpec(n_passes=passes, run_out=run_out, arc_angle=math.radians(arc_deg))
-    return coat_plate(raster_history(plate, gun, spec), plate, gun)
+    return coat_plate(raster_history(plate, gun, spec), plate, gun, max_step=max_step)
 
 
 def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
@@ -61,7 +61,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: 3 passes edge to edge at 0° and 45° only, on a 10 mm grid.
+        quick: 3 passes edge to edge at 0° and 45° only, on a 10 mm grid with a coarse
+            time step.
 
     Returns:
         The study result.
@@ -69,6 +70,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
     res = 0.01 if quick else 0.004
+    step = gun.radius / 25.0 if quick else None
     plate = RectangularPlate(resolution=res)
     strokes = (("edge to edge", 0.0),) if quick else (("edge to edge", 0.0),
                                                       ("run-out R", gun.radius))
@@ -81,7 +83,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         for passes in passes_list:
             te_par = float("nan")
             for ang in angles:
-                r = _coat(plate, gun, passes=passes, run_out=run_out, arc_deg=ang)
+                r = _coat(plate, gun, passes=passes, run_out=run_out, arc_deg=ang,
+                          max_step=step)
                 results[(stroke, passes, ang)] = r
                 m = r.metrics
                 if ang == 0.0:
@@ -110,7 +113,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         big = RectangularPlate(size_u=size_u, resolution=0.016 if quick else 0.004)
         te = {}
         for ang in (0.0, 45.0):
-            r = _coat(big, gun, passes=3, run_out=(0.5 - size_u) / 2.0, arc_deg=ang)
+            r = _coat(big, gun, passes=3, run_out=(0.5 - size_u) / 2.0, arc_deg=ang,
+                      max_step=step)
             te[ang] = r.metrics.transfer_efficiency
         panel_rows.append([size_u, te[0.0], te[45.0], 1.0 - te[45.0] / te[0.0]])
     t_panel = Table(

@@ -42,7 +42,8 @@ def seed_plate(resolution: float = 0.002) -> RectangularPlate:
 
 
 def coat_ideal(plate: RectangularPlate, gun: SprayGun, *, n_passes: int = 3,
-               overlap: float = 0.5, speed: float = 0.5) -> CoatingResult:
+               overlap: float = 0.5, speed: float = 0.5,
+               max_step: float | None = None) -> CoatingResult:
     """Coat a plate with the ideal raster.
 
     Args:
@@ -51,12 +52,13 @@ def coat_ideal(plate: RectangularPlate, gun: SprayGun, *, n_passes: int = 3,
         n_passes: number of passes.
         overlap: overlap fraction of W [-].
         speed: nozzle speed [m/s].
+        max_step: footprint motion per time sample [m] (default R/100).
 
     Returns:
         The coating.
     """
     hist = ideal_raster(plate, gun, n_passes=n_passes, overlap=overlap, speed=speed)
-    return coat_plate(hist, plate, gun)
+    return coat_plate(hist, plate, gun, max_step=max_step)
 
 
 def _metric_row(label: str, r: CoatingResult) -> list[Any]:
@@ -76,7 +78,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: a 10 mm grid instead of 2 mm and a shorter refinement.
+        quick: a 10 mm grid instead of 2 mm, a coarse time step and a shorter refinement.
 
     Returns:
         The study result.
@@ -84,22 +86,23 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
     res = 0.01 if quick else 0.002
+    step = gun.radius / 25.0 if quick else None
     plate = seed_plate(res)
-    base = coat_ideal(plate, gun)
+    base = coat_ideal(plate, gun, max_step=step)
     plot_thickness_map(base, fig_dir / f"{NAME}_ideal.png",
                        title="Seed plate, ideal 3-pass raster, 50 % overlap, 0.5 m/s")
     rows = [_metric_row("ideal raster, circular β = 1.5", base)]
 
     fan = SprayGun(beta=1.5, half_angle=gun.half_angle, beta_minor=3.0,
                    half_angle_minor=math.radians(15.0))
-    fan_across = coat_ideal(plate, fan)
+    fan_across = coat_ideal(plate, fan, max_step=step)
     rows.append(_metric_row("fan (minor 15°, β 3), major axis across the stroke", fan_across))
     h = fan_across.history
     rolled = GunHistory(times=h.times, nozzle_positions=h.nozzle_positions, axes=h.axes,
                         pattern_axes=np.broadcast_to(np.asarray(plate.edge_u, float),
                                                      h.axes.shape),
                         trigger=h.trigger)
-    fan_along = coat_plate(rolled, plate, fan)
+    fan_along = coat_plate(rolled, plate, fan, max_step=step)
     rows.append(_metric_row("same fan rolled 90°: major axis along the stroke", fan_along))
     t_main = Table("metrics", "Film and paint budget", METRIC_COLUMNS, rows, digits=5,
                    note=(f"{res * 1000:g} mm grid, 10 cm margin, 5 cm edge band. The fan keeps "
@@ -111,7 +114,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     ref_rows = []
     for cell in ((0.02, 0.01) if quick else (0.008, 0.004, 0.002, 0.001)):
-        r = base if cell == res else coat_ideal(seed_plate(cell), gun)
+        r = base if cell == res else coat_ideal(seed_plate(cell), gun, max_step=step)
         m = r.metrics
         ref_rows.append([cell * 1000, m.part.mean * 1e6, m.part.cv, m.interior.cv,
                          m.overspray_fraction, m.budget.mass_balance_residual])

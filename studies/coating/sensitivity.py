@@ -44,7 +44,8 @@ MODES = ("constant", "ripple")
 def coating_sensitivity(standoff_error: float = 0.0, speed_error: float = 0.0, *,
                         mode: str = "constant", wavelength: float = 0.10,
                         gun: SprayGun | None = None, plate: RectangularPlate | None = None,
-                        raster: RasterSpec | None = None) -> CoatingResult:
+                        raster: RasterSpec | None = None,
+                        max_step: float | None = None) -> CoatingResult:
     """Coat the plate with a raster whose execution has a standoff and a speed error.
 
     Args:
@@ -57,6 +58,7 @@ def coating_sensitivity(standoff_error: float = 0.0, speed_error: float = 0.0, *
         plate: the plate (default the seed's 30 × 50 cm plate on a 4 mm grid).
         raster: the planned raster (default the seed's: 3 passes, 50 %, 0.5 m/s, run-out R);
             its own error fields are replaced.
+        max_step: footprint motion per time sample [m] (default R/100).
 
     Returns:
         The coating (``.metrics`` holds mean, CV, overspray…).
@@ -76,7 +78,7 @@ def coating_sensitivity(standoff_error: float = 0.0, speed_error: float = 0.0, *
                       standoff=base.standoff, run_out=base.run_out, step=base.step,
                       serpentine=base.serpentine, arc_angle=base.arc_angle,
                       ripple_wavelength=wavelength, **errors)
-    return coat_plate(raster_history(plate, gun, spec), plate, gun)
+    return coat_plate(raster_history(plate, gun, spec), plate, gun, max_step=max_step)
 
 
 def centreline_cv(result: CoatingResult) -> float:
@@ -121,7 +123,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: fewer cases on a 10 mm grid.
+        quick: fewer cases on a 10 mm grid with a coarse time step.
 
     Returns:
         The study result.
@@ -129,7 +131,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
     plate = RectangularPlate(resolution=0.01 if quick else 0.004)
-    nominal = coating_sensitivity(plate=plate, gun=gun)
+    step = gun.radius / 25.0 if quick else None
+    nominal = coating_sensitivity(plate=plate, gun=gun, max_step=step)
     m0 = nominal.metrics
     d = pass_spacing(gun, RasterSpec())
 
@@ -141,8 +144,9 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     d_best = pass_spacing(gun, best)
     rows_h = []
     for dh_mm in pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0), (0.0, 25.0)):
-        m = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun).metrics
-        mb = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, raster=best).metrics
+        m = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, max_step=step).metrics
+        mb = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, raster=best,
+                                 max_step=step).metrics
         w_eff = 2.0 * (gun.standoff + dh_mm / 1000) * math.tan(gun.half_angle)
         o_eff, ob_eff = 1.0 - d / w_eff, 1.0 - d_best / w_eff
         rows_h.append([dh_mm, m.part.mean * 1e6, o_eff, m.part.cv,
@@ -166,9 +170,10 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     rows_r = []
     for amp_mm in pick((0.0, 5.0, 10.0, 20.0, 30.0), (20.0,)):
-        m = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun).metrics
+        m = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun,
+                                max_step=step).metrics
         mb = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun,
-                                 raster=best).metrics
+                                 raster=best, max_step=step).metrics
         rows_r.append([amp_mm, m.part.mean * 1e6, m.part.cv, m.interior.cv, mb.part.cv,
                        mb.interior.cv])
     t_r = Table(
@@ -183,7 +188,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     rows_v = []
     for dv in pick((-0.2, -0.1, 0.0, 0.1, 0.2), (0.0, 0.2)):
-        r = coating_sensitivity(speed_error=dv, plate=plate, gun=gun)
+        r = coating_sensitivity(speed_error=dv, plate=plate, gun=gun, max_step=step)
         m = r.metrics
         rows_v.append([dv, m.part.mean * 1e6, m.part.mean * (1.0 + dv) / m0.part.mean,
                        m.part.cv, m.interior.cv])
@@ -198,7 +203,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     for lam in lam_list:
         for eps in pick((0.05, 0.10, 0.20), (0.10,)):
             r = coating_sensitivity(speed_error=eps, mode="ripple", wavelength=lam,
-                                    plate=plate, gun=gun)
+                                    plate=plate, gun=gun, max_step=step)
             m = r.metrics
             g = slice_transfer(gun.beta, 2.0 * math.pi * gun.radius / lam)
             rows_s.append([lam, eps, m.part.cv, m.interior.cv, centreline_cv(r),
