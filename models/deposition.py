@@ -40,8 +40,10 @@ CHUNK_POSES = 32
 def default_max_step(gun: SprayGun) -> float:
     """Default footprint motion per time sample: 1/100 of the pattern radius [m].
 
-    The film converges with the time step like the trapezoid rule on a beta-shaped pulse;
-    at R/100 the change on halving is below 1e-4 relative for β >= 1.5 (see the tests).
+    The film converges with the time step like the trapezoid rule on a beta-shaped pulse,
+    at a rate set by the smoothness of the pattern rim. At R/100 the pointwise error is
+    about 2e-4 of the peak film for β = 1.5, 1e-5 for β = 2, and 4e-3 for the uniform disc
+    β = 1, whose rim is a jump (measured against R/800; see ``tests/test_deposition.py``).
     """
     return min(gun.radius, gun.radius2) / 100.0
 

@@ -213,6 +213,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                           "infinite raster (β = 1.5) at the optimal and at 50 % overlap."))
 
     b15 = optima[1.5]
+    on_bound = [b for b in BETAS if optima[b].at_bound]
     key = {f"optimal_overlap_beta_{b:g}": optima[b].overlap for b in BETAS}
     key.update({f"cv_at_optimum_beta_{b:g}": optima[b].cv for b in BETAS})
     key.update({f"cv_at_50pct_beta_{b:g}": optima[b].cv_at_50pct for b in BETAS})
@@ -220,9 +221,11 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         "The seed prescribes 50 % overlap between strokes. For a parabolic cross profile "
         f"(β = 1.5) the model puts the best overlap at **{b15.overlap:.1%}** (CV "
         f"{b15.cv:.4f} against {b15.cv_at_50pct:.4f} at 50 %), which agrees with the "
-        "literature's ≈30 %. Flatter patterns want less overlap, peaked ones more: for "
-        "β ≥ 3 the best overlap within 5–50 % is 50 % itself, and the unconstrained first "
-        "minimum lies above it. The optimum is stable to the printed digits under quadrature "
+        "literature's ≈30 %. Flatter patterns want less overlap, peaked ones more"
+        + (f": for β = {', '.join(f'{b:g}' for b in on_bound)} the best overlap within "
+           "5–50 % is 50 % itself, and the unconstrained first minimum lies above it"
+           if on_bound else "")
+        + ". The optimum is stable to the printed digits under quadrature "
         "refinement, and the 2-D deposition integral reproduces the closed-form CV (its "
         "difference shrinks with the plate cell) and locates the same optimum.")
     return StudyResult(name=NAME, title="Coating: pass overlap on an infinite raster",

@@ -211,7 +211,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     t_s = Table(
         "speed_ripple", "Speed ripple along the passes",
         ["wavelength [m]", "relative ripple amplitude [-]", "part CV [-]", "interior CV [-]",
-         "centreline CV [-]", "first-order estimate ε·|G|/√2 [-]"], rows_s, digits=4,
+         "centreline CV [-]", "first-order estimate ε·G/√2 [-]"], rows_s, digits=4,
         note=(f"Nominal: part CV {m0.part.cv:.4f}, interior CV {m0.interior.cv:.4f}, "
               f"centreline CV {centreline_cv(nominal):.2e}. The estimate uses the pattern "
               "filter G of the module docstring; the interior columns span a whole number "
