@@ -16,7 +16,6 @@ from studies.cli.common import OneLineArgumentParser, run_guarded
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "studies.cli.robot_cmd",
-    "studies.cli.robot_cmd",
     "studies.cli.law_cmd",
     "studies.cli.coat_cmd",
     "studies.cli.bench_cmd",
