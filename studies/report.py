@@ -27,6 +27,10 @@ from studies.io import atomic_write_text
 STUDIES: tuple[tuple[str, str], ...] = (
     ("studies.law_study", "minimum-energy law: derivation, OCP convergence, DISCR3, tuning"),
     ("studies.model_checks", "N–E against Lagrange and Pinocchio; operation counts"),
+    ("studies.coating.overlap", "coating: CV of an infinite raster against the pass overlap"),
+    ("studies.coating.arcing", "coating: the seed's claim that arcing 45° wastes 65% of paint"),
+    ("studies.coating.sensitivity", "coating: film against standoff and speed errors"),
+    ("studies.coating.plate", "coating: the seed's 3-pass plate"),
 )
 
 

@@ -1,10 +1,10 @@
-"""Coating studies: quick runs, determinism, and the study-level claims they rest on."""
+"""Coating studies: the study-level claims they rest on.
+
+Every study's files, figures and determinism are checked for the whole quick report in
+``tests/test_report.py``.
+"""
 
 from __future__ import annotations
-
-import importlib
-import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,8 +12,6 @@ import pytest
 from models.exceptions import InputError
 from models.overlap import optimal_overlap
 from models.surface import RectangularPlate
-from studies.base import StudyResult, write_study
-from studies.coating import STUDY_MODULES
 from studies.coating.overlap import cv_from_2d, optimum_from_2d, overlap_summary
 from studies.coating.sensitivity import coating_sensitivity, slice_transfer
 
@@ -22,46 +20,6 @@ TOL = {
     "cv_2d": 2e-4,  # CV of the 2-D integral vs the closed form on the same cells, 8 mm/3 mm
     "speed": 1e-9,
 }
-
-
-def _run_twice(module: str, root: Path) -> tuple[StudyResult, Path, Path]:
-    mod = importlib.import_module(module)
-    outs = []
-    result = None
-    for k in range(2):
-        out = root / f"run{k}"
-        result = mod.run(out, quick=True)
-        write_study(result, out)
-        outs.append(out)
-    assert result is not None
-    return result, outs[0], outs[1]
-
-
-@pytest.fixture(scope="module", params=STUDY_MODULES)
-def study_runs(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-               ) -> tuple[StudyResult, Path, Path]:
-    root = tmp_path_factory.mktemp(request.param.rsplit(".", 1)[-1])
-    return _run_twice(request.param, root)
-
-
-def test_study_writes_markdown_csv_and_figures(study_runs: tuple[StudyResult, Path, Path]
-                                               ) -> None:
-    result, out, _ = study_runs
-    assert (out / f"{result.name}.md").is_file()
-    for tab in result.tables:
-        assert (out / f"{result.name}__{tab.name}.csv").is_file()
-    for fig in result.figures:
-        assert (out / "figures" / fig.file).stat().st_size > 1000
-    assert result.key_numbers
-    assert all(math.isfinite(v) for v in result.key_numbers.values())
-
-
-def test_study_output_is_deterministic(study_runs: tuple[StudyResult, Path, Path]) -> None:
-    _, a, b = study_runs
-    files = sorted(p.name for p in a.iterdir() if p.suffix in (".md", ".csv"))
-    assert files
-    for name in files:
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
 def test_the_2d_integral_reproduces_the_closed_form_cv() -> None:

@@ -61,16 +61,16 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: 3 passes edge to edge at 0° and 45° only, on a 10 mm grid with a coarse
-            time step.
+        quick: 3 passes edge to edge at 0° and 45° only, and only the 4 m panel. The grid
+            and time step are the full run's, so the key numbers are the same in both modes.
 
     Returns:
         The study result.
     """
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
-    res = 0.01 if quick else 0.004
-    step = gun.radius / 25.0 if quick else None
+    res = 0.004
+    step = None
     plate = RectangularPlate(resolution=res)
     strokes = (("edge to edge", 0.0),) if quick else (("edge to edge", 0.0),
                                                       ("run-out R", gun.radius))
@@ -108,9 +108,9 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "along-stroke columns use the film averaged across the interior rows."))
 
     panel_rows = []
-    lengths = (2.0,) if quick else (0.5, 1.0, 2.0, 4.0)
+    lengths = (4.0,) if quick else (0.5, 1.0, 2.0, 4.0)
     for size_u in lengths:
-        big = RectangularPlate(size_u=size_u, resolution=0.016 if quick else 0.004)
+        big = RectangularPlate(size_u=size_u, resolution=0.004)
         te = {}
         for ang in (0.0, 45.0):
             r = _coat(big, gun, passes=3, run_out=(0.5 - size_u) / 2.0, arc_deg=ang,

@@ -85,8 +85,10 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     """
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
-    res = 0.01 if quick else 0.002
-    step = gun.radius / 25.0 if quick else None
+    # the headline case uses the full grid in both modes (its numbers are key numbers);
+    # quick mode only shortens the refinement table
+    res = 0.002
+    step = None
     plate = seed_plate(res)
     base = coat_ideal(plate, gun, max_step=step)
     plot_thickness_map(base, fig_dir / f"{NAME}_ideal.png",

@@ -123,15 +123,16 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: fewer cases on a 10 mm grid with a coarse time step.
+        quick: fewer cases (the grid and time step stay the full run's, so the key numbers,
+            computed on cases present in both modes, agree).
 
     Returns:
         The study result.
     """
     fig_dir = Path(out_dir) / "figures"
     gun = SprayGun()
-    plate = RectangularPlate(resolution=0.01 if quick else 0.004)
-    step = gun.radius / 25.0 if quick else None
+    plate = RectangularPlate(resolution=0.004)
+    step = None
     nominal = coating_sensitivity(plate=plate, gun=gun, max_step=step)
     m0 = nominal.metrics
     d = pass_spacing(gun, RasterSpec())
@@ -143,7 +144,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     best = RasterSpec(overlap=round(opt.overlap, 3))
     d_best = pass_spacing(gun, best)
     rows_h = []
-    for dh_mm in pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0), (0.0, 25.0)):
+    for dh_mm in pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0), (25.0,)):
         m = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, max_step=step).metrics
         mb = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, raster=best,
                                  max_step=step).metrics
@@ -187,7 +188,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "the mean is nearly unchanged."))
 
     rows_v = []
-    for dv in pick((-0.2, -0.1, 0.0, 0.1, 0.2), (0.0, 0.2)):
+    for dv in pick((-0.2, -0.1, 0.0, 0.1, 0.2), (0.2,)):
         r = coating_sensitivity(speed_error=dv, plate=plate, gun=gun, max_step=step)
         m = r.metrics
         rows_v.append([dv, m.part.mean * 1e6, m.part.mean * (1.0 + dv) / m0.part.mean,
@@ -241,10 +242,10 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     figures.append(Figure(f"{NAME}_standoff.png", "Film CV against a constant standoff error "
                           "(the pass spacing stays as planned)."))
 
+    plus25 = next(rr for rr in rows_h if rr[0] == 25.0)
     key = {"part_cv_nominal": m0.part.cv, "part_mean_um_nominal": m0.part.mean * 1e6,
-           "part_cv_worst_standoff_offset": max(rr[3] for rr in rows_h),
-           "part_cv_worst_standoff_offset_optimal_overlap": max(rr[7] for rr in rows_h),
-           "speed_offset_scaling_max_dev": max(abs(rr[2] - 1.0) for rr in rows_v)}
+           "part_cv_standoff_plus25mm": plus25[3],
+           "part_cv_standoff_plus25mm_optimal_overlap": plus25[7]}
     intro = (
         "Standoff and speed errors of the executed motion, on the seed's plate painted with "
         f"its 3-pass, 50 % raster (nominal part mean {m0.part.mean * 1e6:.2f} µm, part CV "
