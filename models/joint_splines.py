@@ -210,6 +210,22 @@ class OverlappedCubics(PiecewiseInterpolant):
         return out
 
 
+class SwitchedCubics(OverlappedCubics):
+    """The seed's overlapping cubics **without** a joining rule, for comparison (only C0).
+
+    On the interval ``[t_j, t_{j+1}]`` the cubic ``C_{j−1}`` (clipped), for which the interval
+    is the middle one, is used alone; at each knot the function switches to the next cubic.
+    Both pass through the knot, so the result is continuous, but its slope and curvature jump
+    (erratum 8).
+    """
+
+    def __init__(self, t: np.ndarray, y: np.ndarray) -> None:
+        super().__init__(t, y, "forward")
+
+    def _on_interval(self, tt: np.ndarray, j: np.ndarray) -> np.ndarray:
+        return self.cubics.derivatives(self.owner_a[j], tt)
+
+
 class CubicSplineC2(PiecewiseInterpolant):
     """Interpolating C2 cubic spline, own implementation (moment equations).
 
@@ -263,4 +279,5 @@ class CubicSplineC2(PiecewiseInterpolant):
         return np.stack([p, d1, d2, d3])
 
 
-__all__ = ["CubicSplineC2", "OverlappedCubics", "PiecewiseInterpolant", "blend_weight"]
+__all__ = ["CubicSplineC2", "OverlappedCubics", "PiecewiseInterpolant", "SwitchedCubics",
+           "blend_weight"]

@@ -37,8 +37,8 @@ Arc lengths (closed forms, checked by the tests):
 
 - helix ``eᵘ(cos u, sin u, 0.577)``, ``u ∈ [π/12, π/4]`` (7.4): ``ds/du = √(2 + 0.577²) eᵘ``
   (7.8), so ``L = √2.332929 (e^{π/4} − e^{π/12}) = 1.36551 m``. The seed prints 1.363 m
-  (7.18): it writes ``√2.33`` for ``√(2 + 0.577²) = √2.332929`` (−0.06 %) and rounds the values
-  of ``eᵗ`` (``e^0.785 ≈ 2.192``, ``e^0.262 ≈ 1.299`` give ``1.5264 · 0.893 = 1.363``);
+  (7.18): it writes ``√2.33`` for ``√(2 + 0.577²) = √2.332929`` (−0.06 %) and the limits 15°
+  and 45° as 0.262 and 0.785 rad: ``√2.33 (e^0.785 − e^0.262) = 1.3629``;
 - parabola ``(u, 2(u − 0.7)² + 1, 0.5)``, ``u ∈ [0.1, 1.3]`` (7.20): with ``w = 4(u − 0.7)``,
   ``L = [w√(1 + w²) + asinh w]/8`` from −2.4 to 2.4 ``= 1.96236 m`` (the seed states none);
 - line P1 (1, 1.54, 0) → P2 (0.1, 2.2, 0.56) (7.1): ``L = |P2 − P1| = 1.24868 m``, direction

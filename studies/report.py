@@ -25,6 +25,7 @@ from studies.io import atomic_write_text
 
 #: (module, one-line description), in report order. Each module has ``run(out_dir, quick=)``.
 STUDIES: tuple[tuple[str, str], ...] = (
+    ("studies.paths_study", "paths and teach-in: arc lengths, margins, teach-in deviations"),
     ("studies.model_checks", "N–E against Lagrange and Pinocchio; operation counts"),
 )
 

@@ -16,6 +16,7 @@ from studies.cli.common import OneLineArgumentParser, run_guarded
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "studies.cli.robot_cmd",
+    "studies.cli.path_cmd",
     "studies.cli.bench_cmd",
     "studies.cli.report_cmd",
 )

@@ -1,0 +1,219 @@
+"""Path subcommands: ``path`` (IK along a seed curve) and ``teach`` (teach-in through knots).
+
+Both write ``trajectory.csv`` into ``--out DIR`` (atomically) with the header ``t``,
+``q1..q6``, ``qd1..qd6``, ``qdd1..qdd6`` [s, rad, rad/s, rad/s²], one row per sample every
+``--dt`` (and the end time), and print a summary, or one JSON object with ``--json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from models.exceptions import InputError
+from models.ik import Branch
+from models.knots import KnotSet, read_knots
+from models.path_trajectory import DEFAULT_DT, PathTrajectoryOptions, path_trajectory
+from models.robot import load_robot
+from models.scenarios import (
+    SCENARIO_SPEED,
+    SCENARIOS,
+    get_scenario,
+    paint_path,
+    scenario_knots,
+)
+from models.teach import SCHEMES, TeachOptions, teach_trajectory
+from studies.cli.common import add_common, positive_float, print_json
+from studies.io import write_csv
+
+PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
+TEACH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "teach")
+TRAJECTORY_HEADER = (["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in range(1, 7)]
+                     + [f"qdd{i}" for i in range(1, 7)])
+#: Significant digits of ``trajectory.csv``.
+CSV_DIGITS = 12
+
+
+def branch_arg(text: str) -> Branch:
+    """An argparse type: a branch label such as ``front/elbow-/wrist+`` or ``0,-1,1``."""
+    try:
+        return Branch.parse(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def nonnegative_float(name: str) -> Any:
+    """An argparse type: a finite float >= 0."""
+    pos = positive_float(name)
+
+    def parse(text: str) -> float:
+        if text.strip() in ("0", "0.0", "0.", "+0", "-0"):
+            return 0.0
+        return pos(text)
+
+    return parse
+
+
+def write_trajectory_csv(out_dir: str | Path, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
+                         qdd: np.ndarray) -> Path:
+    """Write ``trajectory.csv`` atomically into ``out_dir``."""
+    rows = np.concatenate([t[:, None], q, qd, qdd], axis=1)
+    return write_csv(Path(out_dir) / "trajectory.csv", TRAJECTORY_HEADER, rows.tolist(),
+                     digits=CSV_DIGITS)
+
+
+def cmd_path(args: argparse.Namespace) -> int:
+    """IK trajectory along a seed curve at constant spot speed."""
+    robot = load_robot(args.robot)
+    sc = get_scenario(args.scenario)
+    opt = PathTrajectoryOptions(speed=args.speed, dt=args.dt,
+                                branch=args.branch if args.branch is not None else sc.branch,
+                                standoff=args.standoff)
+    tr = path_trajectory(robot, paint_path(sc.name), opt)
+    m = tr.meta
+    csv = None
+    if args.out:
+        t = tr.t
+        csv = write_trajectory_csv(args.out, t, tr.q, tr.qd, tr.qdd)
+    summary = {
+        "scenario": sc.name,
+        "arc_length_m": m["arc_length_m"],
+        "duration_s": m["duration_s"],
+        "speed_m_s": m["speed_m_s"],
+        "dt_s": m["dt_s"],
+        "samples": int(tr.t.size),
+        "branch": m["branch"],
+        "standoff_m": m["standoff_m"],
+        "tool_length_m": m["tool_length_m"],
+        "min_abs_sin_q5": m["min_abs_sin_q5"],
+        "s_at_min_abs_sin_q5_m": m["s_at_min_abs_sin_q5_m"],
+        "min_abs_sin_q3": m["min_abs_sin_q3"],
+        "max_cond_jacobian": m["max_cond_jacobian"],
+        "s_at_max_cond_m": m["s_at_max_cond_m"],
+        "max_abs_qd_rad_s": float(np.abs(tr.qd).max()),
+        "max_abs_qdd_rad_s2": float(np.abs(tr.qdd).max()),
+        "trajectory_csv": str(csv) if csv else None,
+    }
+    if args.json:
+        print_json(summary)
+        return 0
+    print(f"{sc.name}: arc length {m['arc_length_m']:.6f} m, {m['duration_s']:.4f} s at "
+          f"{m['speed_m_s']:g} m/s, {tr.t.size} samples, branch {m['branch']}")
+    print(f"  min |sin q5| {m['min_abs_sin_q5']:.4f} at s = {m['s_at_min_abs_sin_q5_m']:.3f} m, "
+          f"max cond(J) {m['max_cond_jacobian']:.3f} at s = {m['s_at_max_cond_m']:.3f} m")
+    if csv:
+        print(f"  wrote {csv}")
+    return 0
+
+
+def _knots(arg: str) -> KnotSet:
+    p = Path(arg)
+    if p.exists() or arg not in TEACH_SCENARIOS:
+        try:
+            return read_knots(p)
+        except InputError as e:
+            if e.reason == "knot file not found":
+                raise InputError(e.where, f"knot file not found (built-in knot sets: "
+                                          f"{', '.join(TEACH_SCENARIOS)})") from e
+            raise
+    return scenario_knots(arg)
+
+
+def cmd_teach(args: argparse.Namespace) -> int:
+    """Teach-in trajectory through knots."""
+    robot = load_robot(args.robot)
+    knots = _knots(args.knots)
+    branch = args.branch
+    if branch is None:
+        branch = get_scenario(args.knots).branch if args.knots in TEACH_SCENARIOS else None
+    kw: dict[str, Any] = {"speed": args.speed, "total_time": args.time, "dt": args.dt,
+                          "scheme": args.scheme, "standoff": args.standoff}
+    if branch is not None:
+        kw["branch"] = branch
+    taught = teach_trajectory(robot, knots, TeachOptions(**kw))
+    t = taught.time_grid(args.dt)
+    q, qd, qdd = taught.sample(t)
+    csv = write_trajectory_csv(args.out, t, q, qd, qdd) if args.out else None
+    s5 = np.abs(np.sin(q[:, 4]))
+    cond = np.linalg.cond(robot.jacobian(q))
+    summary = {
+        "knots": str(knots.label()),
+        "knot_count": len(knots),
+        "duration_s": taught.duration,
+        "path_length_m": taught.path_length,
+        "speed_m_s": taught.path_length / taught.duration,
+        "knot_times_s": taught.knot_times,
+        "max_junction_jump": taught.junction_jumps(),
+        "scheme": taught.options.scheme,
+        "branch": taught.options.branch.label,
+        "dt_s": args.dt,
+        "samples": int(t.size),
+        "min_abs_sin_q5": float(s5.min()),
+        "max_cond_jacobian": float(cond.max()),
+        "max_abs_qd_rad_s": float(np.abs(qd).max()),
+        "max_abs_qdd_rad_s2": float(np.abs(qdd).max()),
+        "trajectory_csv": str(csv) if csv else None,
+    }
+    if args.json:
+        print_json(summary)
+        return 0
+    jj = summary["max_junction_jump"]
+    print(f"{knots.label()}: {len(knots)} knots, chord length {taught.path_length:.6f} m, "
+          f"{taught.duration:.4f} s, scheme {taught.options.scheme}, branch "
+          f"{taught.options.branch.label}")
+    print(f"  junction jumps: position {jj['position']:.2e} rad, velocity "
+          f"{jj['velocity']:.2e} rad/s, acceleration {jj['acceleration']:.2e} rad/s^2")
+    print(f"  min |sin q5| {summary['min_abs_sin_q5']:.4f}, max cond(J) "
+          f"{summary['max_cond_jacobian']:.3f}")
+    if csv:
+        print(f"  wrote {csv}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register the ``path`` and ``teach`` subcommands."""
+    p = sub.add_parser(
+        "path", help="joint trajectory along a seed curve (line, helix, parabola)",
+        description="IK along a seed curve with the spray spot at constant speed, on one IK "
+                    "branch; joint rates by J^-1 V. Prints the arc length, the duration and the "
+                    "singularity margins; --out writes trajectory.csv.")
+    p.add_argument("scenario", choices=PATH_SCENARIOS, help="the curve")
+    p.add_argument("--speed", type=positive_float("--speed"), default=SCENARIO_SPEED,
+                   metavar="S", help=f"spot speed [m/s] (default {SCENARIO_SPEED:g})")
+    p.add_argument("--dt", type=positive_float("--dt"), default=DEFAULT_DT, metavar="DT",
+                   help=f"sample interval [s] (default {DEFAULT_DT:g})")
+    p.add_argument("--branch", type=branch_arg, default=None,
+                   help="IK branch, e.g. front/elbow-/wrist+ (default: the scenario's)")
+    p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
+                   metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
+    p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    add_common(p)
+    p.set_defaults(func=cmd_path)
+
+    p = sub.add_parser(
+        "teach", help="teach-in trajectory through knots (overlapped cubics)",
+        description="Teach-in with off-line planning: IK at every knot, chord-length timing "
+                    "by --speed or --time, overlapped cubics (C2) or a C2 spline in joint "
+                    "space. --knots takes a CSV file (header x,y,z,tx,ty,tz,nx,ny,nz) or a "
+                    f"built-in set ({', '.join(TEACH_SCENARIOS)}).")
+    p.add_argument("--knots", required=True, metavar="FILE", help="knot CSV file or built-in "
+                                                                   "name")
+    timing = p.add_mutually_exclusive_group(required=True)
+    timing.add_argument("--speed", type=positive_float("--speed"), default=None, metavar="S",
+                        help="average speed over the chord length [m/s] (5.16)")
+    timing.add_argument("--time", type=positive_float("--time"), default=None, metavar="T",
+                        help="total task time [s] (5.15)")
+    p.add_argument("--dt", type=positive_float("--dt"), default=DEFAULT_DT, metavar="DT",
+                   help=f"sample interval of trajectory.csv [s] (default {DEFAULT_DT:g})")
+    p.add_argument("--scheme", choices=SCHEMES, default=SCHEMES[0],
+                   help="joint-space interpolation (default: overlapped)")
+    p.add_argument("--branch", type=branch_arg, default=None,
+                   help="IK branch (default front/elbow-/wrist+)")
+    p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
+                   metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
+    p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    add_common(p)
+    p.set_defaults(func=cmd_teach)
