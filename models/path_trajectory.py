@@ -349,12 +349,8 @@ def path_trajectory(robot: Robot, path: PaintPath,
     if bad.any():
         k = int(np.argmax(bad))
         s_fail = 0.0 if k == 0 else locate_first_failure(fails_at, float(s[k - 1]), float(s[k]))
-        k_here = path.kinematics(np.array([s_fail]), lever)
-        here = check_branch(robot, poses(k_here.wrist, k_here.t, k_here.b, k_here.n),
-                            opt.branch)
-        here = BranchCheck(here.q, here.sin_q5, here.sin_q3,
-                           np.concatenate([here.outside_m, chk.outside_m]), here.radius_m)
-        raise_margin_error(here, 0, _where(s_fail), *tols)
+        # the kind of failure is the first failing sample's; the place is refined
+        raise_margin_error(chk, k, _where(s_fail), *tols)
 
     q = np.unwrap(chk.q, axis=0)
     q, bad_joint = fit_limits(q, robot.params.limits)

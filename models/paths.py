@@ -197,7 +197,8 @@ class SpaceCurve:
 
     Raises:
         InputError: ``r`` is not a 3-vector of ``u`` alone, the range is empty, or the curve is
-            not regular (``|r'| = 0``) somewhere on the quadrature grid.
+            not regular (``|r'| = 0``) at a quadrature node or panel end (the check is on that
+            grid of 64·9 + 1 points, not everywhere).
     """
 
     def __init__(self, name: str, u: ca.SX, r: ca.SX, u_range: tuple[float, float]) -> None:
@@ -236,6 +237,11 @@ class SpaceCurve:
         self._edges = np.linspace(u0, u1, GL_PANELS + 1)
         xi, wi = np.polynomial.legendre.leggauss(GL_ORDER)
         self._xi, self._wi = xi, wi
+        edge_speed = self.speed(self._edges)
+        if not np.all(np.isfinite(edge_speed)) or edge_speed.min() <= 0.0:
+            raise InputError(f"curve {name!r}",
+                             "r'(u) vanishes or is not finite on the range: the curve must be "
+                             "regular; reparametrise it or shorten the range")
         fine = self._panel_integrals(self._edges)
         coarse = self._panel_integrals(np.linspace(u0, u1, GL_PANELS // 2 + 1))
         self._cum = np.concatenate([[0.0], np.cumsum(fine)])
