@@ -11,8 +11,9 @@ successive cubics are joined; chaining them is only C0 (erratum 8). The rule use
    (5.18), computed in the scaled variable ``x = (t − t_k)/(t_{k+3} − t_k)`` so that the 4 × 4
    Vandermonde system stays well conditioned).
 2. Each knot ``j`` owns the **knot cubic** ``K_j = ½ (C_{j−2} + C_{j−1})`` with the indices
-   clipped to ``[0, n−4]`` (duplicates counted once). Both cubics pass through knots
-   ``j−1, j, j+1``, so ``K_j`` does too, and it is symmetric about knot ``j``.
+   clipped to ``[0, n−4]`` (duplicates counted once). The two cubics overlap in three knots,
+   as the seed intends for C2, and both pass through ``j−1, j, j+1``; so ``K_j`` does too, and
+   it is symmetric about knot ``j``.
 3. On the knot interval ``[t_j, t_{j+1}]`` with ``σ = (t − t_j)/(t_{j+1} − t_j)``::
 
        q(t) = (1 − w(σ)) K_j(t) + w(σ) K_{j+1}(t),   w(σ) = 10σ³ − 15σ⁴ + 6σ⁵

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -62,8 +62,10 @@ DEFAULT_SIN_Q3_TOL = 0.02
 DEFAULT_AXIS_TOL_M = 1e-3
 #: Largest accepted disagreement between a sample step and the integrated velocities [rad].
 DEFAULT_JUMP_TOL = 0.05
-#: Bisection steps that locate the first offending arc length between two samples.
-BISECTION_STEPS = 40
+#: Refinement of the first offending arc length between two samples: passes of a vectorised
+#: grid search with this many points each (3 passes of 33 points: 1/32768 of a sample step).
+REFINE_POINTS = 33
+REFINE_PASSES = 3
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -197,7 +199,10 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
 
 def locate_first_failure(fails_at: Callable[[np.ndarray], np.ndarray], lo: float, hi: float
                          ) -> float:
-    """Bisection for the first parameter in ``(lo, hi]`` at which ``fails_at`` is true.
+    """The first parameter in ``(lo, hi]`` at which ``fails_at`` is true, by repeated grids.
+
+    Each pass evaluates :data:`REFINE_POINTS` points of the current bracket in one vectorised
+    call and keeps the sub-interval before the first failing point.
 
     Args:
         fails_at: vectorised predicate (true = a margin is violated); false at ``lo`` and true
@@ -205,12 +210,14 @@ def locate_first_failure(fails_at: Callable[[np.ndarray], np.ndarray], lo: float
         lo: a passing parameter.
         hi: a failing parameter.
     """
-    for _ in range(BISECTION_STEPS):
-        mid = 0.5 * (lo + hi)
-        if bool(fails_at(np.array([mid]))[0]):
-            hi = mid
-        else:
-            lo = mid
+    for _ in range(REFINE_PASSES):
+        grid = np.linspace(lo, hi, REFINE_POINTS)
+        bad = fails_at(grid)
+        bad[-1] = True
+        k = int(np.argmax(bad))
+        if k == 0:  # pragma: no cover - lo passes by construction
+            return float(grid[0])
+        lo, hi = float(grid[k - 1]), float(grid[k])
     return hi
 
 
@@ -282,14 +289,12 @@ class PathMargins:
     min_abs_sin_q3: float
     max_cond_jacobian: float
     s_at_max_cond: float
-    extra: dict = field(default_factory=dict, compare=False)
 
 
-def margins(q: np.ndarray, J: np.ndarray, s: np.ndarray) -> PathMargins:
-    """Margins from joint histories, Jacobians and arc lengths."""
+def margins(q: np.ndarray, cond: np.ndarray, s: np.ndarray) -> PathMargins:
+    """Margins from joint histories (N, 6), Jacobian condition numbers (N,) and arc lengths."""
     s5 = np.abs(np.sin(q[:, 4]))
     s3 = np.abs(np.sin(q[:, 2]))
-    cond = np.linalg.cond(J)
     k5, kc = int(np.argmin(s5)), int(np.argmax(cond))
     return PathMargins(float(s5[k5]), float(s[k5]), float(s3.min()), float(cond[kc]),
                        float(s[kc]))
@@ -374,7 +379,8 @@ def path_trajectory(robot: Robot, path: PaintPath,
                               f"the IK branch {opt.branch.label} jumps between samples "
                               f"(step disagrees with the joint rates by {resid[k]:.3g} rad); "
                               "reduce --dt or choose another branch")
-    m = margins(q, J, s)
+    cond = np.linalg.cond(J)
+    m = margins(q, cond, s)
     meta = {
         "arc_length_m": path.length,
         "duration_s": duration,
@@ -396,7 +402,7 @@ def path_trajectory(robot: Robot, path: PaintPath,
         "normals": kin.n,
         "wrist_points": kin.wrist,
         "sin_q5": np.sin(q[:, 4]),
-        "cond_jacobian": np.linalg.cond(J),
+        "cond_jacobian": cond,
         "path": path,
     }
     return SampledTrajectory(path.name, t, q, qd, qdd, meta)

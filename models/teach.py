@@ -17,9 +17,20 @@ The steps of the seed (Fig. 5.3), with the decisions it leaves open:
 Why the overlapped cubics are the default: they are what the seed describes (with the joining
 rule made exact), they are C2 — in fact C3 — with junction jumps at round-off level, and they
 are local (a knot changes the result only on the three intervals either side), which suits
-teach-in, where a programmer edits single knots. The C2 spline is global. On the seed's
-teach-in helix both reproduce the analytic trajectory to within a few 1e-5 rad (the paths study
-tabulates both), so accuracy does not decide.
+teach-in, where a programmer edits single knots, and keeps the disturbance of a sharp corner
+local. The C2 spline is global: its third derivative jumps at every knot and a corner rings on
+along the whole pass. On the smooth helix the two are equally accurate. Measured by the paths
+study (seed robot, 0.5 m/s, dt-independent):
+
+| quantity                                        | overlapped (default) | C2 spline (not-a-knot) |
+|-------------------------------------------------|----------------------|------------------------|
+| teach-helix: joint error at the same point      | 2.4e-4 rad           | 2.1e-4 rad             |
+| teach-helix: max distance of the spot from it   | 0.25 mm              | 0.22 mm                |
+| teach-helix: max spot speed error               | 0.44 %               | 0.41 %                 |
+| teach-plate: distance from the raster, >= 10 cm | 0.0018 mm            | 0.24 mm                |
+| from the corners                                |                      |                        |
+| junction jumps, position/velocity/acceleration  | <= 1e-14, round-off  | <= 1e-13, round-off    |
+| junction jumps, jerk [rad/s³], helix / plate    | round-off            | 0.32 / 4.8e3           |
 
 The result is a :class:`TaughtTrajectory` (a :class:`models.trajectory.JointTrajectory`,
 evaluated exactly from the interpolant) with :meth:`TaughtTrajectory.sampled` giving the
@@ -29,7 +40,7 @@ evaluated exactly from the interpolant) with :meth:`TaughtTrajectory.sampled` gi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -247,7 +258,6 @@ class TaughtTrajectory:
     options: TeachOptions
     lever: float
     standoff: float
-    extra: dict = field(default_factory=dict, compare=False)
 
     @property
     def duration(self) -> float:

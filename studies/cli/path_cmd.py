@@ -8,6 +8,7 @@ Both write ``trajectory.csv`` into ``--out DIR`` (atomically) with the header ``
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
@@ -46,13 +47,16 @@ def branch_arg(text: str) -> Branch:
 
 
 def nonnegative_float(name: str) -> Any:
-    """An argparse type: a finite float >= 0."""
-    pos = positive_float(name)
+    """An argparse type: a finite float >= 0, with a one-line error naming the option."""
 
     def parse(text: str) -> float:
-        if text.strip() in ("0", "0.0", "0.", "+0", "-0"):
-            return 0.0
-        return pos(text)
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not math.isfinite(value) or value < 0.0:
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number >= 0, got {text}")
+        return value
 
     return parse
 
