@@ -323,8 +323,8 @@ def path_trajectory(robot: Robot, path: PaintPath,
         and ``path`` (the :class:`PaintPath`).
 
     Raises:
-        InputError: the path has corners (a polyline: use teach-in), or a joint would have to
-            leave its limits (names the arc length).
+        InputError: the path has corners (a polyline: use teach-in), a joint would have to
+            leave its limits, or the branch jumps between samples (names the arc length).
         UnreachablePose: the path leaves the workspace or the elbow meets its boundary
             (``where`` names the arc length).
         WristSingularity: ``|sin q5|`` drops below the tolerance (``where`` names the arc
@@ -375,10 +375,10 @@ def path_trajectory(robot: Robot, path: PaintPath,
     resid = np.abs(np.diff(q, axis=0) - 0.5 * (qd[1:] + qd[:-1]) * dt).max(axis=1)
     if resid.max() > opt.jump_tol:
         k = int(np.argmax(resid > opt.jump_tol))
-        raise UnreachablePose(0.0, _where(float(s[k])),
-                              f"the IK branch {opt.branch.label} jumps between samples "
-                              f"(step disagrees with the joint rates by {resid[k]:.3g} rad); "
-                              "reduce --dt or choose another branch")
+        raise InputError(_where(float(s[k])),
+                         f"the IK branch {opt.branch.label} jumps between samples (the step "
+                         f"disagrees with the joint rates by {resid[k]:.3g} rad > "
+                         f"{opt.jump_tol:g}); reduce dt or choose another branch")
     cond = np.linalg.cond(J)
     m = margins(q, cond, s)
     meta = {

@@ -363,7 +363,8 @@ def _arc_length_table() -> tuple[Table, dict[str, float]]:
     ):
         p = paint_path(name)
         curve = p.curve  # type: ignore[attr-defined]
-        rows.append([name, p.length, curve.length_error, exact, p.length - exact, seed, note])
+        rows.append([f"{name} arc length [m]", p.length, curve.length_error, exact,
+                     p.length - exact, seed, note])
         key[f"{name}_arc_length_m"] = p.length
     key["helix_arc_length_seed_rounding_m"] = helix_seed_rounding
     h = paint_path("helix").curve  # type: ignore[attr-defined]
@@ -376,16 +377,19 @@ def _arc_length_table() -> tuple[Table, dict[str, float]]:
     frp = par.frenet(up)
     g = up * up - 1.4 * up + 0.5525
     kap_seed = np.sqrt((0.25 * up - 0.175) ** 2 + 0.0625 ** 2) / (4 * g * g)  # (7.26)
-    rows.append(["helix κ", float(np.abs(fr.kappa - kap).max()), "", "√2/((2+0.577²)eᵘ)",
-                 "", "√2/(2.33 eᵗ) (7.13)", "max |κ_AD − κ_closed| over the range [1/m]; the "
-                 "seed's 2.33 is 2 + 0.577² = 2.332929 rounded"])
-    rows.append(["helix τ", float(np.abs(fr.torsion - tor).max()), "", "0.577/((2+0.577²)eᵘ)",
-                 "", "not stated", "max |τ_AD − τ_closed| [1/m]"])
-    rows.append(["parabola κ", float(np.abs(frp.kappa - kap_seed).max()), "", "(7.26)", "",
-                 "(7.26)", "max |κ_AD − κ_seed| [1/m]; torsion is 0 (a plane curve)"])
-    tab = Table("arc_lengths", "Arc lengths and curvature: quadrature against closed forms",
-                ["curve", "ours [m]", "quadrature error estimate [m]", "closed form",
-                 "ours − closed [m]", "seed", "note"], rows, digits=10,
+    rows.append(["helix curvature κ [1/m]", "AD", "", "√2/((2+0.577²)eᵘ)",
+                 float(np.abs(fr.kappa - kap).max()), "√2/(2.33 eᵗ) (7.13)",
+                 "largest |κ_AD − κ_closed| over the range; the seed's 2.33 is "
+                 "2 + 0.577² = 2.332929 rounded"])
+    rows.append(["helix torsion τ [1/m]", "AD", "", "0.577/((2+0.577²)eᵘ)",
+                 float(np.abs(fr.torsion - tor).max()), "not stated",
+                 "largest |τ_AD − τ_closed|"])
+    rows.append(["parabola curvature κ [1/m]", "AD", "", "(7.26)",
+                 float(np.abs(frp.kappa - kap_seed).max()), "(7.26)",
+                 "largest |κ_AD − κ_seed|; the torsion is 0 (a plane curve)"])
+    tab = Table("arc_lengths", "Arc lengths and curvature: quadrature and AD against closed forms",
+                ["quantity", "ours", "quadrature error estimate [m]", "closed form",
+                 "ours − closed", "seed", "note"], rows, digits=10,
                 note="Composite Gauss–Legendre, 64 panels × 8 nodes; the error estimate is "
                      "the difference from 32 panels. κ and τ come from CasADi AD of r(u).")
     return tab, key

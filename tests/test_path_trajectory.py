@@ -222,6 +222,13 @@ def test_seed_parabola_meets_the_wrist_singularity_on_every_branch(seed_robot) -
         path_trajectory(seed_robot, path, PathTrajectoryOptions(branch=DEFAULT_BRANCH))
 
 
+def test_jump_safety_net(seed_robot) -> None:
+    """The step-versus-rates check fires when its tolerance is below the trapezoid error."""
+    with pytest.raises(InputError, match="jumps between samples") as exc:
+        path_trajectory(seed_robot, paint_path("helix"), PathTrajectoryOptions(jump_tol=1e-14))
+    assert exc.value.where.startswith("arc length s = ")
+
+
 def test_polyline_is_rejected(seed_robot) -> None:
     with pytest.raises(InputError, match="teach-in"):
         path_trajectory(seed_robot, paint_path("teach-plate"))
