@@ -26,6 +26,11 @@ from models.robot_file import RobotParams
 
 DEFAULT_SIN_Q5_TOL = 1e-9
 DEFAULT_SHOULDER_TOL = 1e-9
+#: A wrist point at most this far outside the reachable annulus counts as reachable [m]. Not
+#: 0: near the wrist singularity q234 carries a round-off of eps/|sin q5|, which moves the
+#: arm-plane point by l4·eps/|sin q5| (5e-11 m at |sin q5| = 1e-6), so a configuration's own
+#: pose can come out a few 1e-11 m "outside" when its elbow is also nearly stretched or folded.
+REACH_TOL_M = 1e-9
 
 
 class Branch(NamedTuple):
@@ -172,7 +177,7 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
             raise WristSingularity(float(res["sin_q5"][0]), sin_q5_tol, where)
         outside = float(res["outside_m"][0])
         best_outside = min(best_outside, outside)
-        if outside > 1e-12:
+        if outside > REACH_TOL_M:
             continue
         q = res["q"][0]
         if respect_limits:
@@ -181,7 +186,7 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
                 continue
         if not any(np.max(np.abs(wrap_angle(q - s))) < 1e-9 for s in sols):
             sols.append(q)
-    if best_outside > 1e-12:
+    if best_outside > REACH_TOL_M:
         raise UnreachablePose(best_outside, where)
     if not sols:
         raise UnreachablePose(0.0, where, "every solution violates the joint limits")

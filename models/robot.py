@@ -23,6 +23,7 @@ from models.exceptions import IKUnsupported
 from models.ik import (
     ALL_BRANCHES,
     DEFAULT_SIN_Q5_TOL,
+    REACH_TOL_M,
     Branch,
     branch_solution,
     ik_all,
@@ -183,7 +184,7 @@ class Robot:
         for k, br in enumerate(ALL_BRANCHES):
             res = branch_solution(self.params, T, br)
             q = res["q"]
-            ok = (res["outside_m"] <= 1e-12) & (np.abs(res["sin_q5"]) >= self.sin_q5_tol)
+            ok = (res["outside_m"] <= REACH_TOL_M) & (np.abs(res["sin_q5"]) >= self.sin_q5_tol)
             if respect_limits:
                 shift = 2.0 * np.pi * np.ceil((lim[:, 0] - q) / (2.0 * np.pi) - 1e-12)
                 q = q + shift
