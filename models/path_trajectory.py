@@ -43,7 +43,7 @@ import numpy as np
 
 from models.batch import BatchEvaluator
 from models.exceptions import InputError, ShoulderSingularity, UnreachablePose, WristSingularity
-from models.ik import Branch
+from models.ik import REACH_TOL_M, Branch
 from models.paths import CurvePath, PaintPath
 from models.robot import Robot
 from models.trajectory import SampledTrajectory
@@ -164,7 +164,7 @@ class BranchCheck:
 
     def failures(self, sin_q5_tol: float, sin_q3_tol: float, axis_tol: float) -> np.ndarray:
         """Boolean (N,): the sample violates a margin."""
-        return ((self.outside_m > 1e-12) | (np.abs(self.sin_q5) < sin_q5_tol)
+        return ((self.outside_m > REACH_TOL_M) | (np.abs(self.sin_q5) < sin_q5_tol)
                 | (self.sin_q3 < sin_q3_tol) | (self.radius_m < axis_tol))
 
 
@@ -183,7 +183,7 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
     Raises:
         UnreachablePose, WristSingularity, ShoulderSingularity: always.
     """
-    if chk.outside_m[k] > 1e-12:
+    if chk.outside_m[k] > REACH_TOL_M:
         far = float(chk.outside_m.max())
         raise UnreachablePose(float(chk.outside_m[k]), where,
                               f"the path leaves the workspace here; it goes up to "

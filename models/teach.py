@@ -46,7 +46,7 @@ from typing import Any, Literal
 import numpy as np
 
 from models.exceptions import InputError, UnreachablePose, WristSingularity
-from models.ik import ALL_BRANCHES, Branch
+from models.ik import ALL_BRANCHES, REACH_TOL_M, Branch
 from models.joint_splines import CubicSplineC2, OverlappedCubics, PiecewiseInterpolant
 from models.knots import KnotSet, knot_times, orthonormalise
 from models.path_trajectory import (
@@ -140,7 +140,7 @@ def _knot_problem(robot: Robot, knots: KnotSet, k: int, T: np.ndarray, branch: B
     """The one-line error for knot ``k`` failing on ``branch`` (names the file and the row)."""
     chk = check_branch(robot, T[k:k + 1], branch)
     sin_q5_tol, sin_q3_tol, axis_tol = tols
-    if chk.outside_m[0] > 1e-12:
+    if chk.outside_m[0] > REACH_TOL_M:
         msg = (f"knot out of reach on branch {branch.label}: its wrist point is "
                f"{chk.outside_m[0] * 1000:.1f} mm outside the workspace")
     elif chk.radius_m[0] < axis_tol:
