@@ -295,6 +295,9 @@ class SpaceCurve:
     def u_of_s(self, s: np.ndarray | float) -> np.ndarray:
         """Parameter at arc length ``s`` [m] by vectorised Newton iteration, (N,).
 
+        Newton on ``s(u) − s = 0`` with ``ds/du = |r'(u)|``, started by linear interpolation in
+        the table of panel ends, stopped at ``|s(u) − s| <=`` :data:`NEWTON_TOL_M` for all.
+
         Raises:
             InputError: an ``s`` outside ``[0, length]`` (beyond 1e-9 m of round-off).
         """
@@ -307,11 +310,17 @@ class SpaceCurve:
         u = np.interp(ss, self._cum, self._edges)
         for _ in range(NEWTON_MAX_ITER):
             f = self.s_of_u(u) - ss
+            if np.all(np.abs(f) <= NEWTON_TOL_M):
+                return u
             u_new = np.clip(u - f / self.speed(u), self.u_min, self.u_max)
-            step = np.abs(u_new - u)
+            if np.all(u_new == u):  # converged to the last bit
+                return u
             u = u_new
-            if np.all(np.abs(f) <= NEWTON_TOL_M) or np.all(step == 0.0):
-                break
+        worst = float(np.abs(self.s_of_u(u) - ss).max())
+        if worst > 1e-9:  # pragma: no cover - a regular curve converges in a few steps
+            raise InputError(f"curve {self.name!r}", f"arc-length inversion did not converge "
+                                                     f"(residual {worst:.3g} m); check that "
+                                                     "the curve is regular")
         return u
 
     def __repr__(self) -> str:
