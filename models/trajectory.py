@@ -25,8 +25,15 @@ class JointTrajectory(Protocol):
         duration: length of the trajectory [s].
     """
 
-    name: str
-    duration: float
+    @property
+    def name(self) -> str:
+        """A short identifier (a scenario name such as ``"helix"``)."""
+        ...
+
+    @property
+    def duration(self) -> float:
+        """Length of the trajectory [s]."""
+        ...
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Evaluate at times ``t`` [s] (clipped to ``[0, duration]``).
