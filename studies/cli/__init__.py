@@ -18,6 +18,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studies.cli.robot_cmd",
     "studies.cli.path_cmd",
     "studies.cli.law_cmd",
+    "studies.cli.simulate_cmd",
     "studies.cli.coat_cmd",
     "studies.cli.bench_cmd",
     "studies.cli.report_cmd",

@@ -77,9 +77,11 @@ def cmd_overlap(args: argparse.Namespace) -> int:
 
 def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
     if args.source != "ideal":
-        raise InputError(f"coat plate --source {args.source}",
-                         "this source is not wired yet (it needs the trajectory studies); "
-                         "use --source ideal")
+        from models.robot import load_robot
+        from studies.coating.executed import coat_source
+
+        return coat_source(args.source, load_robot(args.robot), gun,
+                           resolution=args.resolution_mm / 1000.0, trigger=args.trigger)
     from studies.coating.plate import coat_ideal, seed_plate
 
     plate = seed_plate(args.resolution_mm / 1000.0)
@@ -149,8 +151,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = coat_sub.add_parser(
         "plate", help="coat the seed's 30 x 50 cm plate and write a heat map",
         description="Film thickness map, uniformity and paint budget of the seed's plate. "
-                    "Only --source ideal (the ideal raster) is available until the robot's "
-                    "trajectories are wired.")
+                    "Sources: ideal (an ideal raster in the plate's frame), reference (the "
+                    "teach-plate teach-in trajectory through the robot's FK), closed-loop (the "
+                    "computed-torque closed loop along it, from rest), ocp (the painting "
+                    "OCP). --passes/--overlap/--speed apply to 'ideal' only.")
     p.add_argument("--source", choices=PLATE_SOURCES, default="ideal",
                    help="gun-pose history to coat (default ideal)")
     _add_gun_options(p)
@@ -160,6 +164,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="overlap fraction of W of the ideal raster (default 0.5)")
     p.add_argument("--speed", type=positive_float("--speed"), default=0.5,
                    help="gun speed [m/s] (default 0.5, the seed's)")
+    p.add_argument("--trigger", choices=("passes", "always"), default="passes",
+                   help="robot sources: spray on the passes only (default) or all the time")
+    p.add_argument("--robot", metavar="FILE", default=None,
+                   help="robot TOML file for the robot sources (default: the seed robot)")
     p.add_argument("--resolution-mm", type=float, default=2.0,
                    help="plate grid cell [mm] (default 2)")
     p.add_argument("--out", metavar="DIR", default=".",

@@ -139,5 +139,42 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         "the robot's trajectories.")
     key = {"ideal_part_mean_um": m.part.mean * 1e6, "ideal_part_cv": m.part.cv,
            "ideal_interior_cv": m.interior.cv, "ideal_overspray": m.overspray_fraction}
-    return StudyResult(name=NAME, title="Coating: the seed's plate, ideally executed",
-                       intro=intro, tables=[t_main, t_ref], figures=figures, key_numbers=key)
+
+    # the robot's own gun motion: as taught (reference) and as executed (closed loop)
+    from models import load_robot
+    from studies.coating.executed import available_sources, coat_source
+
+    robot = load_robot()
+    exec_rows = [_metric_row("ideal raster (above)", base)]
+    for source in available_sources():
+        always = source == "reference" and not quick  # an extra row, not a key number
+        for trigger in (("passes", "always") if always else ("passes",)):
+            r = coat_source(source, robot, gun, resolution=res, max_step=step,
+                            trigger=trigger)
+            label = {"reference": "taught: teach-plate reference through FK",
+                     "closed-loop": "executed: computed-torque closed loop from rest",
+                     "ocp": "optimised: painting OCP"}[source]
+            exec_rows.append(_metric_row(f"{label} (gun on {trigger})", r))
+            mm = r.metrics
+            tag = source.replace("-", "_")
+            if trigger == "passes":
+                key[f"{tag}_part_mean_um"] = mm.part.mean * 1e6
+                key[f"{tag}_part_cv"] = mm.part.cv
+                key[f"{tag}_interior_cv"] = mm.interior.cv
+                key[f"{tag}_overspray"] = mm.overspray_fraction
+                fname = f"{NAME}_{tag}.png"
+                plot_thickness_map(r, fig_dir / fname, title=f"Seed plate: {label}")
+                figures.append(Figure(fname, f"Film thickness of the seed's plate, {label}, "
+                                             "gun triggered on the passes."))
+    t_exec = Table(
+        "executed", "The plate as taught and as executed by the robot", METRIC_COLUMNS,
+        exec_rows, digits=5,
+        note=("The robot's rows coat the nozzle poses of the joint history (1 ms samples) "
+              "through the robot's forward kinematics, on the scenario's plate in the base "
+              "frame (studies/coating/executed.py). 'gun on passes' sprays while the spray "
+              "spot is within 1 cm of a pass centre line; 'always' keeps it on along the "
+              "connecting strokes too. The taught raster stops at the plate's short edges "
+              "(no run-out, unlike the ideal raster), so those edges get a half pattern."))
+    return StudyResult(name=NAME, title="Coating: the seed's plate, ideal, taught and "
+                       "executed", intro=intro, tables=[t_main, t_exec, t_ref],
+                       figures=figures, key_numbers=key)

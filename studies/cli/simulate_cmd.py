@@ -1,0 +1,137 @@
+"""``spraybench simulate``: the computed-torque closed loop on a built-in scenario."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from models.exceptions import InputError
+from studies.cli.common import add_common, positive_float, positive_int, print_json
+
+
+def _limits(text: str) -> tuple[float, ...]:
+    try:
+        vals = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--torque-limits must be six comma-separated numbers [N m], got {text!r}") from None
+    if len(vals) != 6 or min(vals) <= 0:
+        raise argparse.ArgumentTypeError(
+            f"--torque-limits must be six positive numbers [N m], got {text!r}")
+    return vals
+
+
+def write_timeseries(res: object, out: Path) -> Path:
+    """Write ``timeseries.csv``: t, q, qd, q_ref, qd_ref, tau, e, ė (tau of the period)."""
+    from ocp.simulate import SimResult
+    from studies.io import write_csv
+
+    if not isinstance(res, SimResult):
+        raise TypeError("write_timeseries needs a SimResult")
+    j = range(1, 7)
+    header = (["t"] + [f"q{i}" for i in j] + [f"qd{i}" for i in j] + [f"q_ref{i}" for i in j]
+              + [f"qd_ref{i}" for i in j] + [f"tau{i}" for i in j] + [f"e{i}" for i in j]
+              + [f"edot{i}" for i in j] + ["updated"])
+    tau = np.vstack([res.tau, res.tau[-1:]])
+    upd = np.concatenate([res.updated, [0.0]])
+    data = np.hstack([res.t[:, None], res.q, res.qd, res.q_ref, res.qd_ref, tau,
+                      res.position_error, res.speed_error, upd[:, None]])
+    return write_csv(out / "timeseries.csv", header, data.tolist())
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Run one closed-loop simulation."""
+    from models.robot import Robot, load_robot
+    from models.scenarios import reference_trajectory, scenario_names
+    from models.variants import with_mass_scale, with_payload
+    from ocp.simulate import SimConfig, Simulator
+
+    if args.scenario not in scenario_names():
+        raise InputError("simulate SCENARIO",
+                         f"unknown scenario {args.scenario!r}; choose one of "
+                         f"{', '.join(scenario_names())}")
+    robot = load_robot(args.robot)
+    plant = robot
+    if args.payload:
+        plant = Robot(with_payload(plant.params, args.payload))
+    if args.mass_scale != 1.0:
+        plant = Robot(with_mass_scale(plant.params, args.mass_scale))
+    cfg = SimConfig(
+        horizon_s=args.horizon, horizon_mode=args.horizon_mode, rate_hz=args.rate,
+        n_sub=args.substeps, integrator=args.integrator, policy=args.policy,
+        period_s=args.period, torque_limits=args.torque_limits, noise_q_rad=args.noise_q,
+        noise_qd_rad_s=args.noise_qd, seed=args.seed, start_at_rest=not args.start_on_path,
+        sample_and_hold=not args.continuous)
+    traj = reference_trajectory(args.scenario, robot)
+    res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
+    m = res.metrics()
+    m.update({"scenario": args.scenario, "horizon_s": args.horizon,
+              "horizon_mode": args.horizon_mode, "policy": args.policy, "rate_hz": args.rate,
+              "duration_s": float(res.t[-1]), "integrator": args.integrator,
+              "build_s": float(res.build_s)})
+    if args.out:
+        from studies.plots import simulation_figures
+
+        out = Path(args.out)
+        write_timeseries(res, out)
+        figs = simulation_figures(res, out, args.scenario)
+        m["files"] = ["timeseries.csv"] + [f for f, _ in figs]
+    if args.json:
+        print_json(m)
+        return 0
+    print(f"{args.scenario}: {m['steps']} steps of {1e3 / args.rate:g} ms, policy {args.policy}, "
+          f"T = {args.horizon:g} s ({args.horizon_mode}), {m['model_updates']} model updates")
+    print(f"  max |e| {m['max_position_error_rad']:.3e} rad, final |e| "
+          f"{m['final_position_error_rad']:.3e} rad, max |ė| {m['max_speed_error_rad_s']:.3e} "
+          "rad/s")
+    print("  peak |tau| [N m]: " + " ".join(f"{x:.1f}" for x in m["peak_torque_Nm"]))
+    print(f"  energy {m['energy_J']:.1f} J (positive mechanical work), wall {m['wall_s']:.3f} s "
+          f"({m['real_time_factor']:.0f}x real time)")
+    if args.out:
+        print(f"  written to {args.out}: " + ", ".join(m["files"]))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register ``simulate``."""
+    p = sub.add_parser(
+        "simulate", help="computed-torque closed loop on a built-in scenario",
+        description="Simulate the computed-torque controller with the minimum-energy law "
+                    "u = 6/T²·e + 4/T·ė on the full nonlinear robot, from rest (as the seed), "
+                    "along a built-in scenario: line, helix, parabola, teach-helix, "
+                    "teach-plate.")
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="line | helix | parabola | teach-helix | teach-plate")
+    p.add_argument("--horizon", type=positive_float("--horizon"), default=0.05, metavar="T",
+                   help="time-to-go T of the law [s] (default 0.05)")
+    p.add_argument("--horizon-mode", choices=("receding", "shrinking"), default="receding",
+                   help="constant T, or T shrinking to the next knot (default receding)")
+    p.add_argument("--policy", choices=("every-step", "strata", "period"), default="every-step",
+                   help="when J and k are recomputed (default every-step)")
+    p.add_argument("--period", type=positive_float("--period"), default=0.05, metavar="S",
+                   help="update period of the 'period' policy [s]")
+    p.add_argument("--rate", type=positive_float("--rate"), default=1000.0, metavar="HZ",
+                   help="controller rate [Hz] (default 1000)")
+    p.add_argument("--substeps", type=positive_int("--substeps"), default=1, metavar="N",
+                   help="RK4 sub-steps per controller period")
+    p.add_argument("--integrator", choices=("rk4", "cvodes"), default="rk4")
+    p.add_argument("--continuous", action="store_true",
+                   help="ideal continuous controller instead of sample and hold")
+    p.add_argument("--torque-limits", type=_limits, default=None, metavar="T1,…,T6",
+                   help="symmetric actuator limits [N m]")
+    p.add_argument("--payload", type=float, default=0.0, metavar="KG",
+                   help="model mismatch: extra mass at the nozzle of the true robot [kg]")
+    p.add_argument("--mass-scale", type=positive_float("--mass-scale"), default=1.0,
+                   metavar="F", help="model mismatch: true masses = F × nominal")
+    p.add_argument("--noise-q", type=float, default=0.0, metavar="RAD",
+                   help="std of the joint-position measurement noise [rad]")
+    p.add_argument("--noise-qd", type=float, default=0.0, metavar="RAD_S",
+                   help="std of the joint-rate measurement noise [rad/s]")
+    p.add_argument("--seed", type=int, default=0, help="noise seed")
+    p.add_argument("--start-on-path", action="store_true",
+                   help="start on the reference instead of at rest")
+    p.add_argument("--out", metavar="DIR", help="write timeseries.csv and PNG plots to DIR")
+    add_common(p)
+    p.set_defaults(func=cmd_simulate)

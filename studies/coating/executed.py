@@ -1,0 +1,130 @@
+"""The seed's plate as taught and as executed: coat the robot's own gun-pose history.
+
+Sources of the gun-pose history (``spraybench coat plate --source …``):
+
+- ``ideal``: the ideal raster (straight passes, perpendicular gun, exact speed;
+  :func:`studies.coating.plate.coat_ideal`);
+- ``reference``: the teach-in trajectory of the ``teach-plate`` scenario (44 knots, overlapped
+  cubics) through the robot's forward kinematics — what the planner asks for;
+- ``closed-loop``: the computed-torque closed loop along that reference, started from rest as
+  the seed's robot (:mod:`ocp.simulate`) — what the robot does;
+- ``ocp``: the painting OCP's optimised trajectory (:mod:`ocp`), when available.
+
+The gun is triggered on the passes only: the flow is on while the spray spot (nozzle +
+standoff along the gun axis) lies within :data:`TRIGGER_BAND_M` of a pass centre line, and off
+on the connecting strokes at the plate's short edges. The plate is the scenario's plate in the
+base frame (:func:`models.scenarios.teach_plate`), sampled for the deposition model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models.coating import CoatingResult
+from models.exceptions import InputError
+from models.gun_history import GunHistory
+from models.plate import PLATE_PASSES, RectPlate, pass_spacing
+from models.robot import Robot
+from models.spray_gun import SprayGun
+from models.surface import RectangularPlate
+
+SOURCES = ("ideal", "reference", "closed-loop", "ocp")
+#: Half-width of the band around a pass centre line in which the gun sprays [m].
+TRIGGER_BAND_M = 0.01
+#: Time step of the gun-pose history taken from a joint trajectory [s].
+HISTORY_DT_S = 0.001
+
+
+def available_sources() -> tuple[str, ...]:
+    """The robot sources that can be coated here (``ocp`` needs the painting OCP module)."""
+    import importlib.util
+
+    robot_sources = ["reference", "closed-loop"]
+    if importlib.util.find_spec("ocp.paint") is not None:
+        robot_sources.append("ocp")
+    return tuple(robot_sources)
+
+
+def coating_surface(plate: RectPlate, resolution: float = 0.002, margin: float = 0.10,
+                    edge_band: float = 0.05) -> RectangularPlate:
+    """The deposition model's sampled plate for a base-frame plate, painted side to the robot."""
+    su, sv = plate.size
+    u, v = plate.u_axis, plate.v_axis
+    return RectangularPlate(origin=plate.origin, edge_u=(float(u[0]), float(u[1]), float(u[2])),
+                            edge_v=(float(v[0]), float(v[1]), float(v[2])), size_u=su, size_v=sv,
+                            resolution=resolution, margin=margin, edge_band=edge_band)
+
+
+def pass_trigger(plate: RectPlate, spots: np.ndarray, passes: int = PLATE_PASSES,
+                 band: float = TRIGGER_BAND_M) -> np.ndarray:
+    """Flow fraction (M,): 1 while the spray spot is within ``band`` of a pass centre line."""
+    local = plate.to_local(spots)
+    d = pass_spacing(plate, passes)
+    lines = np.arange(passes) * d
+    near = np.min(np.abs(local[:, 1:2] - lines[None, :]), axis=1) <= band
+    inside = (local[:, 0] >= -band) & (local[:, 0] <= plate.size[0] + band)
+    return (near & inside).astype(float)
+
+
+def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
+                        standoff: float | None = None, trigger: str = "passes") -> GunHistory:
+    """Gun-pose history of a joint history through the robot's FK, triggered on the passes.
+
+    Args:
+        robot: the robot (its FK gives the nozzle frames).
+        t: times (M,) [s].
+        q: joint angles (M, 6) [rad].
+        plate: the plate in the base frame.
+        standoff: nozzle-to-spot distance for the trigger [m] (default: the robot file's).
+        trigger: ``"passes"`` (spray on the passes only) or ``"always"``.
+    """
+    if trigger not in ("passes", "always"):
+        raise InputError("coat plate --trigger", f"must be 'passes' or 'always', got {trigger!r}")
+    frames = robot.fk_nozzle(q)
+    h = robot.params.tool.standoff if standoff is None else standoff
+    spots = frames[:, :3, 3] + h * frames[:, :3, 2]
+    flow = pass_trigger(plate, spots) if trigger == "passes" else np.ones(len(t))
+    return GunHistory.from_nozzle_frames(t, frames, pattern_column=1, trigger=flow)
+
+
+def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Times and joint angles of a source on the ``teach-plate`` scenario."""
+    from models.scenarios import reference_trajectory
+
+    if source not in SOURCES or source == "ideal":
+        raise InputError("coat plate --source",
+                         f"{source!r} has no joint history; choose reference, closed-loop or "
+                         "ocp")
+    traj = reference_trajectory("teach-plate", robot)
+    if source == "reference":
+        n = round(traj.duration / HISTORY_DT_S)
+        t = np.arange(n + 1) * HISTORY_DT_S
+        return t, traj.sample(t)[0]
+    if source == "closed-loop":
+        from ocp.simulate import SimConfig, simulate
+
+        res = simulate(robot, traj, SimConfig(rate_hz=1.0 / HISTORY_DT_S))
+        return res.t, res.q
+    from ocp.paint import paint_joint_history
+
+    return paint_joint_history("teach-plate", robot)
+
+
+def executed_history(source: str, robot: Robot, trigger: str = "passes"
+                     ) -> tuple[GunHistory, RectPlate]:
+    """The gun-pose history of a source and the scenario's plate."""
+    from models.scenarios import teach_plate
+
+    plate = teach_plate()
+    t, q = joint_history(source, robot)
+    return history_from_joints(robot, t, q, plate, trigger=trigger), plate
+
+
+def coat_source(source: str, robot: Robot, gun: SprayGun, resolution: float = 0.002,
+                max_step: float | None = None, trigger: str = "passes"
+                ) -> CoatingResult:
+    """Coat the seed's plate with a source's gun motion."""
+    from models.coating import coat_plate
+
+    hist, plate = executed_history(source, robot, trigger)
+    return coat_plate(hist, coating_surface(plate, resolution), gun, max_step=max_step)
