@@ -37,7 +37,7 @@ def joint_series_figure(t: np.ndarray, y: np.ndarray, *, title: str, ylabel: str
     for ax, joints, label in ((axes[0], range(3), "first three joints"),
                               (axes[1], range(3, 6), "wrist joints")):
         for j in joints:
-            ax.plot(t, y[:, j], color=COLORS[j], lw=1.4, label=f"q{j + 1}")
+            ax.plot(t, y[:, j], color=COLORS[j], lw=1.4, label=f"joint {j + 1}")
             if ref is not None:
                 ax.plot(t, ref[:, j], color=COLORS[j], lw=0.9, ls="--")
         ax.set_ylabel(ylabel)

@@ -26,6 +26,8 @@ from studies.io import atomic_write_text
 #: (module, one-line description), in report order. Each module has ``run(out_dir, quick=)``.
 STUDIES: tuple[tuple[str, str], ...] = (
     ("studies.paths_study", "paths and teach-in: arc lengths, margins, teach-in deviations"),
+    ("studies.scenarios_study", "chapter 7: the five scenarios in closed loop (Figs 7.6–7.27)"),
+    ("studies.strata_study", "chapter 4: inertia trace, strata and updating policies"),
     ("studies.law_study", "minimum-energy law: derivation, OCP convergence, DISCR3, tuning"),
     ("studies.model_checks", "N–E against Lagrange and Pinocchio; operation counts"),
     ("studies.coating.overlap", "coating: CV of an infinite raster against the pass overlap"),

@@ -50,7 +50,7 @@ def test_overlap_text_output(capsys: pytest.CaptureFixture[str]) -> None:
     (["coat", "overlap", "--half-angle-deg", "120"], "got 120°"),
     (["coat", "plate", "--half-angle-deg", "-5"], "coat plate --half-angle-deg"),
     (["coat", "plate", "--flow-ml-min", "0"], "--flow-ml-min must be a finite number > 0"),
-    (["coat", "plate", "--source", "ocp"], "not wired yet"),
+    (["coat", "plate", "--source", "ocp"], r"painting OCP \(ocp\.paint\) is not available"),
     (["coat", "plate", "--source", "nonsense"], "invalid choice"),
     (["coat", "plate", "--overlap", "1.2"], r"must lie in \[0, 1\)"),
     (["coat", "plate", "--resolution-mm", "0.01"], "--resolution-mm"),

@@ -105,9 +105,13 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 
         res = simulate(robot, traj, SimConfig(rate_hz=1.0 / HISTORY_DT_S))
         return res.t, res.q
-    from ocp.paint import paint_joint_history
+    if "ocp" not in available_sources():
+        raise InputError("coat plate --source ocp",
+                         "the painting OCP (ocp.paint) is not available in this installation; "
+                         "use --source reference or closed-loop")
+    from ocp.paint import paint_joint_history  # type: ignore[import-not-found]
 
-    return paint_joint_history("teach-plate", robot)
+    return paint_joint_history("teach-plate", robot)  # type: ignore[no-any-return]
 
 
 def executed_history(source: str, robot: Robot, trigger: str = "passes"
