@@ -21,6 +21,8 @@ from studies.io import save_figure
 
 POLICY_SCENARIOS = ("helix", "line", "teach-plate")
 HORIZON_S = 0.05
+#: After this time the start-up transient is over [s] (as in the scenarios study).
+TRANSIENT_S = 0.5
 
 
 def _trace_figures(robot: Robot, out_dir: Path) -> tuple[list[Figure], Strata, Strata]:
@@ -100,17 +102,20 @@ def policy_comparison(robot: Robot, scenarios: tuple[str, ...], strata: Strata,
         for policy, res in runs.items():
             m = res.metrics()
             d = res.meta.get("disturbance")
+            after = float(np.abs(res.position_error[res.t >= TRANSIENT_S]).max())
             rows.append([name, policy if policy != "period" else f"period {period * 1e3:.0f} ms",
                          m["model_updates"], m["steps"], f"{m['max_position_error_rad']:.3e}",
-                         f"{m['final_position_error_rad']:.3e}",
+                         f"{after:.3e}", f"{m['final_position_error_rad']:.3e}",
                          f"{m['max_speed_error_rad_s']:.3e}",
                          "0" if d is None else f"{np.abs(d).max():.3e}"])
             key[f"{name}_{policy}_updates"] = float(m["model_updates"])
             key[f"{name}_{policy}_max_position_error_rad"] = float(m["max_position_error_rad"])
+            key[f"{name}_{policy}_error_after_transient_rad"] = after
     tab = Table("policies", "Updating policies on the painting scenarios (1 kHz, RK4, T = "
                 f"{HORIZON_S * 1e3:.0f} ms, from rest)",
                 ["scenario", "policy", "model updates", "steps", "max |e| [rad]",
-                 "final |e| [rad]", "max |ė| [rad/s]", "max held-model error |d| [rad/s²]"],
+                 f"max |e|, t ≥ {TRANSIENT_S} s [rad]", "final |e| [rad]", "max |ė| [rad/s]",
+                 "max held-model error |d| [rad/s²]"],
                 rows,
                 note="A model update evaluates J(q) and k(q, q̇). The fixed period is chosen to "
                      "give the same number of updates as the strata policy. 'held-model error' "
