@@ -87,15 +87,29 @@ def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
     (out / "figures").mkdir(parents=True, exist_ok=True)
     results = []
     mods = [(m, d) for m, d in STUDIES if only is None or m.rsplit(".", 1)[1] in only]
+    bar = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(mods), desc="report", unit="study", leave=True)
     for k, (mod_name, desc) in enumerate(mods, start=1):
         t0 = time.perf_counter()
-        print(f"[{k}/{len(mods)}] {mod_name.rsplit('.', 1)[1]}: {desc} ...", file=sys.stderr,
-              flush=True)
+        short = mod_name.rsplit(".", 1)[1]
+        if bar is not None:
+            bar.set_description(f"report: {short}")
+        else:
+            print(f"[{k}/{len(mods)}] {short}: {desc} ...", file=sys.stderr, flush=True)
         mod = importlib.import_module(mod_name)
         result = mod.run(out, quick=quick)
         write_study(result, out)
         results.append(result)
-        print(f"      done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+        if bar is not None:
+            bar.update(1)
+        else:
+            print(f"      done in {time.perf_counter() - t0:.1f} s", file=sys.stderr,
+                  flush=True)
+    if bar is not None:
+        bar.close()
     atomic_write_text(out / "key_numbers.json", key_numbers_text(results))
     atomic_write_text(out / "README.md", index_text(results, quick))
     if bench if bench is not None else not quick:

@@ -9,6 +9,7 @@ position and speed errors; first three joints and wrist joints) and add a 3-D vi
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ from models.scenarios import reference_trajectory, scenario_names, teach_plate
 from ocp.simulate import SimConfig, SimResult, Simulator
 from studies.base import Figure, StudyResult, Table
 from studies.plots import robot_path_3d_figure, simulation_figures
+from studies.progress import progress
 
 HORIZON_S = 0.05
 RATE_HZ = 1000.0
@@ -72,7 +74,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     figures: list[Figure] = []
     key: dict[str, float] = {}
     worst_after, worst_noz_after, peak_ratio = 0.0, 0.0, []
-    for name in scenario_names():
+    for name in progress(scenario_names(), desc="scenarios", enabled=sys.stderr.isatty()):
         traj = reference_trajectory(name, robot)
         meta = traj.meta
         res = from_rest.run(traj)

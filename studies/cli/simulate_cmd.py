@@ -23,6 +23,15 @@ def _limits(text: str) -> tuple[float, ...]:
     return vals
 
 
+def _radii(text: str) -> tuple[float, ...]:
+    try:
+        vals = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--strata-boundaries must be comma-separated radii [m], got {text!r}") from None
+    return vals
+
+
 def write_timeseries(res: object, out: Path) -> Path:
     """Write ``timeseries.csv``: t, q, qd, q_ref, qd_ref, tau, e, ė (tau of the period)."""
     from ocp.simulate import SimResult
@@ -58,10 +67,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         plant = Robot(with_payload(plant.params, args.payload))
     if args.mass_scale != 1.0:
         plant = Robot(with_mass_scale(plant.params, args.mass_scale))
+    strata = None
+    if args.strata_boundaries:
+        from ocp.strata import Strata, shoulder
+
+        strata = Strata(tuple(args.strata_boundaries),
+                        tuple(shoulder(robot).tolist()))  # type: ignore[arg-type]
     cfg = SimConfig(
         horizon_s=args.horizon, horizon_mode=args.horizon_mode, rate_hz=args.rate,
         n_sub=args.substeps, integrator=args.integrator, policy=args.policy,
-        period_s=args.period, torque_limits=args.torque_limits, noise_q_rad=args.noise_q,
+        period_s=args.period, strata=strata, torque_limits=args.torque_limits, noise_q_rad=args.noise_q,
         noise_qd_rad_s=args.noise_qd, seed=args.seed, start_at_rest=not args.start_on_path,
         sample_and_hold=not args.continuous)
     traj = reference_trajectory(args.scenario, robot)
@@ -112,6 +127,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="when J and k are recomputed (default every-step)")
     p.add_argument("--period", type=positive_float("--period"), default=0.05, metavar="S",
                    help="update period of the 'period' policy [s]")
+    p.add_argument("--strata-boundaries", type=_radii, default=None, metavar="R1,R2,…",
+                   help="shell radii of the 'strata' policy [m], measured from the shoulder "
+                        "(default: derived from trace J, see the chapter-4 study)")
     p.add_argument("--rate", type=positive_float("--rate"), default=1000.0, metavar="HZ",
                    help="controller rate [Hz] (default 1000)")
     p.add_argument("--substeps", type=positive_int("--substeps"), default=1, metavar="N",
