@@ -77,7 +77,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         horizon_s=args.horizon, horizon_mode=args.horizon_mode, rate_hz=args.rate,
         n_sub=args.substeps, integrator=args.integrator, policy=args.policy,
         period_s=args.period, strata=strata, torque_limits=args.torque_limits,
-        noise_q_rad=args.noise_q, noise_qd_rad_s=args.noise_qd, seed=args.seed, start_at_rest=not args.start_on_path,
+        noise_q_rad=args.noise_q, noise_qd_rad_s=args.noise_qd, seed=args.seed,
+        start_at_rest=not args.start_on_path,
         sample_and_hold=not args.continuous)
     traj = reference_trajectory(args.scenario, robot)
     res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
