@@ -87,6 +87,31 @@ def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectP
     return GunHistory.from_nozzle_frames(t, frames, pattern_column=1, trigger=flow)
 
 
+def motion_errors(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
+                  speed: float = 0.5) -> dict[str, float]:
+    """How far an executed gun motion is from the painting rules, while the gun sprays.
+
+    Returns the largest standoff error (nozzle to plate plane along the gun axis, against the
+    robot file's standoff) [mm], gun tilt from the plate normal [deg] and relative spot-speed
+    error against ``speed`` [-], over the samples where the gun is triggered on the passes.
+    These are the inputs of the coating sensitivity study, measured on the robot's motion.
+    """
+    frames = robot.fk_nozzle(q)
+    p, n = frames[:, :3, 3], frames[:, :3, 2]
+    normal = plate.normal
+    # distance along the gun axis from the nozzle to the plate plane
+    depth = ((np.asarray(plate.origin) - p) @ normal) / (n @ normal)
+    spots = p + depth[:, None] * n
+    on = pass_trigger(plate, spots) > 0
+    tilt = np.degrees(np.arccos(np.clip(-(n @ normal), -1.0, 1.0)))
+    v = np.gradient(spots, t, axis=0)
+    spot_speed = np.linalg.norm(v - (v @ normal)[:, None] * normal, axis=1)
+    h0 = robot.params.tool.standoff
+    return {"standoff_error_mm": float(1e3 * np.abs(depth[on] - h0).max()),
+            "tilt_deg": float(tilt[on].max()),
+            "speed_error_rel": float(np.abs(spot_speed[on] / speed - 1.0).max())}
+
+
 def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """Times and joint angles of a source on the ``teach-plate`` scenario."""
     from models.scenarios import reference_trajectory

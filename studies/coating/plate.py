@@ -166,6 +166,27 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                 plot_thickness_map(r, fig_dir / fname, title=f"Seed plate: {label}")
                 figures.append(Figure(fname, f"Film thickness of the seed's plate, {label}, "
                                              "gun triggered on the passes."))
+    from models.scenarios import teach_plate
+    from studies.coating.executed import joint_history, motion_errors
+
+    err_rows = []
+    for source in available_sources():
+        tt, qq = joint_history(source, robot)
+        me = motion_errors(robot, tt, qq, teach_plate())
+        err_rows.append([source, me["standoff_error_mm"], me["tilt_deg"],
+                         100 * me["speed_error_rel"]])
+        tag = source.replace("-", "_")
+        key[f"{tag}_max_standoff_error_mm"] = me["standoff_error_mm"]
+        key[f"{tag}_max_speed_error_pct"] = 100 * me["speed_error_rel"]
+    t_err = Table(
+        "motion_errors", "How the robot's gun motion breaks the painting rules (gun on)",
+        ["source", "max standoff error [mm]", "max gun tilt [deg]", "max spot-speed error [%]"],
+        err_rows, digits=4,
+        note=("Measured on the nozzle poses while the gun sprays: standoff along the gun axis "
+              "to the plate plane against 0.20 m, tilt of the gun axis from the plate normal, "
+              "spot speed on the plate against 0.5 m/s. The largest speed errors sit where "
+              "the passes start and end at the raster corners; compare with the sensitivity "
+              "study for what such errors do to the film."))
     t_exec = Table(
         "executed", "The plate as taught and as executed by the robot", METRIC_COLUMNS,
         exec_rows, digits=5,
@@ -176,5 +197,5 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "connecting strokes too. The taught raster stops at the plate's short edges "
               "(no run-out, unlike the ideal raster), so those edges get a half pattern."))
     return StudyResult(name=NAME, title="Coating: the seed's plate, ideal, taught and "
-                       "executed", intro=intro, tables=[t_main, t_exec, t_ref],
+                       "executed", intro=intro, tables=[t_main, t_exec, t_err, t_ref],
                        figures=figures, key_numbers=key)
