@@ -37,6 +37,12 @@ def call_columns(fn: ca.Function, args: list[np.ndarray]) -> list[np.ndarray]:
                              f"got {arr.size}")
         ins.append(arr)
     outs = [np.empty((fn.size2_out(k), fn.size1_out(k))) for k in range(fn.n_out())]
+    run_buffers(fn, ins, outs)
+    return outs
+
+
+def run_buffers(fn: ca.Function, ins: list[np.ndarray], outs: list[np.ndarray]) -> None:
+    """Evaluate ``fn`` reading ``ins`` and writing ``outs`` in place (C-contiguous arrays)."""
     buf, trigger = fn.buffer()
     for k, a in enumerate(ins):
         buf.set_arg(k, a.data)
@@ -45,7 +51,6 @@ def call_columns(fn: ca.Function, args: list[np.ndarray]) -> list[np.ndarray]:
     trigger()
     if buf.ret() != 0:
         raise RuntimeError(f"evaluation of {fn.name()} failed (return code {buf.ret()})")
-    return outs
 
 
 class BatchEvaluator:
@@ -94,17 +99,6 @@ class BatchEvaluator:
             self._chunk_fn = compile_function(g)
         return self._chunk_fn
 
-    @staticmethod
-    def _run(fn: ca.Function, ins: list[np.ndarray], outs: list[np.ndarray]) -> None:
-        buf, trigger = fn.buffer()
-        for k, a in enumerate(ins):
-            buf.set_arg(k, a.data)
-        for k, o in enumerate(outs):
-            buf.set_res(k, o.data)
-        trigger()
-        if buf.ret() != 0:
-            raise RuntimeError(f"evaluation of {fn.name()} failed (return code {buf.ret()})")
-
     def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
         """Evaluate on a batch.
 
@@ -123,19 +117,19 @@ class BatchEvaluator:
             ins.append(np.ascontiguousarray(arr))
         outs = [np.empty((n, c, r)) for r, c in self.out_shapes]
         if not self.compiled:
-            self._run(self._vm_map(n), ins, outs)
+            run_buffers(self._vm_map(n), ins, outs)
         else:
             fn = self._chunk()
             for start in range(0, n, CHUNK):
                 stop = min(start + CHUNK, n)
                 if stop - start == CHUNK:
-                    self._run(fn, [a[start:stop] for a in ins], [o[start:stop] for o in outs])
+                    run_buffers(fn, [a[start:stop] for a in ins], [o[start:stop] for o in outs])
                 else:  # pad the last chunk
                     pad_in = [np.zeros((CHUNK, a.shape[1])) for a in ins]
                     for p, a in zip(pad_in, ins, strict=True):
                         p[: stop - start] = a[start:stop]
                     pad_out = [np.empty((CHUNK, *o.shape[1:])) for o in outs]
-                    self._run(fn, pad_in, pad_out)
+                    run_buffers(fn, pad_in, pad_out)
                     for o, p in zip(outs, pad_out, strict=True):
                         o[start:stop] = p[: stop - start]
         result = []

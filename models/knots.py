@@ -28,14 +28,13 @@ total chord length.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from models.exceptions import InputError
+from models.fileio import atomic_write_text
 
 #: The exact header of a knot file.
 KNOT_HEADER: tuple[str, ...] = ("x", "y", "z", "tx", "ty", "tz", "nx", "ny", "nz")
@@ -269,18 +268,7 @@ def knots_csv_text(knots: KnotSet) -> str:
 
 def write_knots(path: str | Path, knots: KnotSet) -> Path:
     """Write a knot CSV file atomically (temporary file, then rename)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(knots_csv_text(knots))
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return p
+    return atomic_write_text(path, knots_csv_text(knots))
 
 
 __all__ = [
