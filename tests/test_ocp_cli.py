@@ -94,3 +94,11 @@ def test_mpc_json(capsys):
         assert key in rep, key
     assert rep["solves"] == 5 and rep["status"] == "success"
     assert rep["law"]["max_tracking_error_rad"] > 0
+
+
+def test_transfer_on_a_scenario_reference(capsys):
+    """Any JointTrajectory plugs in: here the teach-in plate scenario of models.scenarios."""
+    rep, _ = run_json(capsys, ["ocp", "transfer", "--reference", "teach-plate", "--N", "10",
+                               "--json"])
+    assert rep["reference"] == "teach-plate" and rep["status"] == "success"
+    assert rep["energy_ocp"] == pytest.approx(rep["energy_law"], rel=1e-8)

@@ -74,6 +74,22 @@ def rate_limits_arg(text: str) -> np.ndarray | str | None:
     return out
 
 
+def reference_for(name: str, robot: Any) -> Any:
+    """The joint reference: the default quintic or a scenario's (models.scenarios)."""
+    if name == "quintic":
+        return default_reference()
+    from models.scenarios import reference_trajectory
+
+    return reference_trajectory(name, robot)
+
+
+def reference_names() -> tuple[str, ...]:
+    """``quintic`` and the scenario names."""
+    from models.scenarios import scenario_names
+
+    return ("quintic", *scenario_names())
+
+
 def transfer_config(args: argparse.Namespace, robot: Any) -> TransferConfig:
     """The :class:`TransferConfig` of the command-line options (``binding`` resolved)."""
     inside = {"auto": args.objective != "u", "on": True, "off": False}[args.inside]
@@ -84,7 +100,7 @@ def transfer_config(args: argparse.Namespace, robot: Any) -> TransferConfig:
                          rate_limits=args.rate_limits, torque_limits=None)
     limits = args.torque_limits
     if isinstance(limits, str):  # "binding": from the law's peaks on this very problem
-        problem = transfer_problem(robot, default_reference(), cfg)
+        problem = transfer_problem(robot, reference_for(args.reference, robot), cfg)
         law = motion_trajectory(problem, law_motion(problem), "law")
         limits = binding_torque_limits(problem, law)
     return replace(cfg, torque_limits=limits)
@@ -107,7 +123,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     cfg = transfer_config(args, robot)
     starts = tuple(args.starts) if args.starts else None
     try:
-        res = solve_transfer(robot, default_reference(), cfg, solver=args.solver,
+        res = solve_transfer(robot, reference_for(args.reference, robot), cfg,
+                             solver=args.solver,
                              solver_options=SolverOptions(max_iter=args.max_iter),
                              starts=starts)
     except SolveFailed as err:
@@ -209,6 +226,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="u: the seed's index (4.8), ∫uᵀu with u = qdd − qdd_d; tau: ∫τᵀτ "
                         "(multi-start, non-convex). Default u")
     p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
+    p.add_argument("--reference", choices=reference_names(), default="quintic",
+                   help="joint reference: the default quintic (painting-like speeds) or a "
+                        "scenario's (IK of its path or teach-in)")
     p.add_argument("--N", type=positive_int("--N"), default=DEFAULT_INTERVALS,
                    help=f"number of intervals (default {DEFAULT_INTERVALS})")
     p.add_argument("--horizon", type=positive_float("--horizon"), default=DEFAULT_HORIZON_S,
