@@ -29,6 +29,8 @@ STUDIES: tuple[tuple[str, str], ...] = (
     ("studies.scenarios_study", "chapter 7: the five scenarios in closed loop (Figs 7.6–7.27)"),
     ("studies.strata_study", "chapter 4: inertia trace, strata and updating policies"),
     ("studies.law_study", "minimum-energy law: derivation, OCP convergence, DISCR3, tuning"),
+    ("studies.ocp_study", "full nonlinear OCP: transfer vs the law, torque limits, tau "
+                          "multi-start, IPOPT vs fatrop, NMPC"),
     ("studies.model_checks", "N–E against Lagrange and Pinocchio; operation counts"),
     ("studies.coating.overlap", "coating: CV of an infinite raster against the pass overlap"),
     ("studies.coating.arcing", "coating: the seed's claim that arcing 45° wastes 65% of paint"),
