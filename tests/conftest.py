@@ -35,6 +35,26 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
 
 
+@pytest.fixture(scope="session")
+def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """The whole quick report, run once per session: (directory, {study name: result})."""
+    from studies.report import run_report
+
+    out = tmp_path_factory.mktemp("quick_report")
+    results = run_report(out, quick=True)
+    return out, {r.name: r for r in results}
+
+
+@pytest.fixture(scope="session")
+def quick_report_again(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A second quick report, for the determinism check."""
+    from studies.report import run_report
+
+    out = tmp_path_factory.mktemp("quick_report_again")
+    run_report(out, quick=True)
+    return out
+
+
 def random_states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Random (q, qd, qdd) batches with O(1) magnitudes."""
     q = rng.uniform(-np.pi, np.pi, (n, 6))

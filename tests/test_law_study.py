@@ -6,27 +6,13 @@ import math
 
 import pytest
 
-from studies.base import write_study
-from studies.law_study import run
-
 
 @pytest.fixture(scope="module")
-def two_runs(tmp_path_factory):
-    a, b = tmp_path_factory.mktemp("law_a"), tmp_path_factory.mktemp("law_b")
-    ra, rb = run(a, quick=True), run(b, quick=True)
-    write_study(ra, a)
-    write_study(rb, b)
-    return (a, ra), (b, rb)
-
-
-def test_study_is_deterministic(two_runs):
-    (a, _), (b, _) = two_runs
-    texts_a = sorted(p.name for p in a.iterdir() if p.suffix in (".csv", ".md"))
-    texts_b = sorted(p.name for p in b.iterdir() if p.suffix in (".csv", ".md"))
-    assert texts_a == texts_b
-    assert len(texts_a) == 6
-    for name in texts_a:
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+def two_runs(quick_report):
+    """The study's result from the session's quick report (determinism and quick-invariance
+    are checked for the whole report in tests/test_report.py)."""
+    out, by_name = quick_report
+    return (out, by_name["law"]), None
 
 
 def test_study_tables_figures_and_key_numbers(two_runs):
@@ -51,8 +37,3 @@ def test_study_tables_figures_and_key_numbers(two_runs):
     assert "reproduces (kp, kd) to a relative < 1e-1" in md
 
 
-def test_key_numbers_do_not_depend_on_quick(two_runs, tmp_path):
-    """The report compares a quick run's key numbers with the committed (full) report."""
-    (_, quick), _ = two_runs
-    full = run(tmp_path, quick=False)
-    assert full.key_numbers == quick.key_numbers

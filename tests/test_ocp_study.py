@@ -4,16 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from studies.base import write_study
-from studies.ocp_study import run
-
 
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ocp_study")
-    res = run(out, quick=True)
-    write_study(res, out)
-    return out, res
+def quick_run(quick_report):
+    """The study's result from the session's quick report (tests/conftest.py)."""
+    out, by_name = quick_report
+    return out, by_name["ocp"]
 
 
 def test_tables_figures_and_key_numbers(quick_run):
@@ -43,14 +39,3 @@ def test_no_timings_in_the_tables(quick_run):
             assert "wall" not in col.lower() and "time" not in col.lower(), col
     md = (out / "ocp.md").read_text()
     assert "wall_s" not in md and "build" not in md.lower()
-
-
-def test_quick_is_deterministic(quick_run, tmp_path):
-    """A second quick run writes byte-identical tables and Markdown."""
-    out, _ = quick_run
-    again = run(tmp_path, quick=True)
-    write_study(again, tmp_path)
-    names = sorted(p.name for p in out.iterdir() if p.suffix in (".csv", ".md"))
-    assert names == sorted(p.name for p in tmp_path.iterdir() if p.suffix in (".csv", ".md"))
-    for name in names:
-        assert (out / name).read_bytes() == (tmp_path / name).read_bytes(), name

@@ -7,25 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from studies.base import write_study
-from studies.paths_study import decade_bound, nearest_on_polyline, rotation_angle_deg, run
+from studies.paths_study import decade_bound, nearest_on_polyline, rotation_angle_deg
 
 
 @pytest.fixture(scope="module")
-def two_runs(tmp_path_factory):
-    a, b = tmp_path_factory.mktemp("paths_a"), tmp_path_factory.mktemp("paths_b")
-    ra, rb = run(a, quick=True), run(b, quick=True)
-    write_study(ra, a)
-    write_study(rb, b)
-    return (a, ra), (b, rb)
-
-
-def test_study_is_deterministic(two_runs) -> None:
-    (a, _), (b, _) = two_runs
-    names = sorted(p.name for p in a.iterdir() if p.suffix in (".csv", ".md"))
-    assert names == sorted(p.name for p in b.iterdir() if p.suffix in (".csv", ".md"))
-    for name in names:
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+def two_runs(quick_report):
+    """The study's result from the session's quick report (determinism and quick-invariance
+    are checked for the whole report in tests/test_report.py)."""
+    out, by_name = quick_report
+    return (out, by_name["paths"]), None
 
 
 def test_tables_figures_and_key_numbers(two_runs) -> None:
@@ -52,11 +42,6 @@ def test_tables_figures_and_key_numbers(two_runs) -> None:
     assert 0 < k["teach_helix_max_path_deviation_mm"] < k["teach_helix_max_position_error_mm"]
     md = (a / "paths.md").read_text()
     assert "1.363" in md and "erratum 8" in md
-
-
-def test_key_numbers_do_not_depend_on_quick(two_runs, tmp_path) -> None:
-    (_, quick), _ = two_runs
-    assert run(tmp_path, quick=False).key_numbers == quick.key_numbers
 
 
 def test_helpers() -> None:

@@ -8,22 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from studies.report import STUDIES, run_report
+from studies.report import STUDIES
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
 
 
-@pytest.fixture(scope="session")
-def quick_reports(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, list]:
-    """The quick report, twice, into two temporary directories."""
-    a, b = tmp_path_factory.mktemp("report_a"), tmp_path_factory.mktemp("report_b")
-    results = run_report(a, quick=True)
-    run_report(b, quick=True)
-    return a, b, results
-
-
-def test_every_study_writes_markdown_csv_and_figures(quick_reports) -> None:
-    out, _, results = quick_reports
+def test_every_study_writes_markdown_csv_and_figures(quick_report) -> None:
+    out, by_name = quick_report
+    results = list(by_name.values())
     assert [r.name for r in results]
     assert len(results) == len(STUDIES)
     index = (out / "README.md").read_text()
@@ -39,8 +31,8 @@ def test_every_study_writes_markdown_csv_and_figures(quick_reports) -> None:
     assert "Seed vs ours" in index
 
 
-def test_quick_report_is_deterministic(quick_reports) -> None:
-    a, b, _ = quick_reports
+def test_quick_report_is_deterministic(quick_report, quick_report_again) -> None:
+    a, b = quick_report[0], quick_report_again
     files = sorted(p.name for p in a.iterdir() if p.suffix in (".md", ".csv", ".json"))
     assert "key_numbers.json" in files
     for name in files:
@@ -48,19 +40,19 @@ def test_quick_report_is_deterministic(quick_reports) -> None:
     assert not (a / "performance.md").exists()  # the only machine-dependent file
 
 
-def test_no_partial_files_left(quick_reports) -> None:
-    a, _, _ = quick_reports
+def test_no_partial_files_left(quick_report) -> None:
+    a = quick_report[0]
     assert not [p for p in a.rglob("*") if p.name.endswith(".tmp")]
 
 
-def test_key_numbers_match_the_committed_report(quick_reports) -> None:
+def test_key_numbers_match_the_committed_report(quick_report) -> None:
     """A change that shifts a result must regenerate reports/ (make report) in the same
     commit. Key numbers are quick-invariant by contract (studies/report.py)."""
     committed_file = REPORTS / "key_numbers.json"
     if not committed_file.exists():
         pytest.fail("reports/key_numbers.json is missing: run 'make report' and commit it")
     committed = json.loads(committed_file.read_text())
-    quick = json.loads((quick_reports[0] / "key_numbers.json").read_text())
+    quick = json.loads((quick_report[0] / "key_numbers.json").read_text())
     assert sorted(quick) == sorted(committed), "studies differ: regenerate the report"
     for study, keys in committed.items():
         assert sorted(quick[study]) == sorted(keys), f"{study}: key set differs"
