@@ -68,6 +68,22 @@ def _trace_figures(robot: Robot, out_dir: Path) -> tuple[list[Figure], Strata, S
     return figs, strata_abs, strata_rel
 
 
+def _profile_table(robot: Robot) -> Table:
+    """The data of Fig. 4.1: trace J along the radial line at three elevations."""
+    profiles = {el: trace_profile(robot, StrataRule(elevation_rad=np.radians(el), samples=25))
+                for el in (-30.0, 0.0, 30.0)}
+    base = profiles[0.0]
+    rows = []
+    for k, r in enumerate(base.radius_m):
+        rows.append([f"{r:.4f}"] + [f"{profiles[el].trace[k]:.3f}" for el in (-30.0, 0.0, 30.0)]
+                    + [", ".join(f"{x:+.3f}" for x in base.q[k, 1:4])])
+    return Table("trace_profile", "trace J(q) along the radius (the data of seed Fig. 4.1)",
+                 ["shoulder-to-wrist r [m]", "trace J, elevation −30° [kg m²]",
+                  "trace J, 0° [kg m²]", "trace J, +30° [kg m²]", "q2, q3, q4 at 0° [rad]"],
+                 rows, note="From the most extended (top) to the most contracted position, "
+                            "the gun axis along the ray, branch front/elbow-/wrist+.")
+
+
 def _strata_table(robot: Robot, strata: Strata, name: str, title: str) -> Table:
     prof = trace_profile(robot, StrataRule())
     edges = np.concatenate([[prof.radius_m.min()], strata.boundaries_m, [prof.radius_m.max()]])
@@ -131,6 +147,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     robot = load_robot()
     figs, strata_abs, strata_rel = _trace_figures(robot, out_dir)
     tables = [
+        _profile_table(robot),
         _strata_table(robot, strata_abs, "strata_absolute",
                       "Strata, absolute rule (trace change ≤ 25% of the smallest trace)"),
         _strata_table(robot, strata_rel, "strata_relative",
