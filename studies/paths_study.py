@@ -22,6 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from models import load_robot
+from models.exceptions import SprayBenchError
 from models.joint_splines import CubicSplineC2, OverlappedCubics, SwitchedCubics
 from models.path_trajectory import time_grid
 from models.paths import (
@@ -422,7 +423,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         from models.path_trajectory import path_trajectory
 
         path_trajectory(robot, seed_parabola(0.0))
-    except Exception as e:  # the seed's horizontal gun axis is singular
+    except SprayBenchError as e:  # the seed's horizontal gun axis is singular
         seed_par_error = str(e)
     tables.append(Table(
         "scenarios", "Scenarios at 0.5 m/s: duration and singularity margins",
