@@ -61,6 +61,21 @@ def add_common(parser: argparse.ArgumentParser, *, robot: bool = True, json_flag
     parser.add_argument("--debug", action="store_true", help=argparse.SUPPRESS)
 
 
+def finite_float(name: str) -> Callable[[str], float]:
+    """An argparse type: any finite float, with a one-line error naming the option."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {text}")
+        return value
+
+    return parse
+
+
 def positive_float(name: str) -> Callable[[str], float]:
     """An argparse type: a finite float > 0, with a one-line error naming the option."""
 

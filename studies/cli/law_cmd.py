@@ -7,8 +7,6 @@ the python-control analysis of :mod:`ocp.tuning`.
 from __future__ import annotations
 
 import argparse
-import math
-from collections.abc import Callable
 from typing import Any
 
 from models.exceptions import InputError
@@ -22,25 +20,16 @@ from ocp.tuning import (
     law_metrics,
     tuning_table,
 )
-from studies.cli.common import add_common, positive_float, positive_int, print_json
+from studies.cli.common import (
+    add_common,
+    finite_float,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 QUICK_INTERVALS: tuple[int, ...] = (5, 10, 20, 40, 80)
 DEFAULT_HORIZONS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0)
-
-
-def finite_float(name: str) -> Callable[[str], float]:
-    """An argparse type: any finite float, with a one-line error naming the option."""
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{name} must be a finite number, got {text}")
-        return value
-
-    return parse
 
 
 def law_report(horizon: float, intervals: tuple[int, ...], *, e0: float = 1.0,
