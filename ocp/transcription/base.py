@@ -192,7 +192,7 @@ class TranscribedOCP:
         self.blocks: list[ConstraintBlock] = []
         self._n_rows = 0
         self.t0 = 0.0
-        self._signals: list[tuple[ca.MX, np.ndarray]] = []
+        self._signals: list[tuple[ca.MX, np.ndarray, np.ndarray | None]] = []
         self._params: list[ca.MX] = []
         self._param_values: dict[int, np.ndarray] = {}
         self._boundary: dict[str, tuple[ca.MX, int]] = {}  # which -> (parameter, block index)
@@ -219,14 +219,17 @@ class TranscribedOCP:
         self.opti.set_value(p, ca.DM(value))
         self._param_values[id(p)] = np.asarray(value, dtype=float)
 
-    def _signal(self, t_local: np.ndarray) -> ca.MX | ca.DM:
-        """The signal at local times ``t_local`` (+ the time offset): a parameter or numbers."""
+    def _signal(self, t_local: np.ndarray, data: np.ndarray | None = None) -> ca.MX | ca.DM:
+        """The signal at local times ``t_local`` (+ the time offset): a parameter or numbers.
+
+        ``data`` is the stage-data row of each sample (models with stage data).
+        """
         t_local = np.asarray(t_local, dtype=float).ravel()
-        value = self.model.sample_signal(t_local + self.t0)
+        value = self.model.sample_signal(t_local + self.t0, data)
         if not self.options.parametric:
             return ca.DM(value)
         p = self._parameter(value)
-        self._signals.append((p, t_local))
+        self._signals.append((p, t_local, data))
         return p
 
     def set_time_offset(self, t0: float) -> None:
@@ -237,8 +240,8 @@ class TranscribedOCP:
         if not self.options.parametric:
             raise InputError("set_time_offset", "the NLP was built without parametric=True")
         self.t0 = float(t0)
-        for p, t_local in self._signals:
-            self._set_param(p, self.model.sample_signal(t_local + self.t0))
+        for p, t_local, data in self._signals:
+            self._set_param(p, self.model.sample_signal(t_local + self.t0, data))
 
     def set_boundary(self, which: str, values: np.ndarray) -> None:
         """New values of the initial or terminal condition (parametric NLPs only).
@@ -333,6 +336,8 @@ class TranscribedOCP:
         for pc, c in zip(self.model.path, values, strict=True):
             if not inside and k == self.model.intervals and pc.uses_control:
                 continue
+            if not (pc.inside(k) if inside else pc.at_node(k)):
+                continue
             n_pts = c.size1() // pc.size
             name = f"{pc.name} (inside)" if inside else pc.name
             labels = pc.labels if n_pts == 1 else tuple(
@@ -340,15 +345,15 @@ class TranscribedOCP:
             self._add(name, k, c, np.tile(pc.lower, n_pts), np.tile(pc.upper, n_pts),
                       np.tile(pc.scale, n_pts), labels, (pc.unit,) * (pc.size * n_pts))
 
-    def _path_values(self, X: ca.MX, W: ca.MX, t_local: np.ndarray, points: int = 1
-                     ) -> list[list[ca.MX]]:
+    def _path_values(self, X: ca.MX, W: ca.MX, t_local: np.ndarray, points: int = 1,
+                     data: np.ndarray | None = None) -> list[list[ca.MX]]:
         """Each path constraint at the columns of X (controls W, signal R), grouped per stage.
 
         One map call per constraint; ``points`` consecutive columns form one stage, their rows
-        stacked: the result is ``[stage][constraint]``.
+        stacked: the result is ``[stage][constraint]``. ``data``: the stage data per column.
         """
         n = X.size2()
-        R = self._signal(t_local) if self.model.path else None
+        R = self._signal(t_local, data) if self.model.path else None
         per_constraint = []
         for pc in self.model.path:
             fn = pc.function
@@ -364,7 +369,7 @@ class TranscribedOCP:
         """Each path constraint at every node: ``[node][constraint]``."""
         Xm = ca.horzcat(*self.X)
         Wm = ca.horzcat(*self.W, self.W[-1])
-        return self._path_values(Xm, Wm, self.model.node_times())
+        return self._path_values(Xm, Wm, self.model.node_times(), data=self.model.node_data())
 
     def _build(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -456,7 +461,7 @@ class TranscribedOCP:
             return {}
         N = self.model.intervals
         wn = np.vstack([w, w[-1:]])
-        r_nodes = self.model.sample_signal(self.t + self.t0)
+        r_nodes = self.model.sample_signal(self.t + self.t0, self.model.node_data())
         res = fn.map(N + 1)(ca.DM(x.T), ca.DM(wn.T), ca.DM(r_nodes))
         res = res if isinstance(res, tuple) else (res,)
         return {fn.name_out(i): np.asarray(v, dtype=float).T for i, v in enumerate(res)}

@@ -82,7 +82,7 @@ class Collocation(TranscribedOCP):
             self._new_helper(m.nx, d, self.scaling.state)
         self._new_state()
         t_pts = (np.arange(N)[:, None] * h + tau[None, :] * h).ravel()
-        Rv = self._signal(t_pts)
+        Rv = self._signal(t_pts, m.interval_data(d + 1))
         Xm = ca.horzcat(*self.X)
         x_end_m, res_m, cost_m = F.map(N)(Xm[:, :N], ca.horzcat(*self.W), ca.horzcat(*self.Z),
                                          Rv)
@@ -93,7 +93,7 @@ class Collocation(TranscribedOCP):
             Zm = ca.horzcat(*self.Z)
             Wcols = ca.horzcat(*[self.W[k] for k in range(N) for _ in range(d)])
             t_in = (np.arange(N)[:, None] * h + tau[None, 1:] * h).ravel()
-            inside = self._path_values(Zm, Wcols, t_in, points=d)
+            inside = self._path_values(Zm, Wcols, t_in, points=d, data=m.interval_data(d))
         labels = tuple(f"{name}@tau{r}" for r in range(1, d + 1) for name in m.state_names)
         units = m.state_unit * d
         zeros = np.zeros(m.nx * d)

@@ -144,7 +144,7 @@ class MultipleShooting(TranscribedOCP):
         self._new_state()
         t_stages = (np.arange(N)[:, None] * h
                     + signal_offsets(h, steps, quad)[None, :]).ravel()
-        R = self._signal(t_stages)
+        R = self._signal(t_stages, m.interval_data(signal_offsets(h, steps, quad).size))
         Xm = ca.horzcat(*self.X)
         Wm = ca.horzcat(*self.W)
         x_end, cost = F.map(N)(Xm[:, :N], Wm, R)
@@ -154,8 +154,10 @@ class MultipleShooting(TranscribedOCP):
         if self.options.path_inside and m.path:
             half = rk4_half(m.ode, m.nx, m.nw, m.nr, h)
             t_half = (np.arange(N)[:, None] * h + np.array([0.0, 0.25, 0.5])[None, :] * h)
-            x_mid = half.map(N)(Xm[:, :N], Wm, self._signal(t_half.ravel()))
-            inside = self._path_values(x_mid, Wm, np.arange(N) * h + 0.5 * h)
+            x_mid = half.map(N)(Xm[:, :N], Wm, self._signal(t_half.ravel(),
+                                                            m.interval_data(3)))
+            inside = self._path_values(x_mid, Wm, np.arange(N) * h + 0.5 * h,
+                                       data=m.interval_data(1))
         for k in range(N):
             self._add_defect(k, self.X[k + 1], x_end[:, k])
             if k == 0:
