@@ -54,6 +54,10 @@ from ocp.transcription import TranscribedOCP, TranscriptionOptions, transcribe
 
 #: Scenarios with a painting OCP.
 PAINT_SCENARIOS: tuple[str, ...] = ("helix", "line", "parabola", "teach-plate", "teach-helix")
+#: Solvers refused for the painting NLP, with the reason (measured, CasADi 3.8.0).
+UNSUPPORTED_SOLVERS: dict[str, str] = {
+    "fatrop": "(1.1.8, CasADi 3.8) stalls on the painting NLP: no progress after iteration 0, "
+              "with finite constraints and Jacobian, on every scenario tried (docs/ocp.md)"}
 #: Closed loop of the comparison (the scenarios study's): T = 50 ms, 1 kHz sample and hold.
 CLOSED_LOOP_HORIZON_S = 0.05
 CLOSED_LOOP_RATE_HZ = 1000.0
@@ -421,6 +425,9 @@ def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
         InputError: bad settings, before any solve.
     """
     cfg = config or PaintConfig()
+    if solver in UNSUPPORTED_SOLVERS:
+        raise InputError("ocp paint --solver", f"{solver} {UNSUPPORTED_SOLVERS[solver]}; use "
+                         "ipopt")
     problem, ref = paint_problem(name, robot, cfg, reference)
     windows = reference_windows(problem.path, ref, problem.speed)
     start = guess if guess is not None else reference_guess(problem, ref, windows)
@@ -503,8 +510,94 @@ def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = No
     return motion.t, motion.q
 
 
-__all__ = ["CLOSED_LOOP_HORIZON_S", "CLOSED_LOOP_RATE_HZ", "PAINT_SCENARIOS", "PaintConfig",
-           "PaintResult", "Phase", "build_paint_nlp", "clamped_spline_guess",
+def motion_energies(problem: PaintProblem, motion: DenseMotion) -> tuple[dict[str, float],
+                                                                       dict[str, float]]:
+    """Energies of a sampled motion (trapezoid on its grid): whole motion and painting windows."""
+    t = motion.t
+    w = np.zeros(t.size)
+    dt = np.diff(t)
+    w[:-1] += 0.5 * dt
+    w[1:] += 0.5 * dt
+    f = problem.tool_force()
+    e_all = energies(problem.robot, t, w, motion.q, motion.qd, motion.qdd, f)
+    on = motion.painting()
+    wp = np.zeros(t.size)
+    idx = np.flatnonzero(on)
+    if idx.size > 1:
+        d = np.diff(t[idx])
+        wp[idx[:-1]] += 0.5 * d
+        wp[idx[1:]] += 0.5 * d
+    e_paint = energies(problem.robot, t, wp, motion.q, motion.qd, motion.qdd, f)
+    return e_all, e_paint
+
+
+def motion_row(problem: PaintProblem, motion: DenseMotion,
+               energy: tuple[dict[str, float], dict[str, float]] | None = None
+               ) -> dict[str, Any]:
+    """The comparison metrics of one motion: energies, peak torques, path/speed/axis errors."""
+    e_all, e_paint = energy if energy is not None else motion_energies(problem, motion)
+    m = path_measures(problem.robot, problem.path, problem.speed, motion)
+    return {"energy_J": e_all["energy_J"], "effort_N2m2s": e_all["effort_N2m2s"],
+            "energy_painting_J": e_paint["energy_J"],
+            "effort_painting_N2m2s": e_paint["effort_N2m2s"],
+            "max_path_error_m": m["max_path_error_m"],
+            "rms_path_error_m": m["rms_path_error_m"],
+            "speed_error_rel": m["speed_error_rel"],
+            "speed_error_rms_rel": m["speed_error_rms_rel"],
+            "max_orientation_error_deg": m["max_orientation_error_deg"],
+            "peak_torque_Nm": motion.peak_torque().tolist(),
+            "duration_s": float(motion.t[-1] - motion.t[0])}
+
+
+@dataclass(frozen=True)
+class PaintComparison:
+    """A painting OCP next to its scenario's reference through the computed-torque loop.
+
+    Attributes:
+        ocp: the solved OCP.
+        closed_loop: the closed-loop metrics (:func:`motion_row`), or ``None``.
+        reference: the planned reference's metrics (as planned, no controller).
+    """
+
+    ocp: PaintResult
+    closed_loop: dict[str, Any] | None
+    reference: dict[str, Any]
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON of ``spraybench ocp paint``: the OCP's keys, plus ``closed_loop``."""
+        out = self.ocp.summary()
+        out["reference"] = self.reference
+        if self.closed_loop is not None:
+            out["closed_loop"] = self.closed_loop
+        return out
+
+
+def compare_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
+                  solver: str = "ipopt", closed_loop: bool = True,
+                  result: PaintResult | None = None) -> PaintComparison:
+    """Solve (or take) a painting OCP and measure the reference and the closed loop the same way.
+
+    Args:
+        name: the scenario.
+        robot: the robot.
+        config: the OCP's settings.
+        solver: ``"ipopt"`` or ``"fatrop"``.
+        closed_loop: also simulate the reference under computed torque from rest.
+        result: an OCP already solved for this scenario (not solved again).
+    """
+    res = result if result is not None else solve_paint(name, robot, config, solver=solver)
+    ref_motion = reference_motion(res.problem, res.reference)
+    ref_row = motion_row(res.problem, ref_motion)
+    cl_row = None
+    if closed_loop:
+        motion, metrics = closed_loop_motion(res.problem, res.reference)
+        cl_row = motion_row(res.problem, motion)
+        cl_row["max_tracking_error_rad"] = float(metrics["max_position_error_rad"])
+    return PaintComparison(res, cl_row, ref_row)
+
+
+__all__ = ["CLOSED_LOOP_HORIZON_S", "CLOSED_LOOP_RATE_HZ", "PAINT_SCENARIOS", "UNSUPPORTED_SOLVERS", "PaintComparison",
+           "PaintConfig", "PaintResult", "compare_paint", "motion_energies", "motion_row", "Phase", "build_paint_nlp", "clamped_spline_guess",
            "closed_loop_motion", "describe_violation", "node_times", "paint_joint_history",
            "paint_problem", "paint_windows", "reconstruct_paint", "reference_guess",
            "reference_motion", "reference_windows", "solve_paint"]

@@ -8,6 +8,10 @@ from typing import TypeVar
 
 T = TypeVar("T")
 
+#: Set in the report's worker processes: their inner loops stay silent (the parent shows one
+#: bar or line per study).
+QUIET = False
+
 
 def progress(items: Iterable[T], *, desc: str, total: int | None = None,
              enabled: bool = True) -> Iterator[T]:
@@ -15,7 +19,7 @@ def progress(items: Iterable[T], *, desc: str, total: int | None = None,
 
     On a TTY this is a tqdm bar; elsewhere one plain line per item (``desc: k/total``).
     """
-    if not enabled:
+    if not enabled or QUIET:
         yield from items
         return
     if total is None and hasattr(items, "__len__"):

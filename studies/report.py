@@ -31,6 +31,8 @@ STUDIES: tuple[tuple[str, str], ...] = (
     ("studies.law_study", "minimum-energy law: derivation, OCP convergence, DISCR3, tuning"),
     ("studies.ocp_study", "full nonlinear OCP: transfer vs the law, torque limits, tau "
                           "multi-start, IPOPT vs fatrop, NMPC"),
+    ("studies.paint_study", "painting OCPs: path constraints, free roll and ramp-up, against "
+                            "the reference in closed loop"),
     ("studies.model_checks", "N–E against Lagrange and Pinocchio; operation counts"),
     ("studies.coating.overlap", "coating: CV of an infinite raster against the pass overlap"),
     ("studies.coating.arcing", "coating: the seed's claim that arcing 45° wastes 65% of paint"),
@@ -50,6 +52,10 @@ def key_numbers_text(results: list[StudyResult]) -> str:
     data = {r.name: {k: _fmt_key(v) for k, v in sorted(r.key_numbers.items())}
             for r in results}
     return json.dumps(data, indent=2, sort_keys=True) + "\n"
+
+#: Studies that take longest, submitted first when studies run in parallel.
+HEAVY: tuple[str, ...] = ("studies.ocp_study", "studies.paint_study", "studies.scenarios_study",
+                          "studies.coating.plate", "studies.strata_study")
 
 
 def index_text(results: list[StudyResult], quick: bool) -> str:
@@ -72,8 +78,21 @@ def index_text(results: list[StudyResult], quick: bool) -> str:
     return "\n".join(lines)
 
 
+def _run_study(mod_name: str, out_dir: str, quick: bool, quiet: bool) -> StudyResult:
+    """Run one study and write its files (in a worker process when ``quiet``)."""
+    if quiet:
+        import studies.progress
+
+        studies.progress.QUIET = True
+    mod = importlib.import_module(mod_name)
+    result: StudyResult = mod.run(Path(out_dir), quick=quick)
+    write_study(result, Path(out_dir))
+    return result
+
+
 def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
-               only: list[str] | None = None, bench: bool | None = None) -> list[StudyResult]:
+               only: list[str] | None = None, bench: bool | None = None,
+               jobs: int = 1) -> list[StudyResult]:
     """Run the studies and write the report.
 
     Args:
@@ -81,35 +100,70 @@ def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
         quick: coarse, fast variants (for the test suite).
         only: run only these study names (module basenames); the index lists only them.
         bench: also run the benchmark (default: in full mode only).
+        jobs: studies run at once, each in its own process (1: in this process). The
+            results do not depend on it: every study is deterministic and writes its own
+            files; the benchmark always runs alone, after them.
 
     Returns:
         The study results, in order.
     """
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    results = []
     mods = [(m, d) for m, d in STUDIES if only is None or m.rsplit(".", 1)[1] in only]
     bar = None
     if sys.stderr.isatty():
         from tqdm import tqdm
 
         bar = tqdm(total=len(mods), desc="report", unit="study", leave=True)
-    for k, (mod_name, desc) in enumerate(mods, start=1):
-        t0 = time.perf_counter()
+    t_start = time.perf_counter()
+
+    def started(k: int, mod_name: str, desc: str) -> None:
         short = mod_name.rsplit(".", 1)[1]
         if bar is not None:
             bar.set_description(f"report: {short}")
         else:
             print(f"[{k}/{len(mods)}] {short}: {desc} ...", file=sys.stderr, flush=True)
-        mod = importlib.import_module(mod_name)
-        result = mod.run(out, quick=quick)
-        write_study(result, out)
-        results.append(result)
+
+    def finished(mod_name: str, t0: float) -> None:
         if bar is not None:
             bar.update(1)
         else:
-            print(f"      done in {time.perf_counter() - t0:.1f} s", file=sys.stderr,
+            print(f"      {mod_name.rsplit('.', 1)[1]} done in {time.perf_counter() - t0:.1f} s",
+                  file=sys.stderr, flush=True)
+
+    by_name: dict[str, StudyResult] = {}
+    if jobs <= 1 or len(mods) <= 1:
+        for k, (mod_name, desc) in enumerate(mods, start=1):
+            t0 = time.perf_counter()
+            started(k, mod_name, desc)
+            by_name[mod_name] = _run_study(mod_name, str(out), quick, False)
+            finished(mod_name, t0)
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        # the longest studies first, so that two workers finish together
+        order = sorted(mods, key=lambda md: HEAVY.index(md[0]) if md[0] in HEAVY
+                       else len(HEAVY))
+        ctx = multiprocessing.get_context("spawn")
+        descs = dict(mods)
+        if bar is None:
+            print(f"running {len(mods)} studies in {jobs} processes ...", file=sys.stderr,
                   flush=True)
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            futures = {pool.submit(_run_study, mod_name, str(out), quick, True): mod_name
+                       for mod_name, _ in order}
+            for k, fut in enumerate(as_completed(futures), start=1):
+                mod_name = futures[fut]
+                by_name[mod_name] = fut.result()
+                short = mod_name.rsplit(".", 1)[1]
+                if bar is not None:
+                    bar.set_description(f"report: {short} done")
+                    bar.update(1)
+                else:
+                    print(f"[{k}/{len(mods)}] {short}: {descs[mod_name]}: done at "
+                          f"{time.perf_counter() - t_start:.1f} s", file=sys.stderr, flush=True)
+    results = [by_name[m] for m, _ in mods]
     if bar is not None:
         bar.close()
     atomic_write_text(out / "key_numbers.json", key_numbers_text(results))

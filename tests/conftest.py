@@ -41,17 +41,18 @@ def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     from studies.report import run_report
 
     out = tmp_path_factory.mktemp("quick_report")
-    results = run_report(out, quick=True)
+    results = run_report(out, quick=True, jobs=2)
     return out, {r.name: r for r in results}
 
 
 @pytest.fixture(scope="session")
 def quick_report_again(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A second quick report, for the determinism check."""
+    """A second quick report, in this process (the first ran in two worker processes): the
+    determinism check also shows that the output does not depend on ``jobs``."""
     from studies.report import run_report
 
     out = tmp_path_factory.mktemp("quick_report_again")
-    run_report(out, quick=True)
+    run_report(out, quick=True, jobs=1)
     return out
 
 

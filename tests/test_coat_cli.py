@@ -50,7 +50,6 @@ def test_overlap_text_output(capsys: pytest.CaptureFixture[str]) -> None:
     (["coat", "overlap", "--half-angle-deg", "120"], "got 120°"),
     (["coat", "plate", "--half-angle-deg", "-5"], "coat plate --half-angle-deg"),
     (["coat", "plate", "--flow-ml-min", "0"], "--flow-ml-min must be a finite number > 0"),
-    (["coat", "plate", "--source", "ocp"], r"painting OCP \(ocp\.paint\) is not available"),
     (["coat", "plate", "--source", "nonsense"], "invalid choice"),
     (["coat", "plate", "--overlap", "1.2"], r"must lie in \[0, 1\)"),
     (["coat", "plate", "--resolution-mm", "0.01"], "--resolution-mm"),
@@ -84,3 +83,18 @@ def test_plate_ideal_json_and_heat_map(capsys: pytest.CaptureFixture[str],
 def test_coat_without_a_subcommand_prints_help(capsys: pytest.CaptureFixture[str]) -> None:
     rc, out, _ = run_cli(capsys, ["coat"])
     assert rc == 0 and "overlap" in out and "plate" in out
+
+
+def test_plate_from_the_painting_ocp(capsys: pytest.CaptureFixture[str],
+                                     tmp_path: Path) -> None:
+    """``--source ocp`` coats the teach-plate painting OCP's gun motion."""
+    png = tmp_path / "coat_plate_ocp.png"
+    rc, out, _ = run_cli(capsys, ["coat", "plate", "--source", "ocp", "--resolution-mm", "10",
+                                  "--out", str(tmp_path), "--json"])
+    assert rc == 0
+    data = json.loads(out)
+    assert data["source"] == "ocp"
+    assert 0.0 < data["thickness_cv"] < 0.5
+    assert 0.0 < data["overspray_fraction"] < 1.0
+    assert abs(data["mass_balance_residual"]) < 1e-3
+    assert png.exists()

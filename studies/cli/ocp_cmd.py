@@ -1,9 +1,10 @@
 """The ``spraybench ocp`` command group: full nonlinear optimal control of the robot.
 
 ``ocp transfer`` solves problem 1 (from rest at q_d(0) onto the reference at T) and compares
-it with the law on the same index; ``ocp mpc`` runs problem 3 (receding horizon) offline. The
-group is a parser of its own so that ``ocp paint SCENARIO`` (problem 2) can be added next to
-them.
+it with the law on the same index; ``ocp paint SCENARIO`` solves problem 2 (a painting path
+with the path constraints, free roll and free ramp-up) and compares it with the scenario's
+reference through the computed-torque closed loop; ``ocp mpc`` runs problem 3 (receding
+horizon) offline.
 
 A failed solve prints the solver's status and the largest violated constraint (name, stage,
 time) — as JSON too with ``--json`` — and exits with code 3; contradictory inputs exit with 2
@@ -22,6 +23,7 @@ import numpy as np
 
 from models.exceptions import SolveFailed
 from models.robot import load_robot
+from ocp.paint import PAINT_SCENARIOS
 from ocp.solution import OCPSolution
 from ocp.solvers import SOLVERS, SolverOptions
 from ocp.transcription import TRANSCRIPTIONS, TranscriptionOptions
@@ -72,6 +74,31 @@ def rate_limits_arg(text: str) -> np.ndarray | str | None:
     if isinstance(out, str):
         raise argparse.ArgumentTypeError("--rate-limits takes 'none' or numbers [rad/s]")
     return out
+
+
+def _ramp_arg(text: str) -> str:
+    """``free`` or a duration > 0 [s]."""
+    if text.strip().lower() == "free":
+        return "free"
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"--ramp-up must be 'free' or a duration > 0 [s], got "
+                                         f"{text!r}")
+    return text
+
+
+def _axis_tol_arg(text: str) -> float:
+    """A gun-axis tolerance in (0, 90) deg."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not 0.0 < v < 90.0:
+        raise argparse.ArgumentTypeError(f"--axis-tol must be in (0, 90) deg, got {text!r}")
+    return v
 
 
 def reference_for(name: str, robot: Any) -> Any:
@@ -168,6 +195,48 @@ def cmd_transfer(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_paint(args: argparse.Namespace) -> int:
+    """Solve a painting OCP and compare it with the reference through the closed loop."""
+    from ocp.paint import PaintConfig, compare_paint
+    from ocp.paint_phases import PhaseOptions
+
+    robot = load_robot(args.robot)
+    ramp = None if args.ramp_up == "free" else float(args.ramp_up)
+    phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
+    cfg = PaintConfig(speed=args.speed, phases=phases, from_rest=not args.on_path,
+                      roll=args.roll, axis_tol_deg=args.axis_tol,
+                      torque_limits=args.torque_limits,
+                      solver_options=SolverOptions(max_iter=args.max_iter))
+    try:
+        cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
+                            closed_loop=not args.no_compare)
+    except SolveFailed as err:
+        if args.json:
+            print_json(_failure_json(err))
+            print(f"spraybench: error: {err}", file=sys.stderr)
+            return err.exit_code
+        raise
+    rep = cmp.summary()
+    if args.json:
+        print_json(rep)
+        return 0
+    print(f"painting OCP '{args.scenario}': {rep['N']} intervals, S = {rep['speed_m_s']:g} m/s, "
+          f"roll {rep['roll']}, ramp-up {rep['ramp_up_s']:.3f} s "
+          f"({'free' if ramp is None else 'fixed'}), objective ∫τᵀτ")
+    print(f"  {rep['solver']}: {rep['status']} in {rep['iterations']} iterations, "
+          f"{rep['wall_s']:.3f} s (build {rep['build_s']:.2f} s)")
+    rows = [("OCP", rep)] + ([("closed loop", rep["closed_loop"])] if "closed_loop" in rep
+                             else [])
+    print(f"  {'':<12} {'energy J':>10} {'∫τᵀτ':>11} {'path mm':>9} {'speed %':>8} "
+          f"{'axis deg':>9}  peak |tau| N m")
+    for name, r in rows:
+        print(f"  {name:<12} {r['energy_J']:10.4g} {r['effort_N2m2s']:11.5g} "
+              f"{r['max_path_error_m'] * 1e3:9.3g} {r['speed_error_rel'] * 100:8.3g} "
+              f"{r['max_orientation_error_deg']:9.3g}  "
+              + " ".join(f"{v:.4g}" for v in r["peak_torque_Nm"]))
+    return 0
+
+
 def cmd_mpc(args: argparse.Namespace) -> int:
     """Run the receding-horizon NMPC and the law with the same fixed time-to-go."""
     from ocp.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
@@ -261,6 +330,44 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_transfer)
 
     p = ocp_sub.add_parser(
+        "paint", help="problem 2: a painting path as an OCP (path constraints, free roll, free "
+                      "ramp-up)",
+        description="From rest at the reference's q_d(0): a ramp-up with the gun off (free "
+                    "duration), then the spray spot on the path at the standoff, the gun axis "
+                    "along the surface normal within a tolerance, the roll about the gun axis "
+                    "free and the spot speed constant; on a raster the turnarounds between "
+                    "passes are free too. Minimises the actuator effort ∫τᵀτ and compares with "
+                    "the scenario's reference (IK of the curve or the cubic teach-in) run "
+                    "through the computed-torque closed loop. Every error is measured with the "
+                    "robot's own FK on a 1 ms reconstruction.")
+    p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
+                   help="one of " + ", ".join(PAINT_SCENARIOS))
+    p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
+    p.add_argument("--speed", type=positive_float("--speed"), default=None,
+                   help="spot speed S [m/s] (default: the scenario's, 0.5)")
+    p.add_argument("--roll", choices=("free", "path"), default="free",
+                   help="free: the roll about the gun axis is the optimiser's (default); path: "
+                        "the path frame's roll, as the reference")
+    p.add_argument("--ramp-up", default="free", metavar="SECONDS",
+                   type=_ramp_arg,
+                   help="ramp-up duration [s], or 'free' (default, bounds 0.05-2 s)")
+    p.add_argument("--on-path", action="store_true",
+                   help="start on the path at speed (the reference's state) instead of from "
+                        "rest with a ramp-up")
+    p.add_argument("--axis-tol", type=_axis_tol_arg, default=1.0, metavar="DEG",
+                   help="gun-axis tolerance about the surface normal [deg] (default 1)")
+    p.add_argument("--step", type=positive_float("--step"), default=0.05,
+                   help="target interval length on the painting segments [s] (default 0.05)")
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=None, metavar="LIMITS",
+                   help="|τ| limits: 'none' (default), one number or six [N m]")
+    p.add_argument("--no-compare", action="store_true",
+                   help="skip the closed-loop comparison")
+    p.add_argument("--max-iter", type=positive_int("--max-iter"), default=500,
+                   help="solver iteration limit (default 500)")
+    add_common(p)
+    p.set_defaults(func=cmd_paint)
+
+    p = ocp_sub.add_parser(
         "mpc", help="problem 3: the law's fixed time-to-go against a nonlinear MPC (offline)",
         description="Run the seed's start-up under a receding-horizon nonlinear MPC (the "
                     "terminal OCP over [t, t + T] on the full robot, re-solved every T/N) and "
@@ -280,4 +387,4 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_mpc)
 
 
-__all__ = ["cmd_mpc", "cmd_transfer", "register", "transfer_config"]
+__all__ = ["cmd_mpc", "cmd_paint", "cmd_transfer", "register", "transfer_config"]

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 
-from studies.cli.common import add_common
+from studies.cli.common import add_common, positive_int
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -12,7 +13,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from studies.report import run_report
 
     results = run_report(args.out, quick=args.quick, only=args.only or None,
-                         bench=False if args.no_bench else None)
+                         bench=False if args.no_bench else None, jobs=args.jobs)
     print(f"report written to {args.out}/README.md ({len(results)} studies)")
     return 0
 
@@ -33,5 +34,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--only", action="append", choices=names, metavar="STUDY",
                    help=f"run only this study (repeatable): {', '.join(names)}")
     p.add_argument("--no-bench", action="store_true", help="skip the benchmark")
+    jobs = min(2, os.cpu_count() or 1)
+    p.add_argument("--jobs", type=positive_int("--jobs"), default=jobs, metavar="N",
+                   help=f"studies run at once, one process each (default {jobs}: this "
+                        "machine's cores, at most 2); the output does not depend on it, and the "
+                        "benchmark runs alone afterwards")
     add_common(p, robot=False, json_flag=False)
     p.set_defaults(func=cmd_report)

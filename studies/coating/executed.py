@@ -134,26 +134,31 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
         raise InputError("coat plate --source ocp",
                          "the painting OCP (ocp.paint) is not available in this installation; "
                          "use --source reference or closed-loop")
-    from ocp.paint import paint_joint_history  # type: ignore[import-not-found]
+    from ocp.paint import paint_joint_history
 
-    return paint_joint_history("teach-plate", robot)  # type: ignore[no-any-return]
+    return paint_joint_history("teach-plate", robot)
 
 
-def executed_history(source: str, robot: Robot, trigger: str = "passes"
+def executed_history(source: str, robot: Robot, trigger: str = "passes",
+                     history: tuple[np.ndarray, np.ndarray] | None = None
                      ) -> tuple[GunHistory, RectPlate]:
-    """The gun-pose history of a source and the scenario's plate."""
+    """The gun-pose history of a source and the scenario's plate.
+
+    ``history`` is the source's ``(t, q)`` when the caller already has it
+    (:func:`joint_history`), so an OCP is not solved twice.
+    """
     from models.scenarios import teach_plate
 
     plate = teach_plate()
-    t, q = joint_history(source, robot)
+    t, q = history if history is not None else joint_history(source, robot)
     return history_from_joints(robot, t, q, plate, trigger=trigger), plate
 
 
 def coat_source(source: str, robot: Robot, gun: SprayGun, resolution: float = 0.002,
-                max_step: float | None = None, trigger: str = "passes"
-                ) -> CoatingResult:
-    """Coat the seed's plate with a source's gun motion."""
+                max_step: float | None = None, trigger: str = "passes",
+                history: tuple[np.ndarray, np.ndarray] | None = None) -> CoatingResult:
+    """Coat the seed's plate with a source's gun motion (``history``: its known ``(t, q)``)."""
     from models.coating import coat_plate
 
-    hist, plate = executed_history(source, robot, trigger)
+    hist, plate = executed_history(source, robot, trigger, history)
     return coat_plate(hist, coating_surface(plate, resolution), gun, max_step=max_step)

@@ -142,15 +142,16 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     # the robot's own gun motion: as taught (reference) and as executed (closed loop)
     from models import load_robot
-    from studies.coating.executed import available_sources, coat_source
+    from studies.coating.executed import available_sources, coat_source, joint_history
 
     robot = load_robot()
     exec_rows = [_metric_row("ideal raster (above)", base)]
+    histories = {source: joint_history(source, robot) for source in available_sources()}
     for source in available_sources():
         always = source == "reference" and not quick  # an extra row, not a key number
         for trigger in (("passes", "always") if always else ("passes",)):
             r = coat_source(source, robot, gun, resolution=res, max_step=step,
-                            trigger=trigger)
+                            trigger=trigger, history=histories[source])
             label = {"reference": "taught: teach-plate reference through FK",
                      "closed-loop": "executed: computed-torque closed loop from rest",
                      "ocp": "optimised: painting OCP"}[source]
@@ -167,11 +168,11 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                 figures.append(Figure(fname, f"Film thickness of the seed's plate, {label}, "
                                              "gun triggered on the passes."))
     from models.scenarios import teach_plate
-    from studies.coating.executed import joint_history, motion_errors
+    from studies.coating.executed import motion_errors
 
     err_rows = []
     for source in available_sources():
-        tt, qq = joint_history(source, robot)
+        tt, qq = histories[source]
         me = motion_errors(robot, tt, qq, teach_plate())
         err_rows.append([source, me["standoff_error_mm"], me["tilt_deg"],
                          100 * me["speed_error_rel"]])
