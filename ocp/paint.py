@@ -1,4 +1,4 @@
-"""Problem 2, the painting OCPs: ``helix``, ``line``, ``parabola``, ``teach-plate`` (``teach-helix``).
+"""Problem 2, the painting OCPs: helix, line, parabola, teach-plate and teach-helix.
 
 The robot starts from rest at the scenario reference's q_d(0) (the seed's start), ramps up with
 the gun off, then paints: the spray spot on the path at the standoff, the gun axis along the
@@ -44,7 +44,7 @@ from ocp.paint_eval import (
     gauss_panels,
     path_measures,
 )
-from ocp.paint_model import QDD, U, PaintProblem, build_paint_model
+from ocp.paint_model import QDD, PaintProblem, U, build_paint_model
 from ocp.paint_phases import Phase, PhaseOptions, path_phases, phase_starts
 from ocp.problem import N_JOINTS, JointState
 from ocp.scaling import Scaling
@@ -217,7 +217,7 @@ def clamped_spline_guess(problem: PaintProblem, reference: SampledTrajectory,
                          "ramp-up (from_rest=False on a smooth path)")
     t = np.concatenate([[0.0], np.cumsum(problem.interval_lengths())])
     x = base.x.copy()
-    qr, qdr, _ = reference.sample(np.array([windows[0].t0, windows[0].t1]))
+    _qr, qdr, _ = reference.sample(np.array([windows[0].t0, windows[0].t1]))
     x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
     cs = CubicSpline(t, x[:, 0:6], axis=0, bc_type=((1, x[0, 6:12]), (1, qdr[1])))
     x[:, 6:12] = cs(t, 1)
@@ -358,7 +358,7 @@ def reconstruct_paint(problem: PaintProblem, x: np.ndarray, w: np.ndarray, name:
     """The OCP motion on a dense grid, its energies (whole and painting) and phase durations."""
     tn = node_times(problem, x)
     durations = np.diff(tn[phase_starts(problem.phases)])
-    n = int(math.floor(tn[-1] / dt + 1e-9))
+    n = math.floor(tn[-1] / dt + 1e-9)
     t = np.union1d(np.arange(n + 1) * dt, [tn[-1]])
     q, qd, qdd = cubic_motion(tn, x, w, t)
     tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())
@@ -596,8 +596,29 @@ def compare_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
     return PaintComparison(res, cl_row, ref_row)
 
 
-__all__ = ["CLOSED_LOOP_HORIZON_S", "CLOSED_LOOP_RATE_HZ", "PAINT_SCENARIOS", "UNSUPPORTED_SOLVERS", "PaintComparison",
-           "PaintConfig", "PaintResult", "compare_paint", "motion_energies", "motion_row", "Phase", "build_paint_nlp", "clamped_spline_guess",
-           "closed_loop_motion", "describe_violation", "node_times", "paint_joint_history",
-           "paint_problem", "paint_windows", "reconstruct_paint", "reference_guess",
-           "reference_motion", "reference_windows", "solve_paint"]
+__all__ = [
+    "CLOSED_LOOP_HORIZON_S",
+    "CLOSED_LOOP_RATE_HZ",
+    "PAINT_SCENARIOS",
+    "UNSUPPORTED_SOLVERS",
+    "PaintComparison",
+    "PaintConfig",
+    "PaintResult",
+    "Phase",
+    "build_paint_nlp",
+    "clamped_spline_guess",
+    "closed_loop_motion",
+    "compare_paint",
+    "describe_violation",
+    "motion_energies",
+    "motion_row",
+    "node_times",
+    "paint_joint_history",
+    "paint_problem",
+    "paint_windows",
+    "reconstruct_paint",
+    "reference_guess",
+    "reference_motion",
+    "reference_windows",
+    "solve_paint",
+]

@@ -20,6 +20,7 @@ with a first-order hold of the jerk the joint motion is a cubic in time on every
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -89,7 +90,7 @@ class DenseMotion:
         return mask
 
     def peak_torque(self, mask: np.ndarray | None = None) -> np.ndarray:
-        """max |τ_i| per joint over the samples (or a mask of them) (6,) [N m]."""
+        """Max |τ_i| per joint over the samples (or a mask of them) (6,) [N m]."""
         tau = self.tau if mask is None else self.tau[mask]
         return np.abs(tau).max(axis=0)
 
@@ -191,7 +192,7 @@ def gauss_panels(t_nodes: np.ndarray, points: int = GAUSS_POINTS,
     """Composite Gauss–Legendre times and weights on every interval of ``t_nodes``."""
     xi, wi = np.polynomial.legendre.leggauss(points)
     ts, ws = [], []
-    for a, b in zip(t_nodes[:-1], t_nodes[1:], strict=True):
+    for a, b in itertools.pairwise(t_nodes):
         m = max(1, int(np.ceil((b - a) / max_panel - 1e-9)))
         edges = np.linspace(a, b, m + 1)
         half = 0.5 * np.diff(edges)[:, None]

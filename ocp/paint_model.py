@@ -299,7 +299,7 @@ class DataLayout:
 
     @property
     def size(self) -> int:
-        """nd = 1 + m + 2 + ng."""
+        """Nd = 1 + m + 2 + ng."""
         return 3 + self.m + self.ng
 
     @property
@@ -457,16 +457,16 @@ def build_paint_model(problem: PaintProblem) -> tuple[StageModel, DataLayout]:
 
     names, units = state_names(problem)
     first = problem.phases[0]
-    idx = list(range(0, 12)) + [U]
+    idx = [*list(range(0, 12)), U]
     values = np.concatenate([problem.initial.q, problem.initial.qd, [first.u_start]])
-    labels = names[0:12] + (names[U],)
-    bunits = units[0:12] + (units[U],)
+    labels = (*names[0:12], names[U])
+    bunits = (*units[0:12], units[U])
     if problem.initial_acceleration is not None:
-        idx = list(range(0, 18)) + [U]
+        idx = [*list(range(0, 18)), U]
         values = np.concatenate([problem.initial.q, problem.initial.qd,
                                  problem.initial_acceleration, [first.u_start]])
-        labels = names[0:18] + (names[U],)
-        bunits = units[0:18] + (units[U],)
+        labels = (*names[0:18], names[U])
+        bunits = (*units[0:18], units[U])
     initial = BoundaryCondition("initial state", tuple(idx), values, labels, bunits)
 
     def no_signal(t: np.ndarray) -> np.ndarray:
@@ -488,6 +488,22 @@ def interval_phase(problem: PaintProblem) -> np.ndarray:
     return phase_of_intervals(problem.phases)
 
 
-__all__ = ["PAINT_OBJECTIVES", "QD", "QDD", "ROLL_MODES", "SPEED_NODES", "DataLayout", "Q", "U",
-           "PaintObjective", "PaintProblem", "build_paint_model", "geometry_size",
-           "interval_phase", "path_functions", "segment_geometry", "stage_data", "state_names"]
+__all__ = [
+    "PAINT_OBJECTIVES",
+    "QD",
+    "QDD",
+    "ROLL_MODES",
+    "SPEED_NODES",
+    "DataLayout",
+    "PaintObjective",
+    "PaintProblem",
+    "Q",
+    "U",
+    "build_paint_model",
+    "geometry_size",
+    "interval_phase",
+    "path_functions",
+    "segment_geometry",
+    "stage_data",
+    "state_names",
+]

@@ -123,7 +123,7 @@ class PhaseOptions:
             if not (0 < lo < hi < math.inf):
                 raise InputError(f"PhaseOptions.{name}", f"need 0 < min < max [s], got "
                                  f"{(lo, hi)!r}")
-        for name, bounds in (("ramp_up_s", self.ramp_bounds_s), ("turn_s", self.turn_bounds_s)):
+        for name, _bounds in (("ramp_up_s", self.ramp_bounds_s), ("turn_s", self.turn_bounds_s)):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise InputError(f"PhaseOptions.{name}", f"must be None (free) or > 0 [s], got "

@@ -18,7 +18,6 @@ Key numbers come from ``line`` with the same settings in quick and full mode; qu
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -89,8 +88,10 @@ COLUMNS = ["scenario", "motion", "duration [s]", "ramp-up [s]", "energy [J]", "â
 
 def _closed_loop(res: PaintResult, name: str, robot: Any) -> tuple[dict[str, Any], float,
                                                                    DenseMotion]:
-    """A reference (its own scenario's) through the closed loop: metrics, speed error after
-    the transient, and the motion."""
+    """A scenario's reference through the closed loop.
+
+    Returns its metrics, the speed error after the transient, and the motion.
+    """
     problem = res.problem
     if name == res.scenario:
         ref = res.reference
@@ -133,7 +134,7 @@ def _figure(cmp: PaintComparison, cl_motion: DenseMotion, path: Path) -> None:
 
 def _levers(robot: Any, base: dict[str, PaintResult]) -> Table:
     """What the free roll and the free ramp-up buy, and what other starts find."""
-    rows = []
+    rows: list[list[Any]] = []
     for name in progress(LEVER_SCENARIOS, desc="paint levers"):
         b = base[name]
         ref_cost = b.solution.objective
@@ -149,15 +150,17 @@ def _levers(robot: Any, base: dict[str, PaintResult]) -> Table:
         for label, cfg in cases:
             try:
                 results.append((label, solve_paint(name, robot, cfg), "success"))
-            except Exception as err:  # noqa: BLE001 - a failed variant is a table row
+            except Exception as err:
                 from models.exceptions import SolveFailed
 
                 if not isinstance(err, SolveFailed):
                     raise
                 results.append((label, None, str(err).split(";")[0]))
         for label, r, status in results:
+            row: list[Any]
             if r is None:
-                rows.append([name, label, status] + [""] * 7)
+                row = [name, label, status, *([""] * 7)]
+                rows.append(row)
                 continue
             s = r.summary()
             rows.append([name, label, s["status"], r.solution.objective,

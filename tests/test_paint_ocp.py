@@ -191,7 +191,7 @@ def test_imposing_the_roll_or_fixing_the_ramp_up_never_costs_less(line: PaintRes
 
 def test_fatrop_is_refused_with_a_reason(robot) -> None:
     """fatrop stalls on this NLP (measured); asking for it is a clear error, not a hang."""
-    with pytest.raises(InputError, match="fatrop .*stalls on the painting NLP.*; use ipopt$"):
+    with pytest.raises(InputError, match=r"fatrop .*stalls on the painting NLP.*; use ipopt$"):
         solve_paint("line", robot, PaintConfig(phases=COARSE), solver="fatrop")
 
 
@@ -260,7 +260,7 @@ def test_cli_json_contract(capsys: pytest.CaptureFixture[str]) -> None:
 ])
 def test_cli_bad_input_gets_one_line(capsys: pytest.CaptureFixture[str], argv: list[str],
                                      match: str) -> None:
-    rc, out, err = run_cli(capsys, argv)
+    rc, _out, err = run_cli(capsys, argv)
     assert rc == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
