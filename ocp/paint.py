@@ -10,7 +10,7 @@ Usage::
 
     res = solve_paint("helix", robot)            # a PaintResult
     res.summary()                                # the JSON of ``spraybench ocp paint``
-    t, q = paint_joint_history("teach-plate", robot)   # 1 ms joint history for the coating
+    t, q, on = paint_joint_history("teach-plate", robot)   # 1 ms history for the coating
 
 The warm start is the scenario's own reference (IK of the curve at constant speed, or the
 overlapped-cubic teach-in), preceded on the ramp-up by a quintic from rest onto its start
@@ -490,7 +490,7 @@ def closed_loop_motion(problem: PaintProblem, reference: SampledTrajectory,
 
 def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = None, *,
                         solver: str = "ipopt", dt: float = DENSE_DT_S
-                        ) -> tuple[np.ndarray, np.ndarray]:
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The painting OCP's joint history at ``dt`` (default 1 ms) from its own reconstruction.
 
     Args:
@@ -501,14 +501,15 @@ def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = No
         dt: sample interval [s].
 
     Returns:
-        ``(t, q)``: times (M,) [s] from the start of the ramp-up and joint angles (M, 6) [rad].
+        ``(t, q, painting)``: times (M,) [s] from the start of the ramp-up, joint angles
+        (M, 6) [rad], and True where the OCP paints (its painting phases; the gun is off on the
+        ramp-up and the turnarounds).
     """
     res = solve_paint(name, robot, config, solver=solver)
-    if dt == DENSE_DT_S:
-        return res.motion.t.copy(), res.motion.q.copy()
-    motion, _, _, _ = reconstruct_paint(res.problem, res.solution.x, res.solution.w, dt=dt)
-    return motion.t, motion.q
-
+    motion = res.motion
+    if dt != DENSE_DT_S:
+        motion, _, _, _ = reconstruct_paint(res.problem, res.solution.x, res.solution.w, dt=dt)
+    return motion.t.copy(), motion.q.copy(), motion.painting()
 
 def motion_energies(problem: PaintProblem, motion: DenseMotion) -> tuple[dict[str, float],
                                                                        dict[str, float]]:

@@ -67,7 +67,8 @@ def pass_trigger(plate: RectPlate, spots: np.ndarray, passes: int = PLATE_PASSES
 
 
 def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
-                        standoff: float | None = None, trigger: str = "passes") -> GunHistory:
+                        standoff: float | None = None, trigger: str = "passes",
+                        planned: np.ndarray | None = None) -> GunHistory:
     """Gun-pose history of a joint history through the robot's FK, triggered on the passes.
 
     Args:
@@ -77,6 +78,8 @@ def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectP
         plate: the plate in the base frame.
         standoff: nozzle-to-spot distance for the trigger [m] (default: the robot file's).
         trigger: ``"passes"`` (spray on the passes only) or ``"always"``.
+        planned: where the source plans to paint (M,) bool (default: everywhere); the gun
+            is off elsewhere in both trigger modes (the OCP's ramp-up and turnarounds).
     """
     if trigger not in ("passes", "always"):
         raise InputError("coat plate --trigger", f"must be 'passes' or 'always', got {trigger!r}")
@@ -84,17 +87,20 @@ def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectP
     h = robot.params.tool.standoff if standoff is None else standoff
     spots = frames[:, :3, 3] + h * frames[:, :3, 2]
     flow = pass_trigger(plate, spots) if trigger == "passes" else np.ones(len(t))
+    if planned is not None:
+        flow = flow * np.asarray(planned, dtype=float)
     return GunHistory.from_nozzle_frames(t, frames, pattern_column=1, trigger=flow)
 
 
 def motion_errors(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
-                  speed: float = 0.5) -> dict[str, float]:
+                  speed: float = 0.5, planned: np.ndarray | None = None) -> dict[str, float]:
     """How far an executed gun motion is from the painting rules, while the gun sprays.
 
     Returns the largest standoff error (nozzle to plate plane along the gun axis, against the
     robot file's standoff) [mm], gun tilt from the plate normal [deg] and relative spot-speed
-    error against ``speed`` [-], over the samples where the gun is triggered on the passes.
-    These are the inputs of the coating sensitivity study, measured on the robot's motion.
+    error against ``speed`` [-], over the samples where the gun is triggered on the passes
+    (and, with ``planned``, where the source plans to paint). These are the inputs of the
+    coating sensitivity study, measured on the robot's motion.
     """
     frames = robot.fk_nozzle(q)
     p, n = frames[:, :3, 3], frames[:, :3, 2]
@@ -103,6 +109,8 @@ def motion_errors(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
     depth = ((np.asarray(plate.origin) - p) @ normal) / (n @ normal)
     spots = p + depth[:, None] * n
     on = pass_trigger(plate, spots) > 0
+    if planned is not None:
+        on &= np.asarray(planned, dtype=bool)
     tilt = np.degrees(np.arccos(np.clip(-(n @ normal), -1.0, 1.0)))
     v = np.gradient(spots, t, axis=0)
     spot_speed = np.linalg.norm(v - (v @ normal)[:, None] * normal, axis=1)
@@ -112,8 +120,13 @@ def motion_errors(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
             "speed_error_rel": float(np.abs(spot_speed[on] / speed - 1.0).max())}
 
 
-def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    """Times and joint angles of a source on the ``teach-plate`` scenario."""
+def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Times, joint angles and the planned-painting mask of a source on ``teach-plate``.
+
+    The mask is True everywhere for the reference and the closed loop (they paint along the
+    whole taught path; the pass trigger decides), and on the painting phases for the OCP
+    (gun off on its ramp-up and turnarounds).
+    """
     from models.scenarios import reference_trajectory
 
     if source not in SOURCES or source == "ideal":
@@ -124,12 +137,12 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     if source == "reference":
         n = round(traj.duration / HISTORY_DT_S)
         t = np.arange(n + 1) * HISTORY_DT_S
-        return t, traj.sample(t)[0]
+        return t, traj.sample(t)[0], np.ones(t.size, dtype=bool)
     if source == "closed-loop":
         from ocp.simulate import SimConfig, simulate
 
         res = simulate(robot, traj, SimConfig(rate_hz=1.0 / HISTORY_DT_S))
-        return res.t, res.q
+        return res.t, res.q, np.ones(res.t.size, dtype=bool)
     if "ocp" not in available_sources():
         raise InputError("coat plate --source ocp",
                          "the painting OCP (ocp.paint) is not available in this installation; "
@@ -140,24 +153,25 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 
 
 def executed_history(source: str, robot: Robot, trigger: str = "passes",
-                     history: tuple[np.ndarray, np.ndarray] | None = None
+                     history: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
                      ) -> tuple[GunHistory, RectPlate]:
     """The gun-pose history of a source and the scenario's plate.
 
-    ``history`` is the source's ``(t, q)`` when the caller already has it
+    ``history`` is the source's ``(t, q, planned)`` when the caller already has it
     (:func:`joint_history`), so an OCP is not solved twice.
     """
     from models.scenarios import teach_plate
 
     plate = teach_plate()
-    t, q = history if history is not None else joint_history(source, robot)
-    return history_from_joints(robot, t, q, plate, trigger=trigger), plate
+    t, q, planned = history if history is not None else joint_history(source, robot)
+    return history_from_joints(robot, t, q, plate, trigger=trigger, planned=planned), plate
 
 
 def coat_source(source: str, robot: Robot, gun: SprayGun, resolution: float = 0.002,
                 max_step: float | None = None, trigger: str = "passes",
-                history: tuple[np.ndarray, np.ndarray] | None = None) -> CoatingResult:
-    """Coat the seed's plate with a source's gun motion (``history``: its known ``(t, q)``)."""
+                history: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+                ) -> CoatingResult:
+    """Coat the seed's plate with a source's gun motion (``history``: its known history)."""
     from models.coating import coat_plate
 
     hist, plate = executed_history(source, robot, trigger, history)

@@ -172,8 +172,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     err_rows = []
     for source in available_sources():
-        tt, qq = histories[source]
-        me = motion_errors(robot, tt, qq, teach_plate())
+        tt, qq, planned = histories[source]
+        me = motion_errors(robot, tt, qq, teach_plate(), planned=planned)
         err_rows.append([source, me["standoff_error_mm"], me["tilt_deg"],
                          100 * me["speed_error_rel"]])
         tag = source.replace("-", "_")
@@ -195,8 +195,10 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
               "through the robot's forward kinematics, on the scenario's plate in the base "
               "frame (studies/coating/executed.py). 'gun on passes' sprays while the spray "
               "spot is within 1 cm of a pass centre line; 'always' keeps it on along the "
-              "connecting strokes too. The taught raster stops at the plate's short edges "
-              "(no run-out, unlike the ideal raster), so those edges get a half pattern."))
+              "connecting strokes too. The OCP sprays only on its painting phases (the gun is "
+              "off on its ramp-up and turnarounds, in both modes). The taught raster stops at "
+              "the plate's short edges (no run-out, unlike the ideal raster), so those edges "
+              "get a half pattern."))
     return StudyResult(name=NAME, title="Coating: the seed's plate, ideal, taught and "
                        "executed", intro=intro, tables=[t_main, t_exec, t_err, t_ref],
                        figures=figures, key_numbers=key)
