@@ -144,6 +144,19 @@ def _failure_json(err: SolveFailed) -> dict[str, Any]:
     return out
 
 
+def _report_failure(err: SolveFailed, as_json: bool) -> int:
+    """Report a failed solve, or re-raise it for the CLI's one-line handler.
+
+    With ``--json`` the failure object goes to stdout and the one line to stderr, and the
+    error's exit code is returned.
+    """
+    if not as_json:
+        raise err
+    print_json(_failure_json(err))
+    print(f"spraybench: error: {err}", file=sys.stderr)
+    return err.exit_code
+
+
 def cmd_transfer(args: argparse.Namespace) -> int:
     """Solve the terminal transfer and compare it with the law."""
     robot = load_robot(args.robot)
@@ -155,11 +168,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                              solver_options=SolverOptions(max_iter=args.max_iter),
                              starts=starts)
     except SolveFailed as err:
-        if args.json:
-            print_json(_failure_json(err))
-            print(f"spraybench: error: {err}", file=sys.stderr)
-            return err.exit_code
-        raise
+        return _report_failure(err, args.json)
     rep = res.summary()
     if args.json:
         print_json(rep)
@@ -211,11 +220,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
         cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
                             closed_loop=not args.no_compare)
     except SolveFailed as err:
-        if args.json:
-            print_json(_failure_json(err))
-            print(f"spraybench: error: {err}", file=sys.stderr)
-            return err.exit_code
-        raise
+        return _report_failure(err, args.json)
     rep = cmp.summary()
     if args.json:
         print_json(rep)
