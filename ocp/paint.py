@@ -511,24 +511,29 @@ def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = No
         motion, _, _, _ = reconstruct_paint(res.problem, res.solution.x, res.solution.w, dt=dt)
     return motion.t.copy(), motion.q.copy(), motion.painting()
 
-def motion_energies(problem: PaintProblem, motion: DenseMotion) -> tuple[dict[str, float],
-                                                                       dict[str, float]]:
-    """Energies of a sampled motion (trapezoid on its grid): whole motion and painting windows."""
-    t = motion.t
-    w = np.zeros(t.size)
+def _trapezoid_weights(t: np.ndarray, on: np.ndarray | None = None) -> np.ndarray:
+    """Trapezoid weights on the grid ``t``, over the intervals whose two ends are ``on``."""
     dt = np.diff(t)
+    if on is not None:
+        dt = dt * (on[:-1] & on[1:])
+    w = np.zeros(t.size)
     w[:-1] += 0.5 * dt
     w[1:] += 0.5 * dt
+    return w
+
+
+def motion_energies(problem: PaintProblem, motion: DenseMotion) -> tuple[dict[str, float],
+                                                                       dict[str, float]]:
+    """Energies of a sampled motion (trapezoid on its grid): whole motion and painting windows.
+
+    The painting energies integrate only inside the windows: on a raster, the turnarounds
+    between two windows are not painting time.
+    """
     f = problem.tool_force()
-    e_all = energies(problem.robot, t, w, motion.q, motion.qd, motion.qdd, f)
-    on = motion.painting()
-    wp = np.zeros(t.size)
-    idx = np.flatnonzero(on)
-    if idx.size > 1:
-        d = np.diff(t[idx])
-        wp[idx[:-1]] += 0.5 * d
-        wp[idx[1:]] += 0.5 * d
-    e_paint = energies(problem.robot, t, wp, motion.q, motion.qd, motion.qdd, f)
+    args = (motion.q, motion.qd, motion.qdd, f)
+    e_all = energies(problem.robot, motion.t, _trapezoid_weights(motion.t), *args)
+    e_paint = energies(problem.robot, motion.t,
+                       _trapezoid_weights(motion.t, motion.painting()), *args)
     return e_all, e_paint
 
 

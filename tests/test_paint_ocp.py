@@ -265,3 +265,21 @@ def test_cli_bad_input_gets_one_line(capsys: pytest.CaptureFixture[str], argv: l
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     assert re.search(match, lines[0]), lines[0]
+
+
+def test_painting_energy_of_a_raster_leaves_out_the_turnarounds(robot) -> None:
+    """Over the three passes of the plate the effort is the whole effort minus the time
+    between the windows, never more (a trapezoid across the gaps would count them)."""
+    from ocp.paint import motion_energies, reference_motion
+
+    problem, ref = paint_problem("teach-plate", robot)
+    motion = reference_motion(problem, ref)
+    whole, painting = motion_energies(problem, motion)
+    assert len(motion.windows) == 3
+    on = motion.painting()
+    tau2 = np.sum(motion.tau ** 2, axis=1)
+    inside = [(motion.t >= w.t0 - 1e-12) & (motion.t <= w.t1 + 1e-12) for w in motion.windows]
+    per_window = sum(np.trapezoid(tau2[m], motion.t[m]) for m in inside)
+    assert on.sum() < on.size
+    assert painting["effort_N2m2s"] < whole["effort_N2m2s"]
+    assert painting["effort_N2m2s"] == pytest.approx(per_window, rel=1e-12)
