@@ -77,6 +77,8 @@ class PaintConfig:
         roll: ``"free"`` or ``"path"`` (the path frame's roll, like the reference).
         roll_tol_deg: tolerance of ``roll="path"`` [deg].
         speed_nodes: where the spot speed is imposed, ``"ends"`` or ``"all"``.
+        entry: how a painting segment is entered, ``"state"`` (default) or ``"speed"``
+            (:class:`ocp.paint_model.PaintProblem`).
         torque_limits: |τ| limits (6,) [N m] or ``None``.
         rate_limits: |q̇| limits (6,) [rad/s] or ``None``.
         transcription: transcription options (default: RK4 multiple shooting, Gauss cost,
@@ -563,11 +565,13 @@ class PaintComparison:
         ocp: the solved OCP.
         closed_loop: the closed-loop metrics (:func:`motion_row`), or ``None``.
         reference: the planned reference's metrics (as planned, no controller).
+        closed_loop_motion: the closed loop's dense motion, or ``None``.
     """
 
     ocp: PaintResult
     closed_loop: dict[str, Any] | None
     reference: dict[str, Any]
+    closed_loop_motion: DenseMotion | None = field(default=None, repr=False)
 
     def summary(self) -> dict[str, Any]:
         """The JSON of ``spraybench ocp paint``: the OCP's keys, plus ``closed_loop``."""
@@ -594,12 +598,12 @@ def compare_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
     res = result if result is not None else solve_paint(name, robot, config, solver=solver)
     ref_motion = reference_motion(res.problem, res.reference)
     ref_row = motion_row(res.problem, ref_motion)
-    cl_row = None
+    cl_row = motion = None
     if closed_loop:
         motion, metrics = closed_loop_motion(res.problem, res.reference)
         cl_row = motion_row(res.problem, motion)
         cl_row["max_tracking_error_rad"] = float(metrics["max_position_error_rad"])
-    return PaintComparison(res, cl_row, ref_row)
+    return PaintComparison(res, cl_row, ref_row, motion)
 
 
 __all__ = [

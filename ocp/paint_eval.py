@@ -21,7 +21,6 @@ with a first-order hold of the jerk the joint motion is a cubic in time on every
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -213,11 +212,5 @@ def energies(robot: Robot, t: np.ndarray, weights: np.ndarray, q: np.ndarray, qd
             "net_work_J": float(weights @ np.sum(power, axis=1))}
 
 
-def windows_in(windows: Sequence[PaintWindow], t0: float, t1: float) -> tuple[PaintWindow, ...]:
-    """The windows that lie in [t0, t1]."""
-    return tuple(w for w in windows if w.t0 >= t0 - 1e-12 and w.t1 <= t1 + 1e-12)
-
-
 __all__ = ["DENSE_DT_S", "DenseMotion", "PaintWindow", "cubic_motion", "energies",
-           "gauss_panels", "path_measures", "project", "spot_kinematics", "travel_frame",
-           "windows_in"]
+           "gauss_panels", "path_measures", "project", "spot_kinematics", "travel_frame"]

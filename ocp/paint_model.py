@@ -64,7 +64,6 @@ from ocp.paint_phases import (
     Phase,
     free_phases,
     painting_nodes,
-    phase_of_intervals,
     phase_starts,
     segment_entry_nodes,
     segment_exit_nodes,
@@ -76,6 +75,7 @@ PaintObjective = Literal["tau", "qdd"]
 PAINT_OBJECTIVES: tuple[str, ...] = ("tau", "qdd")
 ROLL_MODES: tuple[str, ...] = ("free", "path")
 SPEED_NODES: tuple[str, ...] = ("ends", "all")
+ENTRY_MODES: tuple[str, ...] = ("state", "speed")
 #: Row scales (typical magnitudes) of the painting constraints: spot position [m], spot speed
 #: relative to S [-].
 POSITION_SCALE_M = 1e-3
@@ -100,11 +100,18 @@ class PaintProblem:
         roll: ``"free"`` or ``"path"`` (the path frame's roll, within ``roll_tol_deg``).
         roll_tol_deg: roll tolerance of ``roll="path"`` [deg].
         speed_nodes: ``"ends"`` or ``"all"`` (module docstring).
+        entry: ``"state"`` (default): at the first node of every painting phase after node 0
+            the spot velocity and acceleration equal those of the constant-speed motion
+            (S·T and S²·dT/ds), so the ramp-up or turnaround hands over smoothly; ``"speed"``:
+            only the spot speed along the path there, like the exit.
         torque_limits: |τ| limits (6,) [N m] or ``None``.
         rate_limits: |q̇| limits (6,) [rad/s] or ``None``.
         joint_limits: impose the robot file's joint limits.
         initial_acceleration: fix q̈(0) to this (6,) [rad/s²], or ``None`` (free: the torque
             may jump at the start).
+        qdd_weight: weight of ∫q̈ᵀq̈ added to ∫τᵀτ with ``objective="tau"`` [N²m²s³/rad²]
+            (keeps the free roll's joint 6, which carries almost no torque, determined).
+        position_tol_m: half-width of the spot-position band per axis [m].
         name: identifier for messages.
 
     Raises:
@@ -142,6 +149,14 @@ class PaintProblem:
         if self.speed_nodes not in SPEED_NODES:
             raise InputError(f"{where}: speed_nodes", f"use ends or all, got "
                              f"{self.speed_nodes!r}")
+        if self.entry not in ENTRY_MODES:
+            raise InputError(f"{where}: entry", f"use state or speed, got {self.entry!r}")
+        for name in ("qdd_weight", "position_tol_m"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise InputError(f"{where}: {name}", f"must be a finite number >= 0, got {v!r}")
+        if self.position_tol_m <= 0:
+            raise InputError(f"{where}: position_tol_m", "must be > 0 [m]")
         for name in ("axis_tol_deg", "roll_tol_deg"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 < v < 90.0):
@@ -483,12 +498,8 @@ def build_paint_model(problem: PaintProblem) -> tuple[StageModel, DataLayout]:
     return model, lay
 
 
-def interval_phase(problem: PaintProblem) -> np.ndarray:
-    """The phase index of every interval (N,)."""
-    return phase_of_intervals(problem.phases)
-
-
 __all__ = [
+    "ENTRY_MODES",
     "PAINT_OBJECTIVES",
     "QD",
     "QDD",
@@ -501,7 +512,6 @@ __all__ = [
     "U",
     "build_paint_model",
     "geometry_size",
-    "interval_phase",
     "path_functions",
     "segment_geometry",
     "stage_data",

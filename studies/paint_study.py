@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from models.robot import load_robot
+from models.trajectory import SampledTrajectory
 from ocp.paint import (
     PaintComparison,
     PaintConfig,
@@ -36,6 +37,7 @@ from ocp.paint import (
     solve_paint,
 )
 from ocp.paint_eval import DenseMotion, spot_kinematics
+from ocp.paint_model import PaintProblem
 from ocp.paint_phases import PhaseOptions
 from studies.base import Figure, StudyResult, Table
 from studies.io import save_figure
@@ -86,21 +88,19 @@ COLUMNS = ["scenario", "motion", "duration [s]", "ramp-up [s]", "energy [J]", "â
            "max gun-axis error [deg]", *(f"peak |Ï„| {j} [N m]" for j in JOINTS)]
 
 
-def _closed_loop(res: PaintResult, name: str, robot: Any) -> tuple[dict[str, Any], float,
-                                                                   DenseMotion]:
-    """A scenario's reference through the closed loop.
+def _closed_loop(problem: PaintProblem, reference: SampledTrajectory
+                 ) -> tuple[dict[str, Any], float]:
+    """Another reference on the same path (the helix's teach-in) through the closed loop.
 
-    Returns its metrics, the speed error after the transient, and the motion.
+    Returns its metrics and its speed error after the transient.
     """
-    problem = res.problem
-    if name == res.scenario:
-        ref = res.reference
-    else:
-        _, ref = paint_problem(name, robot)
-    motion, _ = closed_loop_motion(problem, ref)
-    row = motion_row(problem, motion)
-    after = motion_row(problem, _after_transient(motion, TRANSIENT_S))
-    return row, after["speed_error_rel"], motion
+    motion, _ = closed_loop_motion(problem, reference)
+    return motion_row(problem, motion), _speed_after_transient(problem, motion)
+
+
+def _speed_after_transient(problem: PaintProblem, motion: DenseMotion) -> float:
+    """The largest speed error once the closed loop's start-up transient is over [-]."""
+    return float(motion_row(problem, _after_transient(motion, TRANSIENT_S))["speed_error_rel"])
 
 
 def _figure(cmp: PaintComparison, cl_motion: DenseMotion, path: Path) -> None:
@@ -196,18 +196,20 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     base: dict[str, PaintResult] = {}
     key: dict[str, float] = {}
     for name in progress(names, desc="paint OCPs"):
-        cmp = compare_paint(name, robot, closed_loop=False)
+        cmp = compare_paint(name, robot)
         res = cmp.ocp
+        assert cmp.closed_loop is not None and cmp.closed_loop_motion is not None
+        cl, cl_motion = cmp.closed_loop, cmp.closed_loop_motion
         base[name] = res
         o = motion_row(res.problem, res.motion, (res.energy, res.energy_painting))
         rows.append(_row(name, f"OCP ({res.solution.iterations} it, "
                                f"{res.problem.intervals} intervals)", o, res.ramp_up_s, None))
         rows.append(_row(name, "reference as planned (no controller)", cmp.reference, 0.0,
                          None))
-        cl, cl_after, cl_motion = _closed_loop(res, name, robot)
-        rows.append(_row(name, "reference + computed torque from rest", cl, 0.0, cl_after))
+        rows.append(_row(name, "reference + computed torque from rest", cl, 0.0,
+                         _speed_after_transient(res.problem, cl_motion)))
         if name == "helix":
-            th, th_after, _ = _closed_loop(res, "teach-helix", robot)
+            th, th_after = _closed_loop(res.problem, paint_problem("teach-helix", robot)[1])
             rows.append(_row(name, "cubic teach-in (16 knots) + computed torque", th, 0.0,
                              th_after))
         fname = f"{NAME}_{name}.png"

@@ -184,9 +184,15 @@ def test_imposing_the_roll_or_fixing_the_ramp_up_never_costs_less(line: PaintRes
     assert rolled.solution.objective >= base * (1 - 1e-6)
     assert fixed.solution.objective >= base * (1 - 1e-6)
     assert fixed.ramp_up_s == pytest.approx(0.3, rel=1e-9)
-    # imposing the roll keeps the gun's x axis within 1° of the path frame's tangent
-    T = robot.fk_nozzle(rolled.solution.x[1:, 0:6])
-    assert np.all(np.isfinite(T))
+    # the imposed roll holds by the robot's FK: at the painting nodes the gun's x axis has
+    # at most sin(1°) along the path frame's b = n × t (the free roll's does not need to)
+    x = rolled.solution.x
+    nodes = sorted(painting_nodes(rolled.problem.phases) - {0})
+    T = robot.fk_nozzle(x[nodes, 0:6])
+    fr = rolled.problem.path.frame(rolled.problem.path.s_of_u(x[nodes, U]))
+    b = np.cross(fr.n, fr.t)
+    sin_roll = np.einsum("mi,mi->m", T[:, :3, 0], b)
+    assert np.abs(sin_roll).max() <= math.sin(math.radians(rolled.problem.roll_tol_deg)) + 1e-9
 
 
 def test_fatrop_is_refused_with_a_reason(robot) -> None:
