@@ -37,9 +37,15 @@ report: install
 report-quick: install
 	$(BIN)/spraybench report --quick --out $(or $(OUT),/tmp/spraybench-quick)
 
+# mypy resolves the installed names (spraybench.models, ...) through a tree of links in the
+# cache: it does not follow setuptools' editable-install import hook.
+TYPECHECK := .cache/typecheck
+
 lint: install
 	$(BIN)/ruff check models ocp studies tests
-	$(BIN)/mypy models ocp studies
+	@mkdir -p $(TYPECHECK)/spraybench
+	@for d in models ocp studies; do ln -sfn ../../../$$d $(TYPECHECK)/spraybench/$$d; done
+	MYPYPATH=$(TYPECHECK) $(BIN)/mypy -p spraybench.models -p spraybench.ocp -p spraybench.studies
 
 test: install lint
 	$(BIN)/python -m pytest -q

@@ -2,12 +2,12 @@
 
 The entry point is :func:`load_robot`::
 
-    from models import load_robot
+    from spraybench.models import load_robot
     robot = load_robot()            # the seed robot, models/data/paint6r.toml
     T = robot.fk(q)                 # (4, 4); (N, 6) in gives (N, 4, 4) out
 """
 
-from models.exceptions import (
+from spraybench.models.exceptions import (
     IKUnsupported,
     InputError,
     RobotFileError,
@@ -17,9 +17,9 @@ from models.exceptions import (
     UnreachablePose,
     WristSingularity,
 )
-from models.ik import Branch
-from models.robot import Robot, load_robot
-from models.robot_file import RobotParams, read_robot_file
+from spraybench.models.robot.ik import Branch
+from spraybench.models.robot.model import Robot, load_robot
+from spraybench.models.robot.robot_file import RobotParams, read_robot_file
 
 __all__ = [
     "Branch",

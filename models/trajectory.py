@@ -13,7 +13,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from models.exceptions import InputError
+from spraybench.models.exceptions import InputError
 
 
 @runtime_checkable

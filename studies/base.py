@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from studies.io import atomic_write_text, csv_text, format_number
+from spraybench.studies.io import atomic_write_text, csv_text, format_number
 
 
 @dataclass

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from models.fileio import atomic_write_bytes, atomic_write_text
+from spraybench.models.fileio import atomic_write_bytes, atomic_write_text
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "csv_text", "format_number",
            "save_figure", "write_csv"]

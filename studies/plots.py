@@ -15,8 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ocp.simulate import SimResult
-from studies.io import save_figure
+from spraybench.ocp.control.simulate import SimResult
+from spraybench.studies.io import save_figure
 
 COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
@@ -60,7 +60,7 @@ def simulation_figures(res: SimResult, out_dir: str | Path, prefix: str,
     caption) pairs.
 
     Args:
-        res: an :class:`ocp.simulate.SimResult`.
+        res: an :class:`ocp.control.simulate.SimResult`.
         out_dir: directory for the PNGs.
         prefix: file-name prefix, e.g. ``"helix"``.
         seed_figs: optional seed figure numbers per quantity, for the captions.

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models import load_robot
-from models.robot import Robot
-from models.robot_file import data_file
+from spraybench.models import load_robot
+from spraybench.models.robot.model import Robot
+from spraybench.models.robot.robot_file import data_file
 
 DATA = Path(__file__).parent / "data"
 
@@ -38,7 +38,7 @@ def rng() -> np.random.Generator:
 @pytest.fixture(scope="session")
 def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     """The whole quick report, run once per session: (directory, {study name: result})."""
-    from studies.report import run_report
+    from spraybench.studies.report.build import run_report
 
     out = tmp_path_factory.mktemp("quick_report")
     results = run_report(out, quick=True, jobs=2)
@@ -49,7 +49,7 @@ def quick_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
 def quick_report_again(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A second quick report, in this process (the first ran in two worker processes): the
     determinism check also shows that the output does not depend on ``jobs``."""
-    from studies.report import run_report
+    from spraybench.studies.report.build import run_report
 
     out = tmp_path_factory.mktemp("quick_report_again")
     run_report(out, quick=True, jobs=1)

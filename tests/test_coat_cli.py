@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from studies.cli import main
+from spraybench.studies.cli import main
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, str, str]:

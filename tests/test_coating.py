@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.coating import PaintBudget, coat_plate, coating_metrics, film_stats
-from models.exceptions import InputError
-from models.raster import ideal_raster
-from models.spray_gun import SprayGun
-from models.surface import RectangularPlate
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import PaintBudget, coat_plate, coating_metrics, film_stats
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.raster import ideal_raster
+from spraybench.models.paint.surface import RectangularPlate
 
 TOL = {"exact": 1e-12}
 

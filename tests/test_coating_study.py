@@ -9,11 +9,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.overlap import optimal_overlap
-from models.surface import RectangularPlate
-from studies.coating.overlap import cv_from_2d, optimum_from_2d, overlap_summary
-from studies.coating.sensitivity import coating_sensitivity, slice_transfer
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.overlap import optimal_overlap
+from spraybench.models.paint.surface import RectangularPlate
+from spraybench.studies.coating.overlap import cv_from_2d, optimum_from_2d, overlap_summary
+from spraybench.studies.coating.sensitivity import coating_sensitivity, slice_transfer
 
 TOL = {
     "opt_2d": 0.01,  # 2-D optimum (parabola through 3 CVs 0.05 apart) vs the closed form

@@ -7,18 +7,18 @@ import math
 import numpy as np
 import pytest
 
-from models.coating import coat_plate, coat_surface
-from models.deposition import (
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import coat_plate, coat_surface
+from spraybench.models.paint.deposition import (
     default_max_step,
     emitted_volume,
     film_thickness,
     plane_capture_fractions,
 )
-from models.exceptions import InputError
-from models.gun_history import GunHistory
-from models.raster import RasterSpec, ideal_raster, raster_history
-from models.spray_gun import SprayGun, pass_profile, rate_matrix
-from models.surface import (
+from spraybench.models.paint.gun import SprayGun, pass_profile, rate_matrix
+from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.paint.raster import RasterSpec, ideal_raster, raster_history
+from spraybench.models.paint.surface import (
     RectangularPlate,
     SurfaceSamples,
     parametric_surface,

@@ -1,4 +1,5 @@
-"""Exact ZOH of the error model and the sampled loop (DISCR3): tests of ocp/discretize.py."""
+"""Exact ZOH of the error model and the sampled loop (DISCR3): tests of ocp/control/discretize.py.
+"""
 
 from __future__ import annotations
 
@@ -12,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
 
-from models.exceptions import InputError
-from ocp.discretize import (
+from spraybench.models.exceptions import InputError
+from spraybench.ocp.control.discretize import (
     DampingCriterion,
     analyse_sampled_loop,
     compare_responses,
@@ -27,7 +28,7 @@ from ocp.discretize import (
     well_damped_range,
     zoh,
 )
-from ocp.law import MinEnergyLaw, error_model_matrices
+from spraybench.ocp.control.law import MinEnergyLaw, error_model_matrices
 
 # Tolerances, in one place.
 EXACT = 1e-12  # exact discretisations compared with each other

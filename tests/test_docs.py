@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from studies.cli import COMMAND_MODULES, build_parser
+from spraybench.studies.cli import COMMAND_MODULES, build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -9,13 +9,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from models.codegen import compiler
-from models.opcount import count_ops
+from spraybench.models.evaluation.codegen import compiler
+from spraybench.models.robot.opcount import count_ops
 from tests.conftest import random_states
 from tests.tolerances import DYN_ATOL, FD_STEP, NE_VS_LAGRANGE_ATOL
 
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip 'pin') is the independent reference")
-from studies.pin_reference import build_pinocchio, tool_fext  # noqa: E402
+from spraybench.studies.robot.pin_reference import build_pinocchio, tool_fext  # noqa: E402
 
 
 def _pin_sym(M: np.ndarray) -> np.ndarray:
@@ -164,7 +164,7 @@ def test_energy_conserved_torque_free(any_robot) -> None:
 
 @pytest.mark.skipif(compiler() is None, reason="no C compiler for CasADi code generation")
 def test_compiled_equals_vm(seed_robot, rng) -> None:
-    from models.robot import Robot
+    from spraybench.models.robot.model import Robot
 
     fast = Robot(seed_robot.params, codegen=True)
     q, qd, qdd = random_states(rng, 64)

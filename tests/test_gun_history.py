@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.gun_history import GunHistory, concatenate
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.gun_history import GunHistory, concatenate
 
 TOL = {"exact": 1e-12, "unit": 1e-12}
 

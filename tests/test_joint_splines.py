@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from models.exceptions import InputError
-from models.joint_splines import CubicSplineC2, OverlappedCubics, SwitchedCubics, blend_weight
+from spraybench.models.exceptions import InputError
+from spraybench.models.paths.joint_splines import (
+    CubicSplineC2,
+    OverlappedCubics,
+    SwitchedCubics,
+    blend_weight,
+)
 from tests.tolerances import ROUNDOFF_ATOL
 
 SCHEMES = [lambda t, y: OverlappedCubics(t, y), lambda t, y: OverlappedCubics(t, y, "forward"),

@@ -9,13 +9,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from models import ShoulderSingularity, UnreachablePose, WristSingularity
-from models.ik import ALL_BRANCHES, wrap_angle
+from spraybench.models import ShoulderSingularity, UnreachablePose, WristSingularity
+from spraybench.models.robot.ik import ALL_BRANCHES, wrap_angle
 from tests.conftest import random_states
 from tests.tolerances import FD_ATOL, FD_STEP, KIN_ATOL
 
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip 'pin') is the independent reference")
-from studies.pin_reference import build_pinocchio  # noqa: E402
+from spraybench.studies.robot.pin_reference import build_pinocchio  # noqa: E402
 
 
 def test_seed_fk_closed_forms(seed_robot, rng) -> None:
@@ -166,7 +166,7 @@ def test_wrist_singularity_is_named(seed_robot) -> None:
 
 
 def test_wrist_singularity_tolerance_is_configurable(seed_robot) -> None:
-    from models.robot import Robot
+    from spraybench.models.robot.model import Robot
 
     T = seed_robot.fk(np.array([0.2, 0.3, -0.4, 0.1, 1e-4, 0.2]))
     assert len(seed_robot.ik(T)) > 0

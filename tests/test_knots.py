@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.knots import (
+from spraybench.models.exceptions import InputError
+from spraybench.models.paths.knots import (
     KNOT_HEADER,
     KnotSet,
     chord_parameter,
@@ -18,7 +18,7 @@ from models.knots import (
     read_knots,
     write_knots,
 )
-from models.teach import TeachOptions, knot_joint_angles
+from spraybench.models.paths.teach import TeachOptions, knot_joint_angles
 
 HEADER = ",".join(KNOT_HEADER)
 GOOD_ROWS = [
@@ -119,7 +119,7 @@ def test_knot_out_of_reach_says_by_how_much(seed_robot) -> None:
 
 def test_knot_reachable_on_another_branch_gets_a_hint(seed_robot) -> None:
     """The far end of the seed's parabola is out of reach with sin q5 > 0, not with sin q5 < 0."""
-    from models.paths import seed_parabola
+    from spraybench.models.paths.curves import seed_parabola
 
     path = seed_parabola()
     fr = path.frame(np.array([1.0, path.length]))

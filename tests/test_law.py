@@ -1,4 +1,4 @@
-"""Symbolic gains equal the closed forms: tests of ocp/law.py."""
+"""Symbolic gains equal the closed forms: tests of ocp/control/law.py."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad_vec, solve_ivp
 from scipy.linalg import expm
 
-from models.exceptions import InputError
-from ocp.law import (
+from spraybench.models.exceptions import InputError
+from spraybench.ocp.control.law import (
     MinEnergyLaw,
     characteristic_polynomial,
     controllability_gramian,

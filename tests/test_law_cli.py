@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from studies.cli import build_parser, main
+from spraybench.studies.cli import build_parser, main
 
 REL = 1e-12  # JSON values computed from the symbolic law
 

@@ -1,4 +1,4 @@
-"""The numeric OCP converges to the analytic law: tests of ocp/law_numeric.py."""
+"""The numeric OCP converges to the analytic law: tests of ocp/control/law_numeric.py."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from models.exceptions import InputError, SolveFailed
-from ocp.law import MinEnergyLaw
-from ocp.law_numeric import (
+from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.control.law_numeric import (
     IpoptOptions,
     MinEnergyOCP,
     convergence_study,

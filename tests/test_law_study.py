@@ -1,4 +1,4 @@
-"""The law study: tests of studies/law_study.py (quick mode)."""
+"""The law study: tests of studies/control/law.py (quick mode)."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from studies.cli import build_parser, main
+from spraybench.studies.cli import build_parser, main
 
 
 def run_json(capsys, argv, rc=0):
@@ -97,7 +97,7 @@ def test_mpc_json(capsys):
 
 
 def test_transfer_on_a_scenario_reference(capsys):
-    """Any JointTrajectory plugs in: here the teach-in plate scenario of models.scenarios."""
+    """Any JointTrajectory plugs in: here the teach-in plate scenario of models.paths.scenarios."""
     rep, _ = run_json(capsys, ["ocp", "transfer", "--reference", "teach-plate", "--N", "10",
                                "--json"])
     assert rep["reference"] == "teach-plate" and rep["status"] == "success"

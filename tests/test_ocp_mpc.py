@@ -1,22 +1,22 @@
-"""Problem 3, the receding-horizon NMPC against the law's fixed time-to-go (ocp/mpc.py)."""
+"""Problem 3, the receding-horizon NMPC against the law's fixed time-to-go (ocp/robot/mpc.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from ocp.forms import build_stage_model
-from ocp.mpc import (
+from spraybench.models.exceptions import InputError
+from spraybench.ocp.nlp.scaling import Scaling
+from spraybench.ocp.nlp.solvers import solve
+from spraybench.ocp.nlp.transcription import TranscriptionOptions, transcribe
+from spraybench.ocp.robot.forms import build_stage_model
+from spraybench.ocp.robot.mpc import (
     MPCConfig,
     binding_limits_for_run,
     receding_law_closed_form,
     run_mpc,
 )
-from ocp.scaling import Scaling
-from ocp.solvers import solve
-from ocp.transcription import TranscriptionOptions, transcribe
-from ocp.transfer import TransferConfig, default_reference, solve_transfer
+from spraybench.ocp.robot.transfer import TransferConfig, default_reference, solve_transfer
 from tests.tolerances import OCP_SOLVER_ATOL
 
 

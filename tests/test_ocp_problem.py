@@ -1,4 +1,4 @@
-"""OCP problem data and its checks before any solve (ocp/problem.py, ocp/forms.py)."""
+"""OCP problem data and its checks before any solve (ocp/nlp/problem.py, ocp/robot/forms.py)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.trajectory import PolynomialTrajectory
-from ocp.forms import build_stage_model
-from ocp.problem import JointState, MotorModel, OCPProblem
-from ocp.transfer import TransferConfig, default_reference, solve_transfer, transfer_problem
+from spraybench.models.exceptions import InputError
+from spraybench.models.trajectory import PolynomialTrajectory
+from spraybench.ocp.nlp.problem import JointState, MotorModel, OCPProblem
+from spraybench.ocp.robot.forms import build_stage_model
+from spraybench.ocp.robot.transfer import (
+    TransferConfig,
+    default_reference,
+    solve_transfer,
+    transfer_problem,
+)
 
 Q0 = np.array([0.3, 0.8, -1.2, 0.4, 1.0, 0.2])
 
@@ -69,7 +74,7 @@ def test_torque_limit_below_gravity_is_rejected_before_solving(base, gravity_q0)
 
 def test_transfer_rejects_before_any_solve(seed_robot, monkeypatch):
     """solve_transfer validates first: the solver is never reached."""
-    import ocp.transfer as transfer
+    import spraybench.ocp.robot.transfer as transfer
 
     def no_solve(*args, **kwargs):  # pragma: no cover - must not run
         raise AssertionError("a solve was attempted")

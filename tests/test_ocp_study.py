@@ -1,4 +1,4 @@
-"""The OCP study (studies/ocp_study.py), quick mode."""
+"""The OCP study (studies/ocp/transfer.py), quick mode."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 The stage model is built directly (no robot): x = (e, ė), ë = −u, the seed's error model (4.6)
 with erratum 4, min ∫u² with x(T) = 0. Its optimum is the law's open-loop solution
-(:meth:`ocp.law.MinEnergyLaw.open_loop`), whose u(t) is affine. With a first-order hold
+(:meth:`ocp.control.law.MinEnergyLaw.open_loop`), whose u(t) is affine. With a first-order hold
 (u a state, u̇ the control) the transcription contains it exactly, so every method must return it
 to solver precision; with a zero-order hold the discrete optimum approaches it at second order.
 """
@@ -13,12 +13,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ocp.guess import Guess, boundary_interpolation
-from ocp.law import MinEnergyLaw
-from ocp.solvers import SolverOptions, solve
-from ocp.stage_model import BoundaryCondition, StageModel
-from ocp.transcription import TranscriptionOptions, transcribe
-from ocp.transcription.collocation import collocation_coefficients
+from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.nlp.guess import Guess, boundary_interpolation
+from spraybench.ocp.nlp.solvers import SolverOptions, solve
+from spraybench.ocp.nlp.stage_model import BoundaryCondition, StageModel
+from spraybench.ocp.nlp.transcription import TranscriptionOptions, transcribe
+from spraybench.ocp.nlp.transcription.collocation import collocation_coefficients
 from tests.tolerances import OCP_SOLVER_ATOL, REL_ROUNDOFF
 
 T, E0, EDOT0 = 1.0, 1.0, 0.5

@@ -1,4 +1,4 @@
-"""Problem 1, the terminal transfer on the seed robot (ocp/transfer.py and the OCP stack).
+"""Problem 1, the terminal transfer on the seed robot (ocp/robot/transfer.py and the OCP stack).
 
 Independent references: the analytic closed loop of the law (q = q_d − e(t), τ = RNEA), the
 closed-loop simulator, a second solver, and the robot's own NumPy functions for every
@@ -12,13 +12,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from models.exceptions import SolveFailed
-from ocp.forms import guess_from_motion
-from ocp.solution import InvariantViolated, OCPSolution
-from ocp.solvers import SolverOptions
-from ocp.trajectory_eval import reconstruct
-from ocp.transcription import TranscriptionOptions
-from ocp.transfer import (
+from spraybench.models.exceptions import SolveFailed
+from spraybench.ocp.nlp.solution import InvariantViolated, OCPSolution
+from spraybench.ocp.nlp.solvers import SolverOptions
+from spraybench.ocp.nlp.trajectory_eval import reconstruct
+from spraybench.ocp.nlp.transcription import TranscriptionOptions
+from spraybench.ocp.robot.forms import guess_from_motion
+from spraybench.ocp.robot.transfer import (
     INVARIANT_RTOL_PER_TOL,
     TransferConfig,
     binding_torque_limits,
@@ -247,7 +247,7 @@ def test_infeasible_request_raises_with_the_violated_constraint_named(seed_robot
 
 
 def test_cli_like_failure_of_a_contradiction_is_an_input_error(seed_robot):
-    from models.exceptions import InputError
+    from spraybench.models.exceptions import InputError
 
     with pytest.raises(InputError, match="rate limit"):
         solve_transfer(seed_robot, None, TransferConfig(intervals=5,
@@ -305,7 +305,7 @@ def test_nlp_jacobian_matches_finite_differences(seed_robot):
     central differences at a random point near the law."""
     import casadi as ca
 
-    from ocp.transfer import build_transfer_nlp
+    from spraybench.ocp.robot.transfer import build_transfer_nlp
 
     cfg = TransferConfig(intervals=3, torque_limits=np.full(6, 1e3),
                          transcription=TranscriptionOptions(path_inside=True))
@@ -334,8 +334,8 @@ def test_electrical_objective_is_weighted_effort_plus_the_energy_change(seed_rob
     """The electrical cost is W·∫τᵀτ + ∫τ·q̇, the last term the change of mechanical energy by
     the work–energy theorem, up to the quadrature error; the electrical optimum costs no more
     than the ∫τᵀτ optimum does on the electrical index (a feasible point)."""
-    from ocp.guess import Guess
-    from ocp.problem import MotorModel
+    from spraybench.ocp.nlp.guess import Guess
+    from spraybench.ocp.nlp.problem import MotorModel
 
     motor = MotorModel(gear_ratio=np.full(6, 100.0), torque_constant=np.full(6, 0.5),
                        resistance=np.full(6, 1.0))

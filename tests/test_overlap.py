@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.overlap import optimal_overlap, raster_cv, raster_film
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.overlap import optimal_overlap, raster_cv, raster_film
 
 TOL = {
     "exact": 1e-10,  # the breakpoint-split quadrature is exact for these piecewise laws

@@ -11,22 +11,28 @@ import re
 import numpy as np
 import pytest
 
-from models.exceptions import InputError, SolveFailed
-from models.robot import load_robot
-from models.scenarios import paint_path
-from ocp.paint import PaintConfig, PaintResult, node_times, paint_problem, solve_paint
-from ocp.paint_eval import cubic_motion, spot_kinematics, travel_frame
-from ocp.paint_model import QD, QDD, U, build_paint_model
-from ocp.paint_phases import (
+from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.models.paths.scenarios import paint_path
+from spraybench.models.robot.model import load_robot
+from spraybench.ocp.nlp.solvers import SolverOptions
+from spraybench.ocp.nlp.stage_model import StageData
+from spraybench.ocp.paint.evaluate import cubic_motion, spot_kinematics, travel_frame
+from spraybench.ocp.paint.model import QD, QDD, U, build_paint_model
+from spraybench.ocp.paint.phases import (
     PhaseOptions,
     painting_nodes,
     path_phases,
     segment_entry_nodes,
     segment_exit_nodes,
 )
-from ocp.solvers import SolverOptions
-from ocp.stage_model import StageData
-from studies.cli import main
+from spraybench.ocp.paint.solve import (
+    PaintConfig,
+    PaintResult,
+    node_times,
+    paint_problem,
+    solve_paint,
+)
+from spraybench.studies.cli import main
 
 #: A coarse grid keeps the solves short (N ≈ 33 on the line).
 COARSE = PhaseOptions(step_s=0.1)
@@ -205,8 +211,8 @@ def test_on_path_ocp_never_costs_more_than_the_feasible_reference_spline(robot) 
     """Without a ramp-up the clamped cubic spline of the reference through the nodes is a
     feasible point of the NLP imposed at the nodes (on the path at every node, at speed at the
     ends); the optimum can only cost less. Checked with the transcription's own evaluation."""
-    from ocp.paint import build_paint_nlp, clamped_spline_guess, reference_windows
-    from ocp.transcription import TranscriptionOptions
+    from spraybench.ocp.nlp.transcription import TranscriptionOptions
+    from spraybench.ocp.paint.solve import build_paint_nlp, clamped_spline_guess, reference_windows
 
     cfg = PaintConfig(phases=COARSE, from_rest=False,
                       transcription=TranscriptionOptions(path_inside=False))
@@ -276,7 +282,7 @@ def test_cli_bad_input_gets_one_line(capsys: pytest.CaptureFixture[str], argv: l
 def test_painting_energy_of_a_raster_leaves_out_the_turnarounds(robot) -> None:
     """Over the three passes of the plate the effort is the whole effort minus the time
     between the windows, never more (a trapezoid across the gaps would count them)."""
-    from ocp.paint import motion_energies, reference_motion
+    from spraybench.ocp.paint.solve import motion_energies, reference_motion
 
     problem, ref = paint_problem("teach-plate", robot)
     motion = reference_motion(problem, ref)

@@ -8,10 +8,10 @@ import json
 import numpy as np
 import pytest
 
-from models.knots import KNOT_HEADER
-from models.scenarios import paint_path
-from studies.cli import main
-from studies.cli.path_cmd import TRAJECTORY_HEADER
+from spraybench.models.paths.knots import KNOT_HEADER
+from spraybench.models.paths.scenarios import paint_path
+from spraybench.studies.cli import main
+from spraybench.studies.cli.path_cmd import TRAJECTORY_HEADER
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from models.exceptions import InputError, UnreachablePose, WristSingularity
-from models.ik import ALL_BRANCHES, Branch
-from models.path_trajectory import (
+from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.curves import CurvePath, FixedHand, SpaceCurve, seed_parabola
+from spraybench.models.paths.path_trajectory import (
     DEFAULT_BRANCH,
     PathTrajectoryOptions,
     check_branch,
@@ -22,9 +22,9 @@ from models.path_trajectory import (
     poses,
     time_grid,
 )
-from models.paths import CurvePath, FixedHand, SpaceCurve, seed_parabola
-from models.robot import Robot
-from models.scenarios import SCENARIOS, paint_path, reference_trajectory
+from spraybench.models.paths.scenarios import SCENARIOS, paint_path, reference_trajectory
+from spraybench.models.robot.ik import ALL_BRANCHES, Branch
+from spraybench.models.robot.model import Robot
 from tests.tolerances import PATH_FD_ATOL, POSE_ATOL
 
 PATH_NAMES = [s.name for s in SCENARIOS if s.kind == "path"]
@@ -111,8 +111,8 @@ def test_joint_velocity_and_acceleration_against_finite_differences(seed_robot, 
 
 def test_jdot_term_against_finite_differences(seed_robot, rng) -> None:
     """J̇θ̇ by AD against d/dt of J(q(t)) θ̇ along q(t) = q0 + t θ̇."""
-    from models.batch import BatchEvaluator
-    from models.path_trajectory import jdot_qd_function
+    from spraybench.models.evaluation.batch import BatchEvaluator
+    from spraybench.models.paths.path_trajectory import jdot_qd_function
 
     q = rng.uniform(-np.pi, np.pi, (5, 6))
     qd = rng.uniform(-1, 1, (5, 6))

@@ -8,8 +8,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.paths import (
+from spraybench.models.exceptions import InputError
+from spraybench.models.paths.curves import (
     SEED_HELIX_HEIGHT,
     SEED_HELIX_RANGE,
     CurvePath,

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from studies.paths_study import decade_bound, nearest_on_polyline, rotation_angle_deg
+from spraybench.studies.paths.study import decade_bound, nearest_on_polyline, rotation_angle_deg
 
 
 @pytest.fixture(scope="module")

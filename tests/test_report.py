@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from studies.report import STUDIES
+from spraybench.studies.registry import STUDIES
 
 REPORTS = Path(__file__).resolve().parent.parent / "reports"
 
@@ -47,7 +47,7 @@ def test_no_partial_files_left(quick_report) -> None:
 
 def test_key_numbers_match_the_committed_report(quick_report) -> None:
     """A change that shifts a result must regenerate reports/ (make report) in the same
-    commit. Key numbers are quick-invariant by contract (studies/report.py)."""
+    commit. Key numbers are quick-invariant by contract (studies/report/build.py)."""
     committed_file = REPORTS / "key_numbers.json"
     if not committed_file.exists():
         pytest.fail("reports/key_numbers.json is missing: run 'make report' and commit it")

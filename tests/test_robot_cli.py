@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from studies.cli import main
+from spraybench.studies.cli import main
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:

@@ -9,8 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from models import RobotFileError, load_robot
-from models.robot_file import parse_robot, read_robot_file, robot_to_toml, seed_robot_path
+from spraybench.models import RobotFileError, load_robot
+from spraybench.models.robot.robot_file import (
+    parse_robot,
+    read_robot_file,
+    robot_to_toml,
+    seed_robot_path,
+)
 
 
 def seed_doc() -> dict:
@@ -101,7 +106,7 @@ def test_ik_unsupported_structure_still_allows_fk_and_dynamics(tmp_path: Path) -
     q = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     assert robot.fk(q).shape == (4, 4)
     assert robot.rnea(q, q, q).shape == (6,)
-    from models import IKUnsupported
+    from spraybench.models import IKUnsupported
 
     with pytest.raises(IKUnsupported, match=r"closed-form IK unavailable: link\[2\]\.d"):
         robot.ik(robot.fk(q))
@@ -110,12 +115,13 @@ def test_ik_unsupported_structure_still_allows_fk_and_dynamics(tmp_path: Path) -
 def test_cli_bad_file_is_one_line_without_traceback(tmp_path: Path) -> None:
     f = tmp_path / "neg.toml"
     f.write_text(robot_to_toml(parse_robot(seed_doc())).replace("mass = 20.0", "mass = -3.0", 1))
-    proc = subprocess.run([sys.executable, "-m", "studies.cli", "fk", "--robot", str(f),
+    proc = subprocess.run([sys.executable, "-m", "spraybench.studies.cli", "fk", "--robot", str(f),
                            "0", "0", "0", "0", "0", "0"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1, proc.stderr
     assert "neg.toml: link[1].mass: must be > 0 kg" in proc.stderr
     assert "Traceback" not in proc.stderr
-    proc = subprocess.run([sys.executable, "-m", "studies.cli", "--debug", "fk", "--robot",
-                           str(f), "0", "0", "0", "0", "0", "0"], capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "spraybench.studies.cli", "--debug", "fk",
+                           "--robot", str(f), "0", "0", "0", "0", "0", "0"],
+                          capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" in proc.stderr

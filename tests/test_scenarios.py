@@ -7,10 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.knots import read_knots
-from models.paths import CurvePath, PolylinePath
-from models.plate import (
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.plate import (
     PLATE_GUN_AXIS,
     RectPlate,
     pass_spacing,
@@ -18,8 +16,9 @@ from models.plate import (
     raster_vertices,
     seed_plate,
 )
-from models.robot_file import data_file
-from models.scenarios import (
+from spraybench.models.paths.curves import CurvePath, PolylinePath
+from spraybench.models.paths.knots import read_knots
+from spraybench.models.paths.scenarios import (
     HELIX_KNOT_MIN_GAP_M,
     builtin_knot_csv,
     generate_knots,
@@ -30,7 +29,8 @@ from models.scenarios import (
     scenario_names,
     teach_plate,
 )
-from models.trajectory import SampledTrajectory
+from spraybench.models.robot.robot_file import data_file
+from spraybench.models.trajectory import SampledTrajectory
 
 
 def test_names() -> None:

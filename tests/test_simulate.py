@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.robot import Robot
-from models.trajectory import PolynomialTrajectory
-from models.variants import with_mass_scale, with_payload
-from ocp.law import MinEnergyLaw
-from ocp.simulate import SimConfig, Simulator, simulate
-from ocp.strata import derive_strata
+from spraybench.models.exceptions import InputError
+from spraybench.models.robot.model import Robot
+from spraybench.models.robot.variants import with_mass_scale, with_payload
+from spraybench.models.trajectory import PolynomialTrajectory
+from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.control.simulate import SimConfig, Simulator, simulate
+from spraybench.ocp.control.strata import derive_strata
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from studies.cli import main
+from spraybench.studies.cli import main
 
 KEYS = ("max_position_error_rad", "final_position_error_rad", "max_speed_error_rad_s",
         "peak_torque_Nm", "energy_J", "model_updates", "steps", "wall_s")

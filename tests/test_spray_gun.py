@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy import special
 
-from models.exceptions import InputError
-from models.spray_gun import (
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.gun import (
     SprayGun,
     _symmetric_beta_cdf,
     deposition_rate,

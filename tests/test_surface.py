@@ -7,8 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.surface import RectangularPlate, parametric_surface, triangulated_surface
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.surface import (
+    RectangularPlate,
+    parametric_surface,
+    triangulated_surface,
+)
 
 TOL = {"exact": 1e-12, "midpoint_area": 1e-5}
 

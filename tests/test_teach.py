@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.exceptions import InputError, UnreachablePose, WristSingularity
-from models.ik import Branch
-from models.knots import KnotSet
-from models.paths import seed_helix, seed_parabola
-from models.scenarios import scenario_knots
-from models.teach import TeachOptions, chord_samples, teach_trajectory
-from models.trajectory import JointTrajectory
+from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.curves import seed_helix, seed_parabola
+from spraybench.models.paths.knots import KnotSet
+from spraybench.models.paths.scenarios import scenario_knots
+from spraybench.models.paths.teach import TeachOptions, chord_samples, teach_trajectory
+from spraybench.models.robot.ik import Branch
+from spraybench.models.trajectory import JointTrajectory
 from tests.tolerances import POSE_ATOL
 
 
@@ -94,7 +94,7 @@ def test_path_deviation_converges(seed_robot, scheme) -> None:
     """Uniform knots on the helix, twice as dense: the spot's distance from the helix drops
     more than 8 times (order > 3; measured 10.7 from 17 to 33 knots, and 12.7 from 33 to 65,
     on the way to the order 4 of chord-length cubic interpolation)."""
-    from studies.paths_study import nearest_on_polyline, spot_kinematics
+    from spraybench.studies.paths.study import nearest_on_polyline, spot_kinematics
 
     path = seed_helix()
     s_dense = np.linspace(0, path.length, 40001)

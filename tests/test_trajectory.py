@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.exceptions import InputError
-from models.trajectory import JointTrajectory, PolynomialTrajectory, SampledTrajectory
+from spraybench.models.exceptions import InputError
+from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory, SampledTrajectory
 
 
 def _poly(rng) -> PolynomialTrajectory:

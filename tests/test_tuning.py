@@ -1,4 +1,4 @@
-"""Gain tuning with python-control: tests of ocp/tuning.py."""
+"""Gain tuning with python-control: tests of ocp/control/tuning.py."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from models.exceptions import InputError
-from ocp.law import MinEnergyLaw
-from ocp.tuning import (
+from spraybench.models.exceptions import InputError
+from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.control.tuning import (
     choose_horizon_for_bandwidth,
     choose_horizon_for_error_budget,
     closed_loop_tf,

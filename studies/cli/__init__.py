@@ -11,18 +11,18 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from studies.cli.common import OneLineArgumentParser, run_guarded
+from spraybench.studies.cli.common import OneLineArgumentParser, run_guarded
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
-    "studies.cli.robot_cmd",
-    "studies.cli.path_cmd",
-    "studies.cli.law_cmd",
-    "studies.cli.simulate_cmd",
-    "studies.cli.coat_cmd",
-    "studies.cli.ocp_cmd",
-    "studies.cli.bench_cmd",
-    "studies.cli.report_cmd",
+    "spraybench.studies.cli.robot_cmd",
+    "spraybench.studies.cli.path_cmd",
+    "spraybench.studies.cli.law_cmd",
+    "spraybench.studies.cli.simulate_cmd",
+    "spraybench.studies.cli.coat_cmd",
+    "spraybench.studies.cli.ocp_cmd",
+    "spraybench.studies.cli.bench_cmd",
+    "spraybench.studies.cli.report_cmd",
 )
 
 

@@ -1,7 +1,7 @@
-"""``python -m studies.cli`` runs the ``spraybench`` command line."""
+"""``python -m spraybench.studies.cli`` runs the ``spraybench`` command line."""
 
 import sys
 
-from studies.cli import main
+from spraybench.studies.cli import main
 
 sys.exit(main())

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from studies.cli.common import add_common, print_json
+from spraybench.studies.cli.common import add_common, print_json
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmarks and write the performance report."""
-    from studies.bench import render, run_benchmarks
+    from spraybench.studies.bench.run import render, run_benchmarks
 
     rows = run_benchmarks(args.out, quick=args.quick, groups=args.group or None)
     if args.json:
@@ -22,7 +22,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Register ``bench``."""
-    from studies.bench import GROUPS
+    from spraybench.studies.bench.run import GROUPS
 
     p = sub.add_parser(
         "bench", help="run the benchmarks, write reports/performance.md",

@@ -13,11 +13,11 @@ import math
 import time
 from pathlib import Path
 
-from models.coating import CoatingResult
-from models.exceptions import InputError
-from models.raster import RasterSpec, pass_spacing
-from models.spray_gun import SEED_HALF_ANGLE, SprayGun
-from studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import CoatingResult
+from spraybench.models.paint.gun import SEED_HALF_ANGLE, SprayGun
+from spraybench.models.paint.raster import RasterSpec, pass_spacing
+from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
 
 #: Sources of gun-pose histories for ``coat plate``; only ``ideal`` is wired here.
 PLATE_SOURCES: tuple[str, ...] = ("ideal", "reference", "closed-loop", "ocp")
@@ -56,7 +56,7 @@ def _add_gun_options(p: argparse.ArgumentParser) -> None:
 
 def cmd_overlap(args: argparse.Namespace) -> int:
     """Optimal overlap of an infinite raster for one β."""
-    from studies.coating.overlap import overlap_summary
+    from spraybench.studies.coating.overlap import overlap_summary
 
     gun = _gun(args)
     out = overlap_summary(gun.beta, samples=args.samples)
@@ -77,12 +77,12 @@ def cmd_overlap(args: argparse.Namespace) -> int:
 
 def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
     if args.source != "ideal":
-        from models.robot import load_robot
-        from studies.coating.executed import coat_source
+        from spraybench.models.robot.model import load_robot
+        from spraybench.studies.coating.executed import coat_source
 
         return coat_source(args.source, load_robot(args.robot), gun,
                            resolution=args.resolution_mm / 1000.0, trigger=args.trigger)
-    from studies.coating.plate import coat_ideal, seed_plate
+    from spraybench.studies.coating.plate import coat_ideal, seed_plate
 
     plate = seed_plate(args.resolution_mm / 1000.0)
     return coat_ideal(plate, gun, n_passes=args.passes, overlap=args.overlap,
@@ -100,7 +100,7 @@ def cmd_plate(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     result = _plate_result(args, gun)
     wall = time.perf_counter() - t0
-    from studies.coating.plots import plot_thickness_map
+    from spraybench.studies.coating.plots import plot_thickness_map
 
     png = Path(args.out) / f"coat_plate_{args.source}.png"
     plot_thickness_map(result, png, title=f"Seed plate, source '{args.source}'")

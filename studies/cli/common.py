@@ -12,7 +12,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from models.exceptions import SprayBenchError
+from spraybench.models.exceptions import SprayBenchError
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):

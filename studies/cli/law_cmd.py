@@ -1,7 +1,7 @@
 """Control-law subcommands: ``law`` (the minimum-energy law) and ``tune`` (gain tuning).
 
 ``law`` prints the gains derived symbolically and the numeric OCP converging to them; ``tune``
-the python-control analysis of :mod:`ocp.tuning`.
+the python-control analysis of :mod:`ocp.control.tuning`.
 """
 
 from __future__ import annotations
@@ -9,10 +9,10 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from models.exceptions import InputError
-from ocp.law import MinEnergyLaw, verify_gain_constants
-from ocp.law_numeric import DEFAULT_INTERVALS, convergence_study
-from ocp.tuning import (
+from spraybench.models.exceptions import InputError
+from spraybench.ocp.control.law import MinEnergyLaw, verify_gain_constants
+from spraybench.ocp.control.law_numeric import DEFAULT_INTERVALS, convergence_study
+from spraybench.ocp.control.tuning import (
     LoopMetrics,
     choose_horizon_for_bandwidth,
     choose_horizon_for_error_budget,
@@ -20,7 +20,7 @@ from ocp.tuning import (
     law_metrics,
     tuning_table,
 )
-from studies.cli.common import (
+from spraybench.studies.cli.common import (
     add_common,
     finite_float,
     positive_float,

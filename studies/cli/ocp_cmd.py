@@ -21,13 +21,13 @@ from typing import Any
 
 import numpy as np
 
-from models.exceptions import SolveFailed
-from models.robot import load_robot
-from ocp.paint import PAINT_SCENARIOS
-from ocp.solution import OCPSolution
-from ocp.solvers import SOLVERS, SolverOptions
-from ocp.transcription import TRANSCRIPTIONS, TranscriptionOptions
-from ocp.transfer import (
+from spraybench.models.exceptions import SolveFailed
+from spraybench.models.robot.model import load_robot
+from spraybench.ocp.nlp.solution import OCPSolution
+from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
+from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
+from spraybench.ocp.paint.solve import PAINT_SCENARIOS
+from spraybench.ocp.robot.transfer import (
     DEFAULT_HORIZON_S,
     DEFAULT_INTERVALS,
     TAU_STARTS,
@@ -40,7 +40,7 @@ from ocp.transfer import (
     solve_transfer,
     transfer_problem,
 )
-from studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
 
 
 def _limits(text: str, option: str, unit: str) -> np.ndarray | str | None:
@@ -102,17 +102,17 @@ def _axis_tol_arg(text: str) -> float:
 
 
 def reference_for(name: str, robot: Any) -> Any:
-    """The joint reference: the default quintic or a scenario's (models.scenarios)."""
+    """The joint reference: the default quintic or a scenario's (:mod:`models.paths.scenarios`)."""
     if name == "quintic":
         return default_reference()
-    from models.scenarios import reference_trajectory
+    from spraybench.models.paths.scenarios import reference_trajectory
 
     return reference_trajectory(name, robot)
 
 
 def reference_names() -> tuple[str, ...]:
     """``quintic`` and the scenario names."""
-    from models.scenarios import scenario_names
+    from spraybench.models.paths.scenarios import scenario_names
 
     return ("quintic", *scenario_names())
 
@@ -206,8 +206,8 @@ def cmd_transfer(args: argparse.Namespace) -> int:
 
 def cmd_paint(args: argparse.Namespace) -> int:
     """Solve a painting OCP and compare it with the reference through the closed loop."""
-    from ocp.paint import PaintConfig, compare_paint
-    from ocp.paint_phases import PhaseOptions
+    from spraybench.ocp.paint.phases import PhaseOptions
+    from spraybench.ocp.paint.solve import PaintConfig, compare_paint
 
     robot = load_robot(args.robot)
     ramp = None if args.ramp_up == "free" else float(args.ramp_up)
@@ -244,7 +244,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
 
 def cmd_mpc(args: argparse.Namespace) -> int:
     """Run the receding-horizon NMPC and the law with the same fixed time-to-go."""
-    from ocp.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
+    from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
 
     robot = load_robot(args.robot)
     ref = default_reference()

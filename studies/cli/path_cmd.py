@@ -14,21 +14,25 @@ from typing import Any
 
 import numpy as np
 
-from models.exceptions import InputError
-from models.ik import Branch
-from models.knots import KnotSet, read_knots
-from models.path_trajectory import DEFAULT_DT, PathTrajectoryOptions, path_trajectory
-from models.robot import load_robot
-from models.scenarios import (
+from spraybench.models.exceptions import InputError
+from spraybench.models.paths.knots import KnotSet, read_knots
+from spraybench.models.paths.path_trajectory import (
+    DEFAULT_DT,
+    PathTrajectoryOptions,
+    path_trajectory,
+)
+from spraybench.models.paths.scenarios import (
     SCENARIO_SPEED,
     SCENARIOS,
     get_scenario,
     paint_path,
     scenario_knots,
 )
-from models.teach import SCHEMES, TeachOptions, teach_trajectory
-from studies.cli.common import add_common, positive_float, print_json
-from studies.io import write_csv
+from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajectory
+from spraybench.models.robot.ik import Branch
+from spraybench.models.robot.model import load_robot
+from spraybench.studies.cli.common import add_common, positive_float, print_json
+from spraybench.studies.io import write_csv
 
 PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
 TEACH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "teach")

@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import os
 
-from studies.cli.common import add_common, positive_int
+from spraybench.studies.cli.common import add_common, positive_int
 
 
 def cmd_report(args: argparse.Namespace) -> int:
     """Run the studies and write the report directory."""
-    from studies.report import run_report
+    from spraybench.studies.report.build import run_report
 
     results = run_report(args.out, quick=args.quick, only=args.only or None,
                          bench=False if args.no_bench else None, jobs=args.jobs)
@@ -20,9 +20,9 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Register ``report``."""
-    from studies.report import STUDIES
+    from spraybench.studies.registry import study_keys
 
-    names = [m.rsplit(".", 1)[1] for m, _ in STUDIES]
+    names = study_keys()
     p = sub.add_parser(
         "report", help="run every study and write the report (the main job)",
         description="Run the studies (seed chapters 4 and 7, the law, model checks, coating, "

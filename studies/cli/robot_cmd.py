@@ -7,10 +7,10 @@ import sys
 
 import numpy as np
 
-from models.exceptions import InputError
-from models.ik import ALL_BRANCHES
-from models.robot import Robot, load_robot
-from studies.cli.common import add_common, print_json
+from spraybench.models.exceptions import InputError
+from spraybench.models.robot.ik import ALL_BRANCHES
+from spraybench.models.robot.model import Robot, load_robot
+from spraybench.studies.cli.common import add_common, print_json
 
 
 def _robot(args: argparse.Namespace) -> Robot:
@@ -84,7 +84,7 @@ def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
         raise InputError("ik --tangent/--normal", "must be unit vectors")
     if abs(t @ n) > 1e-6:
         raise InputError("ik --tangent/--normal", f"must be orthogonal (t·n = {t @ n:.3g})")
-    from models.ik import wrist_pose_from_paint_point
+    from spraybench.models.robot.ik import wrist_pose_from_paint_point
 
     return wrist_pose_from_paint_point(robot.params, np.array(args.point, float), t, n,
                                        args.standoff)
@@ -119,7 +119,7 @@ def cmd_urdf(args: argparse.Namespace) -> int:
     robot = _robot(args)
     text = robot.to_urdf()
     if args.out:
-        from studies.io import atomic_write_text
+        from spraybench.studies.io import atomic_write_text
 
         atomic_write_text(args.out, text)
         if args.json:

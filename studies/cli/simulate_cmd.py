@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from models.exceptions import InputError
-from studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.models.exceptions import InputError
+from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
 
 
 def _limits(text: str) -> tuple[float, ...]:
@@ -34,8 +34,8 @@ def _radii(text: str) -> tuple[float, ...]:
 
 def write_timeseries(res: object, out: Path) -> Path:
     """Write ``timeseries.csv``: t, q, qd, q_ref, qd_ref, tau, e, ė (tau of the period)."""
-    from ocp.simulate import SimResult
-    from studies.io import write_csv
+    from spraybench.ocp.control.simulate import SimResult
+    from spraybench.studies.io import write_csv
 
     if not isinstance(res, SimResult):
         raise TypeError("write_timeseries needs a SimResult")
@@ -52,10 +52,10 @@ def write_timeseries(res: object, out: Path) -> Path:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run one closed-loop simulation."""
-    from models.robot import Robot, load_robot
-    from models.scenarios import reference_trajectory, scenario_names
-    from models.variants import with_mass_scale, with_payload
-    from ocp.simulate import SimConfig, Simulator
+    from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
+    from spraybench.models.robot.model import Robot, load_robot
+    from spraybench.models.robot.variants import with_mass_scale, with_payload
+    from spraybench.ocp.control.simulate import SimConfig, Simulator
 
     if args.scenario not in scenario_names():
         raise InputError("simulate SCENARIO",
@@ -69,7 +69,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         plant = Robot(with_mass_scale(plant.params, args.mass_scale))
     strata = None
     if args.strata_boundaries:
-        from ocp.strata import Strata, shoulder
+        from spraybench.ocp.control.strata import Strata, shoulder
 
         strata = Strata(tuple(args.strata_boundaries),
                         tuple(shoulder(robot).tolist()))  # type: ignore[arg-type]
@@ -88,7 +88,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
               "duration_s": float(res.t[-1]), "integrator": args.integrator,
               "build_s": float(res.build_s)})
     if args.out:
-        from studies.plots import simulation_figures
+        from spraybench.studies.plots import simulation_figures
 
         out = Path(args.out)
         write_timeseries(res, out)

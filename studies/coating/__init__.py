@@ -7,13 +7,3 @@ Each module exposes ``run(out_dir, *, quick=False) -> StudyResult``:
 * :mod:`studies.coating.sensitivity`: film against standoff and speed errors;
 * :mod:`studies.coating.plate`: the seed's 3-pass plate, ideally executed.
 """
-
-from __future__ import annotations
-
-#: Study modules, in report order.
-STUDY_MODULES: tuple[str, ...] = (
-    "studies.coating.overlap",
-    "studies.coating.arcing",
-    "studies.coating.sensitivity",
-    "studies.coating.plate",
-)

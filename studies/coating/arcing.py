@@ -4,7 +4,7 @@ No source for the figure is known, so it is tested with the deposition model. An
 stroke pivots the gun about a point behind the nozzle (a painter's arm) so that it reaches
 ±θ_arc at the stroke ends; the *parallel* stroke keeps the gun perpendicular. Both have the
 same nozzle path length and speed, hence the same spraying time and emitted paint
-(:mod:`models.raster`: pivot radius ``r = L/(2·θ_arc)``). They are compared on the seed's
+(:mod:`models.paint.raster`: pivot radius ``r = L/(2·θ_arc)``). They are compared on the seed's
 30 × 50 cm plate, one pass or the seed's 3 passes at 50 % overlap, for two stroke lengths:
 
 * *edge to edge*: the nozzle travels exactly over the plate (L = 0.5 m), as a hand stroke
@@ -24,13 +24,13 @@ import math
 from pathlib import Path
 from typing import Any
 
-from models.coating import CoatingResult, coat_plate
-from models.deposition import plane_capture_fractions
-from models.raster import RasterSpec, raster_history
-from models.spray_gun import SprayGun
-from models.surface import RectangularPlate
-from studies.base import Figure, StudyResult, Table
-from studies.coating.plots import plot_curves, plot_thickness_map
+from spraybench.models.paint.coating import CoatingResult, coat_plate
+from spraybench.models.paint.deposition import plane_capture_fractions
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.raster import RasterSpec, raster_history
+from spraybench.models.paint.surface import RectangularPlate
+from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.coating.plots import plot_curves, plot_thickness_map
 
 NAME = "coating_arcing"
 ANGLES_DEG: tuple[float, ...] = (0.0, 15.0, 30.0, 45.0, 60.0)

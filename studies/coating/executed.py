@@ -7,26 +7,26 @@ Sources of the gun-pose history (``spraybench coat plate --source …``):
 - ``reference``: the teach-in trajectory of the ``teach-plate`` scenario (44 knots, overlapped
   cubics) through the robot's forward kinematics — what the planner asks for;
 - ``closed-loop``: the computed-torque closed loop along that reference, started from rest as
-  the seed's robot (:mod:`ocp.simulate`) — what the robot does;
+  the seed's robot (:mod:`ocp.control.simulate`) — what the robot does;
 - ``ocp``: the painting OCP's optimised trajectory (:mod:`ocp`), when available.
 
 The gun is triggered on the passes only: the flow is on while the spray spot (nozzle +
 standoff along the gun axis) lies within :data:`TRIGGER_BAND_M` of a pass centre line, and off
 on the connecting strokes at the plate's short edges. The plate is the scenario's plate in the
-base frame (:func:`models.scenarios.teach_plate`), sampled for the deposition model.
+base frame (:func:`models.paths.scenarios.teach_plate`), sampled for the deposition model.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from models.coating import CoatingResult
-from models.exceptions import InputError
-from models.gun_history import GunHistory
-from models.plate import PLATE_PASSES, RectPlate, pass_spacing
-from models.robot import Robot
-from models.spray_gun import SprayGun
-from models.surface import RectangularPlate
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import CoatingResult
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.paint.plate import PLATE_PASSES, RectPlate, pass_spacing
+from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.robot.model import Robot
 
 SOURCES = ("ideal", "reference", "closed-loop", "ocp")
 #: Half-width of the band around a pass centre line in which the gun sprays [m].
@@ -40,7 +40,7 @@ def available_sources() -> tuple[str, ...]:
     import importlib.util
 
     robot_sources = ["reference", "closed-loop"]
-    if importlib.util.find_spec("ocp.paint") is not None:
+    if importlib.util.find_spec("spraybench.ocp.paint.solve") is not None:
         robot_sources.append("ocp")
     return tuple(robot_sources)
 
@@ -127,7 +127,7 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray, np
     whole taught path; the pass trigger decides), and on the painting phases for the OCP
     (gun off on its ramp-up and turnarounds).
     """
-    from models.scenarios import reference_trajectory
+    from spraybench.models.paths.scenarios import reference_trajectory
 
     if source not in SOURCES or source == "ideal":
         raise InputError("coat plate --source",
@@ -139,15 +139,15 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray, np
         t = np.arange(n + 1) * HISTORY_DT_S
         return t, traj.sample(t)[0], np.ones(t.size, dtype=bool)
     if source == "closed-loop":
-        from ocp.simulate import SimConfig, simulate
+        from spraybench.ocp.control.simulate import SimConfig, simulate
 
         res = simulate(robot, traj, SimConfig(rate_hz=1.0 / HISTORY_DT_S))
         return res.t, res.q, np.ones(res.t.size, dtype=bool)
     if "ocp" not in available_sources():
         raise InputError("coat plate --source ocp",
-                         "the painting OCP (ocp.paint) is not available in this installation; "
-                         "use --source reference or closed-loop")
-    from ocp.paint import paint_joint_history
+                         "the painting OCP (spraybench.ocp.paint.solve) is not available in "
+                         "this installation; use --source reference or closed-loop")
+    from spraybench.ocp.paint.solve import paint_joint_history
 
     return paint_joint_history("teach-plate", robot)
 
@@ -160,7 +160,7 @@ def executed_history(source: str, robot: Robot, trigger: str = "passes",
     ``history`` is the source's ``(t, q, planned)`` when the caller already has it
     (:func:`joint_history`), so an OCP is not solved twice.
     """
-    from models.scenarios import teach_plate
+    from spraybench.models.paths.scenarios import teach_plate
 
     plate = teach_plate()
     t, q, planned = history if history is not None else joint_history(source, robot)
@@ -172,7 +172,7 @@ def coat_source(source: str, robot: Robot, gun: SprayGun, resolution: float = 0.
                 history: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
                 ) -> CoatingResult:
     """Coat the seed's plate with a source's gun motion (``history``: its known history)."""
-    from models.coating import coat_plate
+    from spraybench.models.paint.coating import coat_plate
 
     hist, plate = executed_history(source, robot, trigger, history)
     return coat_plate(hist, coating_surface(plate, resolution), gun, max_step=max_step)

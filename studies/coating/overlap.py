@@ -1,16 +1,16 @@
 """Overlap sweep on an infinite flat raster: which overlap gives the most uniform film?
 
 The seed's rule is 50 % overlap. For a beta pattern the moving-gun cross profile is
-``(1 − x²/R²)^(β−½)`` (:func:`models.spray_gun.pass_profile`), and an infinite raster of
+``(1 − x²/R²)^(β−½)`` (:func:`models.paint.gun.pass_profile`), and an infinite raster of
 identical straight passes has a periodic film whose CV depends only on β and the overlap
-(:mod:`models.overlap`, which also defines the overlap: spacing ``d = (1 − overlap)·W``,
+(:mod:`models.paint.overlap`, which also defines the overlap: spacing ``d = (1 − overlap)·W``,
 ``W = 2R``). This study
 
 1. finds the overlap in 5–50 % that minimises the CV for several β and compares it with
    the 50 % rule, and the first local minimum of the CV without the 50 % cap;
 2. shows the optimum is stable under refinement of the period quadrature;
 3. cross-checks the closed form against the full 2-D deposition integral
-   (:func:`models.coating.coat_plate`) on the central period of a finite 9-pass raster,
+   (:func:`models.paint.coating.coat_plate`) on the central period of a finite 9-pass raster,
    under grid refinement, and locates the optimum from the 2-D integral alone.
 """
 
@@ -21,13 +21,13 @@ from typing import Any
 
 import numpy as np
 
-from models.coating import coat_plate
-from models.overlap import optimal_overlap, raster_cv, raster_film
-from models.raster import RasterSpec, pass_spacing, raster_history
-from models.spray_gun import SprayGun
-from models.surface import RectangularPlate
-from studies.base import Figure, StudyResult, Table
-from studies.coating.plots import plot_curves
+from spraybench.models.paint.coating import coat_plate
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.overlap import optimal_overlap, raster_cv, raster_film
+from spraybench.models.paint.raster import RasterSpec, pass_spacing, raster_history
+from spraybench.models.paint.surface import RectangularPlate
+from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.coating.plots import plot_curves
 
 NAME = "coating_overlap"
 BETAS: tuple[float, ...] = (1.0, 1.5, 2.0, 3.0, 5.0)
@@ -147,7 +147,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     t_ref = Table("refinement", "Stability of the optimum under quadrature refinement",
                   ["beta [-]", "nodes per period", "optimal overlap [-]", "CV at optimum [-]"],
                   ref_rows, digits=8,
-                  note="The period quadrature splits at the pass edges (models/overlap.py).")
+                  note="The period quadrature splits at the pass edges (models/paint/overlap.py).")
 
     levels = ((0.008, 0.003),) if quick else ((0.004, 0.0015), (0.002, 0.00075),
                                                 (0.001, 0.000375))

@@ -2,11 +2,11 @@
 
 This is the coating baseline the robot's reference, closed-loop and OCP trajectories will
 be measured against (their gun-pose histories go through the same
-:func:`models.coating.coat_plate`). The ideal raster (:func:`models.raster.ideal_raster`)
-paints the plate with straight passes along its 50 cm edge, the gun perpendicular at a
-constant 0.20 m standoff, 50 % overlap, run-out R beyond the plate ends, trigger off
-between passes. The study reports the film and paint budget, their convergence under grid
-refinement, and what an elliptical (fan) pattern and its roll do to the same raster.
+:func:`models.paint.coating.coat_plate`). The ideal raster
+(:func:`models.paint.raster.ideal_raster`) paints the plate with straight passes along its 50 cm
+edge, the gun perpendicular at a constant 0.20 m standoff, 50 % overlap, run-out R beyond the plate
+ends, trigger off between passes. The study reports the film and paint budget, their convergence
+under grid refinement, and what an elliptical (fan) pattern and its roll do to the same raster.
 """
 
 from __future__ import annotations
@@ -17,13 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from models.coating import CoatingResult, coat_plate
-from models.gun_history import GunHistory
-from models.raster import ideal_raster
-from models.spray_gun import SprayGun
-from models.surface import RectangularPlate
-from studies.base import Figure, StudyResult, Table
-from studies.coating.plots import plot_thickness_map
+from spraybench.models.paint.coating import CoatingResult, coat_plate
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.paint.raster import ideal_raster
+from spraybench.models.paint.surface import RectangularPlate
+from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.coating.plots import plot_thickness_map
 
 NAME = "coating_plate"
 
@@ -141,8 +141,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
            "ideal_interior_cv": m.interior.cv, "ideal_overspray": m.overspray_fraction}
 
     # the robot's own gun motion: as taught (reference) and as executed (closed loop)
-    from models import load_robot
-    from studies.coating.executed import available_sources, coat_source, joint_history
+    from spraybench.models import load_robot
+    from spraybench.studies.coating.executed import available_sources, coat_source, joint_history
 
     robot = load_robot()
     exec_rows = [_metric_row("ideal raster (above)", base)]
@@ -167,8 +167,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                 plot_thickness_map(r, fig_dir / fname, title=f"Seed plate: {label}")
                 figures.append(Figure(fname, f"Film thickness of the seed's plate, {label}, "
                                              "gun triggered on the passes."))
-    from models.scenarios import teach_plate
-    from studies.coating.executed import motion_errors
+    from spraybench.models.paths.scenarios import teach_plate
+    from spraybench.studies.coating.executed import motion_errors
 
     err_rows = []
     for source in available_sources():

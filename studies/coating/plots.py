@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from models.coating import CoatingResult
-from models.exceptions import InputError
-from studies.io import save_figure
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import CoatingResult
+from spraybench.studies.io import save_figure
 
 
 def pyplot() -> Any:

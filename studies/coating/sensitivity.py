@@ -28,14 +28,14 @@ from pathlib import Path
 import numpy as np
 from scipy import special
 
-from models.coating import CoatingResult, coat_plate
-from models.exceptions import InputError
-from models.overlap import optimal_overlap, raster_cv
-from models.raster import RasterSpec, pass_spacing, raster_history
-from models.spray_gun import SprayGun
-from models.surface import RectangularPlate
-from studies.base import Figure, StudyResult, Table
-from studies.coating.plots import plot_curves
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import CoatingResult, coat_plate
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.overlap import optimal_overlap, raster_cv
+from spraybench.models.paint.raster import RasterSpec, pass_spacing, raster_history
+from spraybench.models.paint.surface import RectangularPlate
+from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.coating.plots import plot_curves
 
 NAME = "coating_sensitivity"
 MODES = ("constant", "ripple")

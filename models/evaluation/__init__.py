@@ -1,0 +1,1 @@
+"""Evaluating CasADi functions: NumPy batches and compiled C."""

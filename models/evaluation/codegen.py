@@ -1,0 +1,85 @@
+"""Compile CasADi functions to C with gcc and cache the shared objects.
+
+The cache lives in ``$SPRAYBENCH_CACHE_DIR`` (the Makefile points it at the ignored,
+project-local ``.cache/spraybench``), else ``$XDG_CACHE_HOME/spraybench`` or
+``~/.cache/spraybench``. A cache entry is keyed by the SHA-256 of the generated C source and
+the compiler flags, so any change of the robot or the expression recompiles.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from spraybench.models.exceptions import SprayBenchError
+
+CFLAGS: tuple[str, ...] = ("-O3", "-fPIC", "-shared", "-fno-math-errno")
+
+
+class CodegenError(SprayBenchError):
+    """gcc is missing or failed on generated code."""
+
+
+def cache_dir() -> Path:
+    """The directory that holds compiled CasADi code."""
+    env = os.environ.get("SPRAYBENCH_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "spraybench"
+
+
+def compiler() -> str | None:
+    """The C compiler used (``$CC`` or gcc), or ``None`` if none is on PATH."""
+    return shutil.which(os.environ.get("CC", "gcc"))
+
+
+def compile_function(f: ca.Function, *, flags: tuple[str, ...] = CFLAGS) -> ca.Function:
+    """Generate C for ``f``, compile it (cached) and load it as an external ``Function``.
+
+    Args:
+        f: the function to compile (keeps its name and its input/output names).
+        flags: compiler flags.
+
+    Returns:
+        A ``casadi.external`` function with the same signature as ``f``.
+
+    Raises:
+        CodegenError: if no compiler is found or compilation fails.
+    """
+    cc = compiler()
+    if cc is None:
+        raise CodegenError("no C compiler found (set CC or install gcc) to compile CasADi code")
+    name = f.name()
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False, "casadi_real": "double"})
+        cg.add(f)
+        src_path = Path(cg.generate(tmp + os.sep))
+        source = src_path.read_bytes()
+    digest = hashlib.sha256(source + " ".join(flags).encode()).hexdigest()[:16]
+    out_dir = cache_dir()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    so = out_dir / f"{name}_{digest}.so"
+    if not so.exists():
+        src = out_dir / f"{name}_{digest}.c"
+        src.write_bytes(source)
+        fd, tmp_so = tempfile.mkstemp(prefix=f".{name}_", suffix=".so", dir=out_dir)
+        os.close(fd)
+        try:
+            proc = subprocess.run([cc, *flags, str(src), "-o", tmp_so, "-lm"],
+                                  capture_output=True, text=True, check=False)
+            if proc.returncode != 0:
+                raise CodegenError(
+                    f"compiling {src} failed: {proc.stderr.strip().splitlines()[-1:]}"
+                )
+            os.replace(tmp_so, so)
+        finally:
+            if os.path.exists(tmp_so):
+                os.unlink(tmp_so)
+    return ca.external(name, str(so))

@@ -1,0 +1,1 @@
+"""Paint: the spray gun, surfaces, the gun's history, deposition and coating."""

@@ -1,0 +1,1 @@
+"""Painting paths: curves and frames, knots, joint splines, teach-in, scenarios."""

@@ -1,0 +1,396 @@
+"""Teach-in with off-line planning: knots → IK → chord-length timing → cubics (seed 5.3–5.5).
+
+The steps of the seed (Fig. 5.3), with the decisions it leaves open:
+
+1. **Knots** (:class:`models.paths.knots.KnotSet`): surface points with a tool frame ``[t b n]``.
+2. **IK at every knot** on one fixed branch (:func:`knot_joint_angles`). Branch continuity is
+   checked not only at the knots but along the straight chords between them (positions
+   interpolated linearly, frames normalised-linearly, ``chord_checks`` points per interval),
+   and the joint angles are unwrapped along that dense sequence, so consecutive knots never
+   land on different sheets of the IK.
+3. **Chord-length parameter** (5.11–5.13) and **time normalisation** (5.15–5.16) by a given
+   total time or a given average speed (:func:`models.paths.knots.knot_times`).
+4. **Joint-space interpolation** of each joint through its knot values
+   (:mod:`models.paths.joint_splines`): the overlapped cubics (5.17–5.18) joined by the quintic
+   blend of erratum 8 (**default**), or a C2 not-a-knot cubic spline.
+
+Why the overlapped cubics are the default: they are what the seed describes (with the joining
+rule made exact), they are C2 — in fact C3 — with junction jumps at round-off level, and they
+are local (a knot changes the result only on the three intervals either side), which suits
+teach-in, where a programmer edits single knots, and keeps the disturbance of a sharp corner
+local. The C2 spline is global: its third derivative jumps at every knot and a corner rings on
+along the whole pass. On the smooth helix the two are equally accurate. Measured by the paths
+study (seed robot, 0.5 m/s, dt-independent):
+
+| quantity                                        | overlapped (default) | C2 spline (not-a-knot) |
+|-------------------------------------------------|----------------------|------------------------|
+| teach-helix: joint error at the same point      | 2.4e-4 rad           | 2.1e-4 rad             |
+| teach-helix: max distance of the spot from it   | 0.25 mm              | 0.22 mm                |
+| teach-helix: max spot speed error               | 0.44 %               | 0.41 %                 |
+| teach-plate: distance from the raster, >= 10 cm | 0.0018 mm            | 0.24 mm                |
+| from the corners                                |                      |                        |
+| junction jumps, position/velocity/acceleration  | <= 1e-14, round-off  | <= 1e-13, round-off    |
+| junction jumps, jerk [rad/s³], helix / plate    | round-off            | 0.32 / 4.8e3           |
+
+The result is a :class:`TaughtTrajectory` (a :class:`models.trajectory.JointTrajectory`,
+evaluated exactly from the interpolant) with :meth:`TaughtTrajectory.sampled` giving the
+:class:`models.trajectory.SampledTrajectory` that the other modules consume.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.joint_splines import (
+    CubicSplineC2,
+    OverlappedCubics,
+    PiecewiseInterpolant,
+)
+from spraybench.models.paths.knots import KnotSet, knot_times, orthonormalise
+from spraybench.models.paths.path_trajectory import (
+    DEFAULT_AXIS_TOL_M,
+    DEFAULT_BRANCH,
+    DEFAULT_DT,
+    DEFAULT_SIN_Q3_TOL,
+    DEFAULT_SIN_Q5_TOL,
+    check_branch,
+    fit_limits,
+    poses,
+    raise_margin_error,
+    time_grid,
+)
+from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M, Branch
+from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import SampledTrajectory
+
+Scheme = Literal["overlapped", "spline"]
+#: Interpolation schemes by name (the first is the default).
+SCHEMES: tuple[str, ...] = ("overlapped", "spline")
+#: Default number of sub-intervals per knot interval for the branch checks along the chords.
+DEFAULT_CHORD_CHECKS = 16
+
+
+@dataclass(frozen=True)
+class TeachOptions:
+    """Options of :func:`teach_trajectory`.
+
+    Give exactly one of ``speed`` and ``total_time``.
+
+    Attributes:
+        speed: average speed ``S`` over the chord length [m/s] (5.16).
+        total_time: task time ``T`` [s] (5.15).
+        dt: sample interval of :meth:`TaughtTrajectory.sampled` [s].
+        scheme: ``"overlapped"`` (default) or ``"spline"``.
+        branch: IK branch for every knot.
+        standoff: nozzle-to-surface distance [m]; ``None``: the robot file's.
+        tool_length: wrist-to-nozzle distance [m]; ``None``: the robot file's.
+        sin_q5_tol: ``|sin q5|`` below this at a knot, along a chord or along the result
+            raises.
+        sin_q3_tol: ``|sin q3|`` below this raises (elbow stretched or folded).
+        axis_tol: minimum wrist-point distance from the base axis [m].
+        chord_checks: sub-intervals per knot interval checked along the chord (>= 1).
+    """
+
+    speed: float | None = None
+    total_time: float | None = None
+    dt: float = DEFAULT_DT
+    scheme: Scheme = "overlapped"
+    branch: Branch = DEFAULT_BRANCH
+    standoff: float | None = None
+    tool_length: float | None = None
+    sin_q5_tol: float = DEFAULT_SIN_Q5_TOL
+    sin_q3_tol: float = DEFAULT_SIN_Q3_TOL
+    axis_tol: float = DEFAULT_AXIS_TOL_M
+    chord_checks: int = DEFAULT_CHORD_CHECKS
+
+    def __post_init__(self) -> None:
+        if (self.speed is None) == (self.total_time is None):
+            raise InputError("teach-in timing", "give exactly one of speed and total time")
+        for name in ("speed", "total_time", "dt", "sin_q5_tol", "sin_q3_tol", "axis_tol"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v)
+                                      and v > 0):
+                raise InputError(name, f"must be a finite number > 0, got {v!r}")
+        for name in ("standoff", "tool_length"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v >= 0):
+                raise InputError(name, f"must be a finite number >= 0, got {v!r}")
+        if self.scheme not in SCHEMES:
+            raise InputError("scheme", f"must be one of {', '.join(SCHEMES)}, got "
+                                       f"{self.scheme!r}")
+        if not isinstance(self.chord_checks, int) or self.chord_checks < 1:
+            raise InputError("chord_checks", f"must be an integer >= 1, got "
+                                             f"{self.chord_checks!r}")
+        if not isinstance(self.branch, Branch):
+            raise InputError("branch", f"must be a Branch, got {self.branch!r}")
+
+    def standoff_for(self, robot: Robot) -> float:
+        """The standoff in use [m]."""
+        return robot.params.tool.standoff if self.standoff is None else float(self.standoff)
+
+    def lever(self, robot: Robot) -> float:
+        """Surface point to wrist point distance ``standoff + tool length`` [m]."""
+        tl = robot.params.tool.length if self.tool_length is None else float(self.tool_length)
+        return self.standoff_for(robot) + tl
+
+
+def _knot_problem(robot: Robot, knots: KnotSet, k: int, T: np.ndarray, branch: Branch,
+                  tols: tuple[float, float, float]) -> InputError:
+    """The one-line error for knot ``k`` failing on ``branch`` (names the file and the row)."""
+    chk = check_branch(robot, T[k:k + 1], branch)
+    sin_q5_tol, sin_q3_tol, axis_tol = tols
+    if chk.outside_m[0] > REACH_TOL_M:
+        msg = (f"knot out of reach on branch {branch.label}: its wrist point is "
+               f"{chk.outside_m[0] * 1000:.1f} mm outside the workspace")
+    elif chk.radius_m[0] < axis_tol:
+        msg = (f"knot puts the wrist point {chk.radius_m[0] * 1000:.3g} mm from the base axis "
+               f"(q1 undetermined)")
+    elif abs(chk.sin_q5[0]) < sin_q5_tol:
+        msg = (f"knot at the wrist singularity: |sin q5| = {abs(chk.sin_q5[0]):.3g} < "
+               f"{sin_q5_tol:g}; tilt its gun axis")
+    else:
+        msg = (f"knot at the elbow boundary on branch {branch.label}: |sin q3| = "
+               f"{chk.sin_q3[0]:.3g} < {sin_q3_tol:g}")
+    others = [br.label for br in ALL_BRANCHES if br != branch
+              and not check_branch(robot, T[k:k + 1], br).failures(*tols)[0]]
+    hint = (f"; branch {others[0]} reaches it (choose it for all knots)" if others
+            else "; move the knot closer to the robot or reduce the standoff")
+    return InputError(knots.where(k), msg + hint)
+
+
+def chord_samples(knots: KnotSet, per_interval: int) -> tuple[np.ndarray, np.ndarray,
+                                                              np.ndarray]:
+    """Points and frames along the straight chords between knots.
+
+    Args:
+        knots: the knots.
+        per_interval: sub-intervals per knot interval (knot ``k`` is sample
+            ``k * per_interval``).
+
+    Returns:
+        ``(p, t, n)``, each (per_interval·(N−1) + 1, 3).
+    """
+    m = per_interval
+    f = np.arange(m) / m
+    def lerp(a: np.ndarray) -> np.ndarray:
+        out = (a[:-1, None, :] * (1.0 - f)[None, :, None] + a[1:, None, :] * f[None, :, None])
+        return np.concatenate([out.reshape(-1, 3), a[-1:]], axis=0)
+    t, n = orthonormalise(lerp(knots.tangents), lerp(knots.normals))
+    return lerp(knots.points), t, n
+
+
+def knot_joint_angles(robot: Robot, knots: KnotSet, options: TeachOptions) -> np.ndarray:
+    """IK at every knot on one branch, continuous along the chords, unwrapped (seed Fig. 5.3).
+
+    Args:
+        robot: the robot.
+        knots: the knots.
+        options: branch, tool geometry, tolerances, ``chord_checks``.
+
+    Returns:
+        Joint angles at the knots (N, 6) [rad], unwrapped and shifted into the limits.
+
+    Raises:
+        InputError: a knot is out of reach (says by how many mm), singular, or a joint must
+            leave its limits; names the file and the row.
+        UnreachablePose, WristSingularity, ShoulderSingularity: a chord between two knots
+            leaves the workspace or meets a singularity (names the two rows).
+    """
+    lever = options.lever(robot)
+    tols = (options.sin_q5_tol, options.sin_q3_tol, options.axis_tol)
+    br = options.branch
+    b = np.cross(knots.normals, knots.tangents)
+    T_knots = poses(knots.points - lever * knots.normals, knots.tangents, b, knots.normals)
+    bad = check_branch(robot, T_knots, br).failures(*tols)
+    if bad.any():
+        raise _knot_problem(robot, knots, int(np.argmax(bad)), T_knots, br, tols)
+    m = options.chord_checks
+    p, t, n = chord_samples(knots, m)
+    T = poses(p - lever * n, t, np.cross(n, t), n)
+    chk = check_branch(robot, T, br)
+    bad = chk.failures(*tols)
+    if bad.any():
+        k = int(np.argmax(bad))
+        i = k // m
+        where = f"{knots.label()}: on the chord between knots {i + 1} and {i + 2}"
+        if knots.lines:
+            where += f" (rows {i + 1}-{i + 2})"
+        raise_margin_error(chk, k, where, *tols)
+    q = np.unwrap(chk.q, axis=0)
+    q, bad_joint = fit_limits(q, robot.params.limits)
+    if bad_joint is not None:
+        lo, hi = np.degrees(robot.params.limits[bad_joint])
+        raise InputError(knots.label(), f"joint {bad_joint + 1} cannot stay within its limits "
+                                        f"[{lo:g}, {hi:g}] deg over the knots on branch "
+                                        f"{br.label}; choose another branch")
+    return q[::m]
+
+
+def _interpolant(t: np.ndarray, q: np.ndarray, scheme: str) -> PiecewiseInterpolant:
+    if scheme == "overlapped":
+        return OverlappedCubics(t, q)
+    return CubicSplineC2(t, q)
+
+
+@dataclass(frozen=True)
+class TaughtTrajectory:
+    """A teach-in joint trajectory, evaluated exactly from its interpolant.
+
+    Attributes:
+        name: identifier (the knot set's name).
+        knots: the taught knots.
+        chord: chord-length parameter of the knots (N,) [m] (5.11–5.13).
+        knot_times: knot times (N,) [s] (5.15–5.16).
+        knot_q: joint angles at the knots (N, 6) [rad].
+        interpolant: the joint-space interpolant (columns = joints).
+        options: the options used.
+        lever: surface point to wrist point distance [m].
+        standoff: nozzle-to-surface distance [m].
+    """
+
+    name: str
+    knots: KnotSet
+    chord: np.ndarray
+    knot_times: np.ndarray
+    knot_q: np.ndarray
+    interpolant: PiecewiseInterpolant
+    options: TeachOptions
+    lever: float
+    standoff: float
+
+    @property
+    def duration(self) -> float:
+        """Task time [s]."""
+        return float(self.knot_times[-1])
+
+    @property
+    def path_length(self) -> float:
+        """Total chord length [m] (5.16)."""
+        return float(self.chord[-1])
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q, qd, qdd)`` at times ``t`` [s] (clipped to ``[0, duration]``), each (N, 6)."""
+        d = self.interpolant.derivatives(t)
+        return d[0], d[1], d[2]
+
+    def jerk(self, t: np.ndarray) -> np.ndarray:
+        """Third time derivative at ``t`` [rad/s³], (N, 6)."""
+        return self.interpolant.derivatives(t)[3]
+
+    def junction_jumps(self) -> dict[str, float]:
+        """Largest jumps at the interior knots, by derivative.
+
+        Returns:
+            ``position`` [rad], ``velocity`` [rad/s], ``acceleration`` [rad/s²] and ``jerk``
+            [rad/s³].
+        """
+        j = self.interpolant.junction_jumps()
+        return {"position": float(j[0]), "velocity": float(j[1]),
+                "acceleration": float(j[2]), "jerk": float(j[3])}
+
+    def time_grid(self, dt: float | None = None) -> np.ndarray:
+        """Uniform sample times ``0, dt, …`` and the end [s]."""
+        return time_grid(self.duration, self.options.dt if dt is None else dt)
+
+    def sampled(self, robot: Robot, dt: float | None = None) -> SampledTrajectory:
+        """Samples on the uniform grid merged with the knot times (exact at the knots).
+
+        Args:
+            robot: the robot (for the margins and the tool frames by FK).
+            dt: sample interval [s] (default: the options').
+
+        Returns:
+            The samples, with ``meta``: ``duration_s``, ``path_length_m`` (chord length),
+            ``knot_times_s``, ``max_junction_jump`` (dict), ``scheme``, ``branch``,
+            ``speed_m_s`` (average over the chords), ``standoff_m``, ``min_abs_sin_q5``,
+            ``min_abs_sin_q3``, ``max_cond_jacobian``, ``knots``, ``knot_q``, and per sample
+            ``points`` (spray spot by FK), ``tangents``/``binormals``/``normals`` (tool frame by
+            FK), ``sin_q5``, ``cond_jacobian``.
+        """
+        step = self.options.dt if dt is None else dt
+        grid = self.time_grid(step)
+        near = np.min(np.abs(grid[:, None] - self.knot_times[None, :]), axis=1) < 1e-3 * step
+        t = np.union1d(grid[~near], self.knot_times)
+        q, qd, qdd = self.sample(t)
+        return SampledTrajectory(self.name, t, q, qd, qdd, self.meta(robot, t, q))
+
+    def meta(self, robot: Robot, t: np.ndarray, q: np.ndarray) -> dict[str, Any]:
+        """Summary and per-sample FK data at samples ``(t, q)`` (see :meth:`sampled`)."""
+        T6 = robot.fk(q)
+        J = robot.jacobian(q)
+        cond = np.linalg.cond(J)
+        n = T6[:, :3, 2]
+        return {
+            "duration_s": self.duration,
+            "path_length_m": self.path_length,
+            "knot_times_s": self.knot_times.copy(),
+            "max_junction_jump": self.junction_jumps(),
+            "scheme": self.options.scheme,
+            "branch": self.options.branch.label,
+            "speed_m_s": self.path_length / self.duration,
+            "standoff_m": self.standoff,
+            "min_abs_sin_q5": float(np.abs(np.sin(q[:, 4])).min()),
+            "min_abs_sin_q3": float(np.abs(np.sin(q[:, 2])).min()),
+            "max_cond_jacobian": float(cond.max()),
+            "knots": self.knots,
+            "knot_q": self.knot_q.copy(),
+            "points": T6[:, :3, 3] + self.lever * n,
+            "tangents": T6[:, :3, 0],
+            "binormals": T6[:, :3, 1],
+            "normals": n,
+            "sin_q5": np.sin(q[:, 4]),
+            "cond_jacobian": cond,
+        }
+
+
+def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> TaughtTrajectory:
+    """Plan the joint trajectory through taught knots (seed 5.3–5.5).
+
+    Args:
+        robot: the robot (closed-form IK structure).
+        knots: the knots (at least 2).
+        options: timing (speed or total time), scheme, branch, tool geometry, tolerances.
+
+    Returns:
+        The :class:`TaughtTrajectory`.
+
+    Raises:
+        InputError: a knot is unreachable or singular (names the row), or bad options.
+        UnreachablePose, WristSingularity: a chord between knots, or the interpolated joint
+            trajectory itself, meets a singularity (names where).
+    """
+    q_knots = knot_joint_angles(robot, knots, options)
+    u = knots.chord_parameter()
+    tk = knot_times(u, total_time=options.total_time, speed=options.speed)
+    interp = _interpolant(tk, q_knots, options.scheme)
+    traj = TaughtTrajectory(knots.name, knots, u, tk, q_knots, interp, options,
+                            options.lever(robot), options.standoff_for(robot))
+    # the executed joint path must keep the branch too (it deviates slightly from the chords)
+    tt = np.union1d(traj.time_grid(min(options.dt, traj.duration / 200.0)), tk)
+    q = traj.sample(tt)[0]
+    s5 = np.sin(q[:, 4]) * options.branch.wrist
+    s3 = np.abs(np.sin(q[:, 2]))
+    bad = (s5 < options.sin_q5_tol) | (s3 < options.sin_q3_tol)
+    if bad.any():
+        k = int(np.argmax(bad))
+        where = f"{knots.label()}: interpolated trajectory at t = {tt[k]:.3f} s"
+        if s5[k] < options.sin_q5_tol:
+            raise WristSingularity(float(s5[k]), options.sin_q5_tol, where)
+        raise UnreachablePose(0.0, where, f"the elbow comes within tolerance of stretched or "
+                                          f"folded, |sin q3| = {s3[k]:.3g}")
+    return traj
+
+
+__all__ = [
+    "SCHEMES",
+    "TaughtTrajectory",
+    "TeachOptions",
+    "chord_samples",
+    "knot_joint_angles",
+    "teach_trajectory",
+]

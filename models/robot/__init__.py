@@ -1,0 +1,1 @@
+"""The robot: its file, kinematics, closed-form IK, dynamics, and their checks."""

@@ -1,0 +1,306 @@
+"""The :class:`Robot`: CasADi model functions with NumPy wrappers that batch.
+
+Every wrapper takes one state (arrays of shape (6,)) or a batch (arrays of shape (N, 6)) and
+returns (…) or (N, …). A batch is one call of a CasADi ``map`` of the function through the
+buffer interface (:mod:`models.evaluation.batch`), never a Python loop. The underlying
+``casadi.Function`` objects, with named inputs and outputs, are
+in :attr:`Robot.functions` for OCP work.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from spraybench.models.evaluation.batch import BatchEvaluator
+from spraybench.models.evaluation.codegen import compile_function
+from spraybench.models.exceptions import IKUnsupported
+from spraybench.models.robot.dynamics import build_dynamics
+from spraybench.models.robot.ik import (
+    ALL_BRANCHES,
+    DEFAULT_SIN_Q5_TOL,
+    REACH_TOL_M,
+    Branch,
+    branch_solution,
+    ik_all,
+    wrist_pose_from_paint_point,
+)
+from spraybench.models.robot.kinematics import build_kinematics
+from spraybench.models.robot.lagrange import build_lagrange
+from spraybench.models.robot.robot_file import RobotParams, read_robot_file
+
+
+class Robot:
+    """A 6R robot of the seed's structure.
+
+    Args:
+        params: validated robot parameters.
+        codegen: evaluate through generated C code compiled with gcc (cached on disk) instead
+            of CasADi's virtual machine. Same results; faster for large batches.
+        sin_q5_tol: wrist-singularity tolerance of :meth:`ik` (``|sin q5|`` below it raises).
+    """
+
+    def __init__(self, params: RobotParams, *, codegen: bool = False,
+                 sin_q5_tol: float = DEFAULT_SIN_Q5_TOL) -> None:
+        self.params = params
+        self.codegen = codegen
+        self.sin_q5_tol = sin_q5_tol
+        self._symbolic: dict[str, ca.Function] | None = None
+        self._lagrange: dict[str, ca.Function] | None = None
+        self._compiled: dict[str, ca.Function] = {}
+        self._batch: dict[tuple[str, bool], BatchEvaluator] = {}
+
+    # ------------------------------------------------------------------ functions
+    @property
+    def name(self) -> str:
+        """Robot name from the file."""
+        return self.params.name
+
+    @property
+    def functions(self) -> dict[str, ca.Function]:
+        """Symbolic (SX) CasADi functions: kinematics and N–E dynamics, by name."""
+        if self._symbolic is None:
+            funcs = build_kinematics(self.params)
+            funcs.update(build_dynamics(self.params))
+            self._symbolic = funcs
+        return self._symbolic
+
+    @property
+    def lagrange(self) -> dict[str, ca.Function]:
+        """The independent Lagrangian derivation (:mod:`models.robot.lagrange`), built on demand."""
+        if self._lagrange is None:
+            self._lagrange = build_lagrange(self.params)
+        return self._lagrange
+
+    def function(self, name: str, *, compiled: bool | None = None) -> ca.Function:
+        """A model function by name, symbolic or compiled.
+
+        Args:
+            name: a key of :attr:`functions` or :attr:`lagrange`.
+            compiled: force compiled C (True) or the VM (False); default: ``self.codegen``.
+        """
+        use_c = self.codegen if compiled is None else compiled
+        f = self.functions.get(name)
+        if f is None:
+            f = self.lagrange.get(name)
+        if f is None:
+            raise KeyError(f"no model function {name!r}; have {sorted(self.functions)}")
+        if not use_c:
+            return f
+        if name not in self._compiled:
+            self._compiled[name] = compile_function(f)
+        return self._compiled[name]
+
+    def batch(self, name: str, *, compiled: bool | None = None) -> BatchEvaluator:
+        """The batched NumPy evaluator of a model function (one ``map`` call per batch)."""
+        use_c = self.codegen if compiled is None else compiled
+        key = (name, use_c)
+        ev = self._batch.get(key)
+        if ev is None:
+            ev = BatchEvaluator(self.function(name, compiled=False), compiled=use_c)
+            self._batch[key] = ev
+        return ev
+
+    def _eval(self, name: str, *args: Any) -> Any:
+        f = self.function(name, compiled=False)
+        arrs = [np.asarray(a, dtype=float) for a in args]
+        for k, a in enumerate(arrs):
+            n_in = f.size1_in(k)
+            if a.ndim == 0 or a.shape[-1] != n_in or a.ndim > 2:
+                raise ValueError(
+                    f"{name}: input {f.name_in(k)!r} must have shape ({n_in},) or (N, {n_in}), "
+                    f"got {a.shape}"
+                )
+        n_out = f.n_out()
+        if not any(a.ndim == 2 for a in arrs):
+            res = self.function(name)(*arrs)
+            res = res if isinstance(res, tuple) else (res,)
+            outs = []
+            for k, r in enumerate(res):
+                arr = np.array(r)
+                outs.append(arr.ravel() if f.size2_out(k) == 1 else arr)
+            return outs[0] if n_out == 1 else tuple(outs)
+        sizes = {a.shape[0] for a in arrs if a.ndim == 2}
+        if len(sizes) > 1:
+            raise ValueError(f"{name}: batch sizes differ ({sorted(sizes)})")
+        outs = self.batch(name)(*arrs)
+        outs = [o[:, 0] if o.ndim == 2 and o.shape[1] == 1 else o for o in outs]
+        return outs[0] if n_out == 1 else tuple(outs)
+
+    # ------------------------------------------------------------------ kinematics
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Frame-6 pose ``T = [t b n P]`` in the base frame (3.2): (4, 4) or (N, 4, 4)."""
+        return self._eval("fk", q)
+
+    def fk_nozzle(self, q: np.ndarray) -> np.ndarray:
+        """Nozzle pose (frame 6 moved ``tool.length`` along z6): (4, 4) or (N, 4, 4)."""
+        return self._eval("fk_nozzle", q)
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Geometric Jacobian of the frame-6 origin, rows ``[v; ω]`` in the base frame."""
+        return self._eval("jacobian", q)
+
+    def jacobian_nozzle(self, q: np.ndarray) -> np.ndarray:
+        """Geometric Jacobian of the nozzle point, rows ``[v; ω]`` in the base frame."""
+        return self._eval("jacobian_nozzle", q)
+
+    def origins(self, q: np.ndarray) -> np.ndarray:
+        """Origins of frames 0…6 and the nozzle, (3, 8) or (N, 3, 8) [m], for drawing."""
+        return self._eval("origins", q)
+
+    def _require_ik(self) -> None:
+        reason = self.params.ik_unsupported_reason()
+        if reason is not None:
+            raise IKUnsupported(self.name, reason)
+
+    def ik(self, T: np.ndarray, *, respect_limits: bool = True, where: str = "") -> np.ndarray:
+        """All closed-form IK solutions of a frame-6 pose (3.4–3.25, errata applied).
+
+        Args:
+            T: one pose (4, 4), or a batch (N, 4, 4).
+            respect_limits: drop (single pose) or NaN out (batch) solutions outside limits.
+            where: context for error messages (single pose).
+
+        Returns:
+            For one pose: (k, 6), k <= 8, distinct solutions. For a batch: (N, 8, 6) in the
+            order of :data:`models.robot.ik.ALL_BRANCHES`, NaN where a branch is unreachable,
+            singular or outside the limits (a batch never raises for one bad pose).
+
+        Raises:
+            UnreachablePose, WristSingularity, ShoulderSingularity: single pose only.
+            IKUnsupported: the DH structure is not the seed's.
+        """
+        self._require_ik()
+        T = np.asarray(T, dtype=float)
+        if T.ndim == 2:
+            return ik_all(self.params, T, sin_q5_tol=self.sin_q5_tol,
+                          respect_limits=respect_limits, where=where)
+        out = np.full((T.shape[0], len(ALL_BRANCHES), 6), np.nan)
+        lim = self.params.limits
+        for k, br in enumerate(ALL_BRANCHES):
+            res = branch_solution(self.params, T, br)
+            q = res["q"]
+            ok = (res["outside_m"] <= REACH_TOL_M) & (np.abs(res["sin_q5"]) >= self.sin_q5_tol)
+            if respect_limits:
+                shift = 2.0 * np.pi * np.ceil((lim[:, 0] - q) / (2.0 * np.pi) - 1e-12)
+                q = q + shift
+                ok &= np.all(q <= lim[:, 1] + 1e-12, axis=1)
+            out[ok, k] = q[ok]
+        return out
+
+    def ik_branch(self, T: np.ndarray, branch: Branch) -> dict[str, np.ndarray]:
+        """One IK branch for a batch of poses, vectorised.
+
+        See :func:`models.robot.ik.branch_solution`.
+        """
+        self._require_ik()
+        return branch_solution(self.params, T, branch)
+
+    def ik_paint(self, point: np.ndarray, tangent: np.ndarray, normal: np.ndarray, *,
+                 standoff: float | None = None, tool_length: float | None = None,
+                 respect_limits: bool = True) -> np.ndarray:
+        """IK in paint-point form: surface point plus tool frame, as in (3.4).
+
+        The wrist point is ``point - (standoff + tool length) * normal`` and the hand frame is
+        ``[t, n × t, n]``. Returns what :meth:`ik` returns.
+        """
+        T = wrist_pose_from_paint_point(self.params, point, tangent, normal, standoff,
+                                        tool_length)
+        return self.ik(T, respect_limits=respect_limits)
+
+    # ------------------------------------------------------------------ dynamics
+    def rnea(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+             f_tool: np.ndarray | None = None) -> np.ndarray:
+        """Inverse dynamics ``tau`` [N m] by recursive Newton–Euler (3.56)–(3.104).
+
+        Args:
+            q: joint positions [rad].
+            qd: joint rates [rad/s].
+            qdd: joint accelerations [rad/s^2].
+            f_tool: force on the gun at the nozzle, frame 6 [N]; default the file's thrust,
+                ``(0, 0, -thrust)``.
+        """
+        if f_tool is None:
+            f_tool = np.array([0.0, 0.0, -self.params.tool.thrust])
+        return self._eval("rnea", q, qd, qdd, f_tool)
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Inertia matrix ``J(q)`` of (3.37) [kg m^2]: (6, 6) or (N, 6, 6)."""
+        return self._eval("mass_matrix", q)
+
+    def coriolis(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Coriolis/centrifugal vector ``f(q, qd)`` of (3.37) [N m]."""
+        return self._eval("coriolis", q, qd)
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """Gravity vector ``g(q)`` of (3.37) [N m]."""
+        return self._eval("gravity", q)
+
+    def hand(self, q: np.ndarray) -> np.ndarray:
+        """Hand term ``h(q)`` of (3.37) from the paint thrust [N m]."""
+        return self._eval("hand", q)
+
+    def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """The seed's ``k = f + g + h`` [N m]."""
+        return self._eval("bias", q, qd)
+
+    def forward_dynamics(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """``qdd = J⁻¹(tau − f − g − h)`` [rad/s^2], by the articulated-body algorithm."""
+        return self._eval("forward_dynamics", q, qd, tau)
+
+    def energy(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Kinetic and potential energy [J]."""
+        return self._eval("energy", q, qd)
+
+    # ------------------------------------------------------------------ misc
+    def to_urdf(self) -> str:
+        """A URDF with links ``link1``…``link6`` (``link6`` is DH frame 6) and ``tool``."""
+        from spraybench.models.robot.urdf import robot_to_urdf
+
+        return robot_to_urdf(self.params)
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-friendly description of the robot."""
+        p = self.params
+        return {
+            "name": p.name,
+            "source": p.source,
+            "gravity_m_s2": list(p.gravity),
+            "tool": {"length_m": p.tool.length, "standoff_m": p.tool.standoff,
+                     "thrust_N": p.tool.thrust},
+            "links": [
+                {"a_m": lk.a, "d_m": lk.d, "alpha_deg": round(math.degrees(lk.alpha), 9),
+                 "mass_kg": lk.mass, "com_m": list(lk.com), "inertia_kg_m2": list(lk.inertia),
+                 "limits_deg": [round(math.degrees(x), 9) for x in lk.limits]}
+                for lk in p.links
+            ],
+            "total_mass_kg": sum(lk.mass for lk in p.links),
+            "ik_supported": p.ik_unsupported_reason() is None,
+            "ik_note": p.ik_unsupported_reason(),
+            "reach_m": p.links[1].a + p.links[2].a + p.links[3].a,
+        }
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, source={self.params.source!r})"
+
+
+def load_robot(path: str | Path | None = None, *, codegen: bool = False,
+               sin_q5_tol: float = DEFAULT_SIN_Q5_TOL) -> Robot:
+    """Load a robot from a TOML file.
+
+    Args:
+        path: robot file; ``None`` loads the seed robot (``models/data/paint6r.toml``).
+        codegen: evaluate through compiled C code (see :class:`Robot`).
+        sin_q5_tol: wrist-singularity tolerance of :meth:`Robot.ik`.
+
+    Raises:
+        RobotFileError: the file is missing or invalid (names the file, field and reason).
+    """
+    return Robot(read_robot_file(path), codegen=codegen, sin_q5_tol=sin_q5_tol)
+
+
+__all__ = ["Branch", "Robot", "load_robot"]

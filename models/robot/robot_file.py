@@ -1,0 +1,319 @@
+"""Robot description files (TOML): schema, validation and the parameter dataclasses.
+
+The schema is exact (see ``docs/robot-file.md``)::
+
+    name = "paint6r"
+    gravity = [0.0, 0.0, -9.81]        # m/s^2, base frame
+    [tool]
+    length = 0.10                      # m, wrist point (frame-6 origin) to nozzle, along z6
+    standoff = 0.20                    # m, nozzle to the painted surface along z6
+    thrust = 0.0                       # N, paint reaction force on the gun, along -z6
+    [[link]]                           # exactly six, base to gun; standard DH
+    a = 0.0                            # m
+    d = 0.30                           # m
+    alpha_deg = 90.0
+    mass = 20.0                        # kg
+    com = [0.0, -0.15, 0.0]            # m, centre of mass in frame i
+    inertia = [ixx, iyy, izz, ixy, ixz, iyz]   # kg m^2, tensor entries about the com
+    limits_deg = [-180.0, 180.0]
+
+Every problem is reported as :class:`models.exceptions.RobotFileError` naming the file, the
+field and the reason, with a hint on how to fix it.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from spraybench.models.exceptions import RobotFileError
+
+N_JOINTS = 6
+
+_TOP_FIELDS = ("name", "gravity", "tool", "link")
+_TOOL_FIELDS = ("length", "standoff", "thrust")
+_LINK_FIELDS = ("a", "d", "alpha_deg", "mass", "com", "inertia", "limits_deg")
+
+
+@dataclass(frozen=True)
+class ToolParams:
+    """The spray gun.
+
+    Attributes:
+        length: wrist point (frame-6 origin) to nozzle, along z6 [m].
+        standoff: nozzle to the painted surface, along z6 [m].
+        thrust: paint reaction force on the gun, acting along -z6 at the nozzle [N].
+    """
+
+    length: float
+    standoff: float
+    thrust: float
+
+
+@dataclass(frozen=True)
+class LinkParams:
+    """One link: standard DH ``A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)`` plus inertia.
+
+    Attributes:
+        a: DH link length [m].
+        d: DH link offset [m].
+        alpha: DH twist [rad].
+        mass: link mass [kg].
+        com: centre of mass in frame i [m].
+        inertia: tensor entries (ixx, iyy, izz, ixy, ixz, iyz) about the com, frame-i axes
+            [kg m^2]. ``ixy`` is the tensor element ``-∫xy dm`` (URDF convention).
+        limits: joint limits (lower, upper) [rad].
+    """
+
+    a: float
+    d: float
+    alpha: float
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[float, float, float, float, float, float]
+    limits: tuple[float, float]
+
+    def inertia_matrix(self) -> np.ndarray:
+        """The 3x3 inertia tensor about the com in frame-i axes [kg m^2]."""
+        ixx, iyy, izz, ixy, ixz, iyz = self.inertia
+        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """All parameters of a 6R robot of the seed's structure.
+
+    Attributes:
+        name: robot name.
+        gravity: gravitational acceleration in the base frame [m/s^2].
+        tool: the spray gun.
+        links: exactly six links, base to gun.
+        source: the file the parameters came from (``None`` if built in code).
+    """
+
+    name: str
+    gravity: tuple[float, float, float]
+    tool: ToolParams
+    links: tuple[LinkParams, ...]
+    source: str | None = None
+
+    @property
+    def limits(self) -> np.ndarray:
+        """Joint limits as a (6, 2) array [rad]."""
+        return np.array([lk.limits for lk in self.links])
+
+    def ik_unsupported_reason(self, tol: float = 1e-12) -> str | None:
+        """Why the closed-form IK (seed 3.4-3.25) cannot handle this DH structure.
+
+        The closed form needs the seed's structure: ``a1 = 0``, ``alpha = (90, 0, 0, -90, 90,
+        0)`` degrees, ``d2 = … = d6 = 0``, ``a5 = a6 = 0`` and ``a2, a3 > 0``. ``d1`` and ``a4``
+        are free.
+
+        Returns:
+            ``None`` if supported, else a sentence naming the first offending field.
+        """
+        expected_alpha = (90.0, 0.0, 0.0, -90.0, 90.0, 0.0)
+        for i, (lk, al) in enumerate(zip(self.links, expected_alpha, strict=True), start=1):
+            if abs(math.degrees(lk.alpha) - al) > 1e-9:
+                return (f"link[{i}].alpha_deg is {math.degrees(lk.alpha):g}, "
+                        f"the closed form needs {al:g}")
+        if abs(self.links[0].a) > tol:
+            return f"link[1].a is {self.links[0].a:g}, the closed form needs 0"
+        for i in (2, 3, 4, 5, 6):
+            if abs(self.links[i - 1].d) > tol:
+                return f"link[{i}].d is {self.links[i - 1].d:g}, the closed form needs 0"
+        for i in (5, 6):
+            if abs(self.links[i - 1].a) > tol:
+                return f"link[{i}].a is {self.links[i - 1].a:g}, the closed form needs 0"
+        for i in (2, 3):
+            if self.links[i - 1].a <= tol:
+                return f"link[{i}].a is {self.links[i - 1].a:g}, the closed form needs > 0"
+        return None
+
+
+def seed_robot_path() -> Path:
+    """Path of the shipped seed robot file ``models/data/paint6r.toml``."""
+    return Path(str(resources.files("spraybench.models") / "data" / "paint6r.toml"))
+
+
+def data_file(name: str) -> Path:
+    """Path of a file shipped in ``models/data``."""
+    return Path(str(resources.files("spraybench.models") / "data" / name))
+
+
+# ----------------------------------------------------------------------------- parsing
+
+def _number(path: Path | None, field: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise RobotFileError(path, field, f"must be a number, got {type(value).__name__} {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise RobotFileError(path, field, f"must be finite, got {value!r}")
+    return x
+
+
+def _vector(path: Path | None, field: str, value: Any, n: int) -> tuple[float, ...]:
+    if not isinstance(value, list):
+        raise RobotFileError(
+            path, field, f"must be a list of {n} numbers, got {type(value).__name__} {value!r}"
+        )
+    if len(value) != n:
+        raise RobotFileError(path, field, f"must have {n} numbers, got {len(value)}")
+    return tuple(_number(path, f"{field}[{k}]", v) for k, v in enumerate(value))
+
+
+def _check_fields(path: Path | None, where: str, table: Any, fields: tuple[str, ...]) -> None:
+    if not isinstance(table, dict):
+        raise RobotFileError(path, where, f"must be a table, got {type(table).__name__}")
+    for key in table:
+        if key not in fields:
+            raise RobotFileError(
+                path, f"{where}.{key}" if where else key,
+                f"unknown field; allowed fields are {', '.join(fields)}",
+            )
+    for key in fields:
+        if key not in table:
+            raise RobotFileError(
+                path, f"{where}.{key}" if where else key, "missing required field"
+            )
+
+
+def _check_inertia(path: Path | None, field: str, tensor: np.ndarray) -> None:
+    eig = np.linalg.eigvalsh(tensor)
+    if eig[0] <= 0.0:
+        raise RobotFileError(
+            path, field,
+            f"inertia tensor is not positive definite (principal moments {eig.round(9).tolist()} "
+            "kg m^2); every principal moment must be > 0",
+        )
+    a, b, c = eig
+    if a + b < c * (1.0 - 1e-9):
+        raise RobotFileError(
+            path, field,
+            f"principal moments {eig.round(9).tolist()} kg m^2 break the triangle inequality "
+            f"({a:.6g} + {b:.6g} < {c:.6g}); no rigid body has this inertia",
+        )
+
+
+def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
+    """Validate a parsed TOML document and build :class:`RobotParams`.
+
+    Args:
+        data: the TOML document as a dict.
+        path: the file name, for error messages.
+
+    Raises:
+        RobotFileError: on any missing/unknown field, wrong type, wrong link count,
+            non-positive mass, or an inertia that no rigid body can have.
+    """
+    _check_fields(path, "", data, _TOP_FIELDS)
+    name = data["name"]
+    if not isinstance(name, str) or not name.strip():
+        raise RobotFileError(path, "name", f"must be a non-empty string, got {name!r}")
+    gravity = _vector(path, "gravity", data["gravity"], 3)
+
+    tool_raw = data["tool"]
+    _check_fields(path, "tool", tool_raw, _TOOL_FIELDS)
+    tool = ToolParams(
+        length=_number(path, "tool.length", tool_raw["length"]),
+        standoff=_number(path, "tool.standoff", tool_raw["standoff"]),
+        thrust=_number(path, "tool.thrust", tool_raw["thrust"]),
+    )
+    if tool.length < 0.0:
+        raise RobotFileError(path, "tool.length", f"must be >= 0 m, got {tool.length:g}")
+    if tool.standoff <= 0.0:
+        raise RobotFileError(
+            path, "tool.standoff", f"must be > 0 m (typical 0.15-0.30), got {tool.standoff:g}"
+        )
+
+    links_raw = data["link"]
+    if not isinstance(links_raw, list):
+        raise RobotFileError(path, "link", "must be an array of tables written as [[link]]")
+    if len(links_raw) != N_JOINTS:
+        raise RobotFileError(
+            path, "link",
+            f"needs exactly {N_JOINTS} [[link]] tables (base to gun), got {len(links_raw)}",
+        )
+    links = []
+    for i, raw in enumerate(links_raw, start=1):
+        where = f"link[{i}]"
+        _check_fields(path, where, raw, _LINK_FIELDS)
+        mass = _number(path, f"{where}.mass", raw["mass"])
+        if mass <= 0.0:
+            raise RobotFileError(path, f"{where}.mass", f"must be > 0 kg, got {mass:g}")
+        inertia = _vector(path, f"{where}.inertia", raw["inertia"], 6)
+        lims = _vector(path, f"{where}.limits_deg", raw["limits_deg"], 2)
+        if not lims[0] < lims[1]:
+            raise RobotFileError(
+                path, f"{where}.limits_deg", f"lower limit must be < upper, got {list(lims)}"
+            )
+        link = LinkParams(
+            a=_number(path, f"{where}.a", raw["a"]),
+            d=_number(path, f"{where}.d", raw["d"]),
+            alpha=math.radians(_number(path, f"{where}.alpha_deg", raw["alpha_deg"])),
+            mass=mass,
+            com=_vector(path, f"{where}.com", raw["com"], 3),  # type: ignore[arg-type]
+            inertia=inertia,  # type: ignore[arg-type]
+            limits=(math.radians(lims[0]), math.radians(lims[1])),
+        )
+        _check_inertia(path, f"{where}.inertia", link.inertia_matrix())
+        links.append(link)
+    return RobotParams(
+        name=name.strip(),
+        gravity=gravity,  # type: ignore[arg-type]
+        tool=tool,
+        links=tuple(links),
+        source=str(path) if path is not None else None,
+    )
+
+
+def read_robot_file(path: str | Path | None = None) -> RobotParams:
+    """Read and validate a robot TOML file.
+
+    Args:
+        path: the file; ``None`` reads the shipped seed robot.
+
+    Raises:
+        RobotFileError: if the file is missing, not TOML, or fails validation.
+    """
+    p = seed_robot_path() if path is None else Path(path)
+    try:
+        text = p.read_bytes()
+    except FileNotFoundError:
+        raise RobotFileError(p, "file", "does not exist; give an existing robot TOML file"
+                             ) from None
+    except OSError as e:
+        raise RobotFileError(p, "file", f"cannot be read ({e.strerror})") from e
+    try:
+        data = tomllib.loads(text.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise RobotFileError(p, "file", "is not UTF-8 text") from e
+    except tomllib.TOMLDecodeError as e:
+        raise RobotFileError(p, "file", f"is not valid TOML ({e})") from e
+    return parse_robot(data, p)
+
+
+def robot_to_toml(params: RobotParams) -> str:
+    """Serialise parameters back to the TOML schema (round-trips through :func:`parse_robot`)."""
+
+    def f(x: float) -> str:
+        return repr(float(x))
+
+    def vec(v: Any) -> str:
+        return "[" + ", ".join(f(x) for x in v) + "]"
+
+    out = [f'name = "{params.name}"', f"gravity = {vec(params.gravity)}", "", "[tool]",
+           f"length = {f(params.tool.length)}", f"standoff = {f(params.tool.standoff)}",
+           f"thrust = {f(params.tool.thrust)}"]
+    for lk in params.links:
+        out += ["", "[[link]]", f"a = {f(lk.a)}", f"d = {f(lk.d)}",
+                f"alpha_deg = {f(round(math.degrees(lk.alpha), 12))}", f"mass = {f(lk.mass)}",
+                f"com = {vec(lk.com)}", f"inertia = {vec(lk.inertia)}",
+                f"limits_deg = {vec([round(math.degrees(x), 12) for x in lk.limits])}"]
+    return "\n".join(out) + "\n"

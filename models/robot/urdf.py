@@ -1,0 +1,79 @@
+"""Export a robot as URDF.
+
+URDF puts the variable joint rotation last (``T_parent_child = T_origin · R(axis, q)``) while
+standard DH puts it first (``A_i = Rz(q_i) · Tz(d_i) Tx(a_i) Rx(alpha_i)``). So each DH joint
+becomes a revolute joint ``joint{i}`` about z, from ``link{i-1}`` (DH frame i-1) to a massless
+``link{i}_rotor``, followed by a fixed joint ``link{i}_dh`` carrying ``Tz(d) Tx(a) Rx(alpha)`` to
+``link{i}``, which *is* DH frame i and carries link i's inertia. ``link0`` is the base frame;
+``tool`` is the nozzle frame, ``tool.length`` along z6.
+"""
+
+from __future__ import annotations
+
+import math
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from spraybench.models.robot.robot_file import RobotParams
+
+
+def _rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """Roll-pitch-yaw (URDF's fixed-axis XYZ) of a rotation matrix."""
+    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    if abs(math.cos(pitch)) < 1e-12:
+        roll = 0.0
+        yaw = math.atan2(-R[0, 1], R[1, 1])
+    else:
+        roll = math.atan2(R[2, 1], R[2, 2])
+        yaw = math.atan2(R[1, 0], R[0, 0])
+    return roll, pitch, yaw
+
+
+def _f(x: float) -> str:
+    return repr(float(round(x, 15)) + 0.0)
+
+
+def robot_to_urdf(params: RobotParams) -> str:
+    """Render the URDF text of a robot (see the module docstring for the frame layout)."""
+    lines = ['<?xml version="1.0"?>', f'<robot name="{escape(params.name)}">',
+             '  <link name="link0"/>']
+    for i, lk in enumerate(params.links, start=1):
+        ca_, sa = math.cos(lk.alpha), math.sin(lk.alpha)
+        R = np.array([[1.0, 0.0, 0.0], [0.0, ca_, -sa], [0.0, sa, ca_]])
+        r, p, y = _rpy(R)
+        ixx, iyy, izz, ixy, ixz, iyz = lk.inertia
+        lo, hi = lk.limits
+        lines += [
+            f'  <joint name="joint{i}" type="revolute">',
+            f'    <parent link="link{i - 1}"/>',
+            f'    <child link="link{i}_rotor"/>',
+            '    <origin xyz="0 0 0" rpy="0 0 0"/>',
+            '    <axis xyz="0 0 1"/>',
+            f'    <limit lower="{_f(lo)}" upper="{_f(hi)}" effort="1e6" velocity="1e3"/>',
+            '  </joint>',
+            f'  <link name="link{i}_rotor"/>',
+            f'  <joint name="link{i}_dh" type="fixed">',
+            f'    <parent link="link{i}_rotor"/>',
+            f'    <child link="link{i}"/>',
+            f'    <origin xyz="{_f(lk.a)} 0 {_f(lk.d)}" rpy="{_f(r)} {_f(p)} {_f(y)}"/>',
+            '  </joint>',
+            f'  <link name="link{i}">',
+            '    <inertial>',
+            f'      <origin xyz="{" ".join(_f(c) for c in lk.com)}" rpy="0 0 0"/>',
+            f'      <mass value="{_f(lk.mass)}"/>',
+            f'      <inertia ixx="{_f(ixx)}" ixy="{_f(ixy)}" ixz="{_f(ixz)}" iyy="{_f(iyy)}" '
+            f'iyz="{_f(iyz)}" izz="{_f(izz)}"/>',
+            '    </inertial>',
+            '  </link>',
+        ]
+    lines += [
+        '  <joint name="tool_mount" type="fixed">',
+        '    <parent link="link6"/>',
+        '    <child link="tool"/>',
+        f'    <origin xyz="0 0 {_f(params.tool.length)}" rpy="0 0 0"/>',
+        '  </joint>',
+        '  <link name="tool"/>',
+        '</robot>',
+    ]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,55 @@
+"""Variants of a robot's parameters: payloads and mass errors, for model-mismatch studies."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from spraybench.models.exceptions import InputError
+from spraybench.models.robot.robot_file import LinkParams, RobotParams
+
+
+def with_payload(params: RobotParams, mass_kg: float,
+                 com_in_frame6_m: tuple[float, float, float] | None = None) -> RobotParams:
+    """Add a point mass to link 6 (the gun), e.g. a paint canister or a heavier gun.
+
+    Args:
+        params: the nominal robot.
+        mass_kg: payload mass [kg] (>= 0).
+        com_in_frame6_m: payload position in frame 6 [m]; default: at the nozzle.
+
+    Returns:
+        New parameters with link 6's mass, centre of mass and inertia updated (parallel-axis
+        theorem about the combined centre of mass).
+    """
+    if not mass_kg >= 0.0:
+        raise InputError("payload mass", f"must be >= 0 kg, got {mass_kg}")
+    lk = params.links[5]
+    p = np.array(com_in_frame6_m if com_in_frame6_m is not None
+                 else (0.0, 0.0, params.tool.length))
+    m0, c0 = lk.mass, np.array(lk.com)
+    m = m0 + mass_kg
+    c = (m0 * c0 + mass_kg * p) / m
+    # inertia about the new com: link part shifted + point mass
+    def shift(mass: float, r: np.ndarray) -> np.ndarray:
+        return mass * (r @ r * np.eye(3) - np.outer(r, r))
+
+    I = lk.inertia_matrix() + shift(m0, c0 - c) + shift(mass_kg, p - c)
+    new = replace(lk, mass=m, com=tuple(c.tolist()),  # type: ignore[arg-type]
+                  inertia=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
+    return replace(params, name=f"{params.name}+payload{mass_kg:g}kg",
+                   links=(*params.links[:5], new))
+
+
+def with_mass_scale(params: RobotParams, factor: float) -> RobotParams:
+    """Scale every link's mass and inertia by ``factor`` (a uniform mass error)."""
+    if not factor > 0.0:
+        raise InputError("mass scale", f"must be > 0, got {factor}")
+
+    def scaled(lk: LinkParams) -> LinkParams:
+        return replace(lk, mass=lk.mass * factor,
+                       inertia=tuple(x * factor for x in lk.inertia))  # type: ignore[arg-type]
+
+    return replace(params, name=f"{params.name}*{factor:g}",
+                   links=tuple(scaled(lk) for lk in params.links))

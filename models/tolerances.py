@@ -1,0 +1,12 @@
+"""Named tolerances: every numerical threshold the library applies, in one place.
+
+A tolerance that decides whether input is accepted, whether a pose is singular, or whether a
+result is feasible is a modelling decision: it is named here, with its unit and why it has
+its value, and imported where it is used. Test tolerances live in ``tests/tolerances.py``.
+"""
+
+from __future__ import annotations
+
+#: |‖v‖ − 1| accepted for a unit vector computed in double precision (a path's frame, a
+#: plate's normal) [-]: round-off, not a user's rounding.
+UNIT_VECTOR_TOL = 1e-9

@@ -1,0 +1,1 @@
+"""Control: the minimum-energy law, DISCR3, tuning, strata, computed torque, simulation."""

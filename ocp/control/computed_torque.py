@@ -1,0 +1,206 @@
+"""Computed-torque control with the seed's updating policy, as one CasADi step function.
+
+Control law (4.1)–(4.4), with the error convention of erratum 4 (e = q_d − q, ë = −u):
+
+    τ = J(q̃)(q̈_d + u) + k(q̃, q̃̇),   u = kp·e + kd·ė,   k = f + g + h,
+
+where q̃, q̃̇ are the measured (possibly noisy) joint states and J, k come from the
+controller's *nominal* model. Under the updating policy J and k are not recomputed every
+step: they are held until an update (every step, on a stratum crossing, or every period).
+
+One controller period is one call of :func:`build_step`: the sample-and-hold controller, then
+the true plant integrated over the period with the torque held (``n_sub`` RK4 sub-steps, or
+CVODES). The simulator (:mod:`ocp.control.simulate`) maps this step over the whole run with CasADi
+``mapaccum``, so no Python code runs per step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from spraybench.models.robot.model import Robot
+from spraybench.ocp.control.strata import Strata
+
+#: Layout of the accumulated state of one step.
+N_X = 12  # q, qd of the true plant
+N_HELD = 36 + 6  # held J (column-major) and k
+N_ACC = N_X + N_HELD + 2  # + held stratum index + update counter
+#: Layout of the per-step inputs: the reference (q_d, qd_d, qdd_d) at t_k, t_k + h/2 and
+#: t_k + h (the last two are used only by the continuous controller), noise, gains, flag.
+N_REF = 18
+N_NOISE = 12  # measurement noise on q and qd
+N_GAIN = 2  # kp, kd
+N_P = 3 * N_REF + N_NOISE + N_GAIN + 1
+
+
+@dataclass(frozen=True)
+class StepOptions:
+    """What one controller period does.
+
+    Attributes:
+        period_s: controller sample time [s].
+        n_sub: RK4 sub-steps per period (ignored with CVODES).
+        sample_and_hold: hold the torque over the period (a digital controller). ``False``
+            evaluates the law at every RK4 stage with the reference at the stage time (the
+            ideal continuous computed torque; one RK4 step per period, J and k recomputed at
+            every stage, so only the ``every-step`` policy applies).
+        integrator: ``"rk4"`` or ``"cvodes"``.
+        strata: the strata used by the ``strata`` policy (``None``: never a stratum update).
+        torque_limits: symmetric actuator limits [N m] (6,), or ``None``.
+        cvodes_tol: relative and absolute tolerance of CVODES.
+    """
+
+    period_s: float
+    n_sub: int = 1
+    sample_and_hold: bool = True
+    integrator: str = "rk4"
+    strata: Strata | None = None
+    torque_limits: tuple[float, ...] | None = None
+    cvodes_tol: float = 1e-10
+
+
+def _rk4(f: ca.Function, x: ca.SX, tau: ca.SX, h: float, n: int) -> ca.SX:
+    for _ in range(n):
+        k1 = f(x, tau)
+        k2 = f(x + 0.5 * h * k1, tau)
+        k3 = f(x + 0.5 * h * k2, tau)
+        k4 = f(x + h * k3, tau)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+def plant_ode(plant: Robot) -> ca.Function:
+    """ẋ = (q̇, q̈) of the true robot under a torque: ``(x, tau) -> xdot``."""
+    x = ca.SX.sym("x", N_X)
+    tau = ca.SX.sym("tau", 6)
+    qdd = plant.functions["forward_dynamics"](x[:6], x[6:], tau)
+    return ca.Function("plant_ode", [x, tau], [ca.vertcat(x[6:], qdd)], ["x", "tau"], ["xdot"])
+
+
+def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
+    """One controller period as a CasADi function.
+
+    Args:
+        model: the controller's nominal robot (J and k come from it).
+        plant: the true robot that is integrated (equal to ``model`` without mismatch).
+        opts: period, integration and limits.
+
+    Returns:
+        ``step(acc, p) -> (acc_next, tau, updated, stratum)`` with ``acc`` = (q, qd, held J,
+        held k, held stratum, update count) and ``p`` = (reference at t_k, t_k + h/2, t_k + h;
+        noise on q and qd; kp; kd; forced-update flag).
+
+    J and k are evaluated lazily (a CasADi ``if_else`` *function*, compiled to an ``if`` in C),
+    so a step without an update really skips the model evaluation: the CPU time of the
+    updating policies can be compared honestly.
+    """
+    if not opts.sample_and_hold:
+        return _continuous_step(model, plant, opts)
+    acc = ca.SX.sym("acc", N_ACC)
+    p = ca.SX.sym("p", N_P)
+    x = acc[:N_X]
+    s_held = acc[N_X + 42]
+    noise = p[3 * N_REF:3 * N_REF + N_NOISE]
+    forced = p[3 * N_REF + 14]
+    q_meas = x[:6] + noise[:6]
+    qdot_meas = x[6:12] + noise[6:]
+    if opts.strata is not None and len(opts.strata.boundaries_m) > 0:
+        wrist = model.functions["fk"](q_meas)[:3, 3]
+        r = ca.norm_2(wrist - ca.DM(opts.strata.center_m))
+        stratum = 0
+        for b in opts.strata.boundaries_m:
+            stratum = stratum + ca.if_else(r > b, 1, 0)
+        crossed = ca.if_else(stratum != s_held, 1, 0)
+    else:
+        stratum = s_held
+        crossed = ca.SX(0)
+    decide = ca.Function("decide", [acc, p],
+                         [ca.fmax(forced, crossed), stratum, q_meas, qdot_meas])
+
+    qs, qds = ca.SX.sym("q", 6), ca.SX.sym("qd", 6)
+    Mh, kh = ca.SX.sym("M_held", 6, 6), ca.SX.sym("k_held", 6)
+    fresh = ca.Function("fresh", [qs, qds, Mh, kh], [model.functions["mass_matrix"](qs),
+                                                      model.functions["bias"](qs, qds)])
+    keep = ca.Function("keep", [qs, qds, Mh, kh], [Mh, kh])
+    pick = ca.Function.if_else("pick", fresh, keep)
+
+    Ms, ks = ca.SX.sym("M", 6, 6), ca.SX.sym("k", 6)
+    kp, kd = p[3 * N_REF + 12], p[3 * N_REF + 13]
+    q_ref, qdot_ref, qddot_ref = p[0:6], p[6:12], p[12:18]
+    u = kp * (q_ref - q_meas) + kd * (qdot_ref - qdot_meas)  # (4.9), erratum 4
+    tau = Ms @ (qddot_ref + u) + ks  # (4.1)
+    if opts.torque_limits is not None:
+        lim = ca.DM(opts.torque_limits)
+        tau = ca.fmin(ca.fmax(tau, -lim), lim)
+    torque = ca.Function("torque", [acc, p, Ms, ks], [tau])
+    ode = plant_ode(plant)
+
+    acc_mx, p_mx = ca.MX.sym("acc", N_ACC), ca.MX.sym("p", N_P)
+    upd, st, qm, qdm = decide(acc_mx, p_mx)
+    M_held = ca.reshape(acc_mx[N_X:N_X + 36], 6, 6)
+    k_held = acc_mx[N_X + 36:N_X + 42]
+    M, k = pick(upd, qm, qdm, M_held, k_held)
+    tau_mx = torque(acc_mx, p_mx, M, k)
+    if opts.integrator == "rk4":
+        xs, us = ca.SX.sym("x", N_X), ca.SX.sym("u", 6)
+        rk = ca.Function("rk4", [xs, us], [_rk4(ode, xs, us, opts.period_s / opts.n_sub,
+                                                 opts.n_sub)])
+        x_next = rk(acc_mx[:N_X], tau_mx)
+    elif opts.integrator == "cvodes":
+        xs, us = ca.MX.sym("x", N_X), ca.MX.sym("u", 6)
+        F = ca.integrator("plant", "cvodes", {"x": xs, "u": us, "ode": ode(xs, us)}, 0.0,
+                          opts.period_s, {"abstol": opts.cvodes_tol, "reltol": opts.cvodes_tol})
+        x_next = F(x0=acc_mx[:N_X], u=tau_mx)["xf"]
+    else:
+        raise ValueError(f"integrator must be 'rk4' or 'cvodes', got {opts.integrator!r}")
+    acc_next = ca.vertcat(x_next, ca.vec(M), k, st, acc_mx[N_X + 43] + upd)
+    return ca.Function("ct_step", [acc_mx, p_mx], [acc_next, tau_mx, upd, st],
+                       ["acc", "p"], ["acc_next", "tau", "updated", "stratum"])
+
+
+def _continuous_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
+    """The ideal continuous computed torque: the law at every RK4 stage (one RK4 step)."""
+    if opts.integrator != "rk4" or opts.n_sub != 1:
+        raise ValueError("the continuous controller needs integrator='rk4' and n_sub=1")
+    acc = ca.SX.sym("acc", N_ACC)
+    p = ca.SX.sym("p", N_P)
+    x = acc[:N_X]
+    refs = [p[18 * j:18 * (j + 1)] for j in range(3)]
+    noise = p[3 * N_REF:3 * N_REF + N_NOISE]
+    kp, kd = p[3 * N_REF + 12], p[3 * N_REF + 13]
+    ode = plant_ode(plant)
+
+    def law(xs: ca.SX, ref: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+        qm, qdm = xs[:6] + noise[:6], xs[6:] + noise[6:]
+        a = ref[12:18] + kp * (ref[0:6] - qm) + kd * (ref[6:12] - qdm)
+        M = model.functions["mass_matrix"](qm)
+        k = model.functions["bias"](qm, qdm)
+        t_ = M @ a + k
+        if opts.torque_limits is not None:
+            t_ = ca.fmin(ca.fmax(t_, -ca.DM(opts.torque_limits)), ca.DM(opts.torque_limits))
+        return t_, M, k
+
+    h = opts.period_s
+    tau, M0, k0 = law(x, refs[0])
+    k1 = ode(x, tau)
+    x2 = x + 0.5 * h * k1
+    k2 = ode(x2, law(x2, refs[1])[0])
+    x3 = x + 0.5 * h * k2
+    k3 = ode(x3, law(x3, refs[1])[0])
+    x4 = x + h * k3
+    k4 = ode(x4, law(x4, refs[2])[0])
+    x_next = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    acc_next = ca.vertcat(x_next, ca.vec(M0), k0, acc[N_X + 42], acc[N_X + 43] + 1)
+    return ca.Function("ct_step", [acc, p], [acc_next, tau, ca.SX(1), acc[N_X + 42]],
+                       ["acc", "p"], ["acc_next", "tau", "updated", "stratum"])
+
+
+def initial_accumulator(q0: np.ndarray, qd0: np.ndarray) -> np.ndarray:
+    """The accumulated state at t = 0: plant state, nothing held yet (the first step updates)."""
+    acc = np.zeros(N_ACC)
+    acc[:6], acc[6:12] = q0, qd0
+    acc[N_X + 42] = -1.0  # no stratum held: the first step always updates under 'strata'
+    return acc

@@ -1,0 +1,1 @@
+"""NLP machinery: problem data, stage models, transcriptions, solvers, scaling, solutions."""

@@ -1,0 +1,238 @@
+"""Robot trajectories reconstructed between the nodes and checked with the model's functions.
+
+A transcription only sees the nodes (and its quadrature points). To report what the robot
+really does, and to check a solution independently of the transcription, this module
+rebuilds the motion on a dense grid with the robot's NumPy functions (:mod:`models.robot.model`):
+
+- inverse form with a first-order hold: the error is exactly the cubic
+  e(t_k + s) = e_k + ė_k s − u_k s²/2 − u̇_k s³/6 (ë = −u, u̇ held), so the reconstruction is
+  exact; with a zero-order hold it is the quadratic with u̇ = 0;
+- forward form: each interval is integrated with RK4 sub-steps of ``robot.forward_dynamics``
+  (torque held or linear), batched over the intervals.
+
+Torques are ``robot.rnea`` of the reconstructed (q, q̇, q̈) for the inverse form and the applied
+torque for the forward form. Energies use Gauss–Legendre quadrature on each interval.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from spraybench.ocp.nlp.problem import N_JOINTS, OCPProblem
+from spraybench.ocp.nlp.solution import NO_VIOLATION, Violation
+
+#: Gauss–Legendre points per interval for energies (exact for polynomials of degree 7).
+QUAD_POINTS = 4
+
+
+@dataclass(frozen=True)
+class RobotTrajectory:
+    """A robot motion sampled at times t, with quadrature weights for ∫·dt.
+
+    Attributes:
+        name: where it comes from.
+        t: sample times (n,) [s] (not necessarily sorted: quadrature points then nodes).
+        weights: quadrature weights (n,) [s] (zero for samples used only for peaks).
+        q: positions (n, 6) [rad].
+        qd: rates (n, 6) [rad/s].
+        qdd: accelerations (n, 6) [rad/s²].
+        tau: joint torques (n, 6) [N m].
+        u: decoupled input q̈ − q̈_d (n, 6) [rad/s²].
+    """
+
+    name: str
+    t: np.ndarray = field(repr=False)
+    weights: np.ndarray = field(repr=False)
+    q: np.ndarray = field(repr=False)
+    qd: np.ndarray = field(repr=False)
+    qdd: np.ndarray = field(repr=False)
+    tau: np.ndarray = field(repr=False)
+    u: np.ndarray = field(repr=False)
+
+    def energy(self, objective: str, motor_weight: np.ndarray | None = None) -> float:
+        """∫L dt of the objective: ``"u"`` [rad²/s³], ``"tau"`` [N²m²s], ``"electrical"`` [J]."""
+        if objective == "u":
+            L = np.sum(self.u ** 2, axis=1)
+        elif objective == "tau":
+            L = np.sum(self.tau ** 2, axis=1)
+        elif objective == "electrical":
+            if motor_weight is None:
+                raise ValueError("the electrical energy needs the motor's copper weights")
+            L = np.sum(motor_weight * self.tau ** 2 + self.tau * self.qd, axis=1)
+        else:
+            raise ValueError(f"unknown objective {objective!r}")
+        return float(np.dot(self.weights, L))
+
+    def peak_torque(self) -> np.ndarray:
+        """max_t |τ_i(t)| per joint (6,) [N m]."""
+        return np.abs(self.tau).max(axis=0)
+
+    def at(self, time: float) -> int:
+        """Index of the sample closest to ``time``."""
+        return int(np.argmin(np.abs(self.t - time)))
+
+
+def gauss_grid(horizon: float, panels: int, points: int = QUAD_POINTS
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Composite Gauss–Legendre nodes on [0, T].
+
+    Returns:
+        ``(t, weights, panel, s)``: times (panels·points,), weights, the panel index of each
+        point and its offset s from the panel start [s].
+    """
+    xi, wi = np.polynomial.legendre.leggauss(points)
+    h = horizon / panels
+    s = 0.5 * h * (xi + 1.0)
+    panel = np.repeat(np.arange(panels), points)
+    offs = np.tile(s, panels)
+    t = panel * h + offs
+    return t, np.tile(0.5 * h * wi, panels), panel, offs
+
+
+def reconstruct(problem: OCPProblem, x: np.ndarray, w: np.ndarray, name: str = "ocp",
+                substeps: int = 8) -> RobotTrajectory:
+    """Rebuild a transcribed solution between its nodes with the robot's functions.
+
+    Args:
+        problem: the problem the solution belongs to.
+        x: node states (N + 1, nx) in the form's layout (:func:`ocp.robot.forms.build_stage_model`).
+        w: interval controls (N, nw).
+        name: label.
+        substeps: RK4 sub-steps per interval (forward form only).
+
+    Returns:
+        The :class:`RobotTrajectory` at Gauss points (weighted) followed by the N + 1 nodes.
+    """
+    robot, N, h = problem.robot, problem.intervals, problem.step
+    foh = problem.hold == "foh"
+    tg, wg, panel, s = gauss_grid(problem.horizon, N)
+    nodes = problem.node_times()
+    if problem.dynamics == "inverse":
+        def state(k: np.ndarray, sk: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            kk = np.minimum(k, N - 1)
+            e0, ed0 = x[kk, 0:6], x[kk, 6:12]
+            u0 = x[kk, 12:18] if foh else w[kk]
+            ud = w[kk] if foh else np.zeros_like(u0)
+            ss = sk[:, None]
+            e = e0 + ed0 * ss - u0 * ss ** 2 / 2 - ud * ss ** 3 / 6
+            ed = ed0 - u0 * ss - ud * ss ** 2 / 2
+            return e, ed, u0 + ud * ss
+
+        kn = np.minimum(np.arange(N + 1), N - 1)
+        sn = nodes - kn * h
+        eg, edg, ug = state(panel, s)
+        en, edn, un = state(kn, sn)
+        t = np.concatenate([tg, nodes])
+        e, ed, u = np.vstack([eg, en]), np.vstack([edg, edn]), np.vstack([ug, un])
+        qr, qdr, qddr = problem.reference_samples(t)
+        q, qd, qdd = qr - e, qdr - ed, qddr + u
+        tau = robot.rnea(q, qd, qdd, problem.tool_force())
+    else:
+        t = np.concatenate([tg, nodes])
+        q, qd, tau = _integrate_forward(problem, x, w, t, substeps)
+        qdd = robot.forward_dynamics(q, qd, tau)
+        _, _, qddr = problem.reference_samples(t)
+        u = qdd - qddr
+    weights = np.concatenate([wg, np.zeros(N + 1)])
+    return RobotTrajectory(name, t, weights, q, qd, qdd, tau, u)
+
+
+def _integrate_forward(problem: OCPProblem, x: np.ndarray, w: np.ndarray, t: np.ndarray,
+                       substeps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇ and the applied τ at times t, integrating each interval from its node (RK4)."""
+    robot, N, h = problem.robot, problem.intervals, problem.step
+    foh = problem.hold == "foh"
+    k = np.minimum((t / h).astype(int), N - 1)
+    k = np.where(t >= problem.horizon, N - 1, k)
+    s = t - k * h
+    q, qd = x[k, 0:6].copy(), x[k, 6:12].copy()
+    tau0 = x[k, 12:18] if foh else w[k]
+    rate = w[k] if foh else np.zeros_like(tau0)
+    hs = s / substeps
+
+    def f(qq: np.ndarray, vv: np.ndarray, tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return vv, robot.forward_dynamics(qq, vv, tt)
+
+    tloc = np.zeros_like(s)
+    for _ in range(substeps):
+        H = hs[:, None]
+        tq = tau0 + rate * tloc[:, None]
+        tm = tau0 + rate * (tloc + 0.5 * hs)[:, None]
+        te = tau0 + rate * (tloc + hs)[:, None]
+        k1q, k1v = f(q, qd, tq)
+        k2q, k2v = f(q + 0.5 * H * k1q, qd + 0.5 * H * k1v, tm)
+        k3q, k3v = f(q + 0.5 * H * k2q, qd + 0.5 * H * k2v, tm)
+        k4q, k4v = f(q + H * k3q, qd + H * k3v, te)
+        q = q + H / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
+        qd = qd + H / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        tloc = tloc + hs
+    return q, qd, tau0 + rate * s[:, None]
+
+
+def model_violations(problem: OCPProblem, traj: RobotTrajectory) -> dict[str, Violation]:
+    """The largest violation per constraint family, recomputed on a dense trajectory.
+
+    Uses only the problem data and the trajectory's (q, q̇, τ), which come from the robot's own
+    functions (:func:`reconstruct`), not the transcription. Between the nodes a transcription
+    does not impose the path constraints, so a small excess there is expected and reported.
+
+    Returns:
+        ``{family: Violation}`` for ``"initial state"``, ``"terminal state"`` and each limit.
+    """
+    out: dict[str, Violation] = {}
+    order = np.argsort(traj.t, kind="stable")
+    t = traj.t[order]
+
+    def worst(name: str, values: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+              scale: np.ndarray, unit: str) -> None:
+        excess = np.maximum(np.maximum(lower - values, values - upper), 0.0)
+        rel = excess / scale
+        i, j = np.unravel_index(int(np.argmax(rel)), rel.shape)
+        out[name] = Violation(name, f"joint {j + 1}", round(float(t[i]) / problem.step),
+                              float(t[i]), float(excess[i, j]), unit, float(rel[i, j]))
+
+    q, qd, tau = traj.q[order], traj.qd[order], traj.tau[order]
+    if problem.torque_limits is not None:
+        lim = problem.torque_limits
+        worst("torque limit", tau, -lim, lim, np.where(np.isfinite(lim), lim, 1.0), "N m")
+    if problem.joint_limits:
+        lim = problem.robot.params.limits
+        worst("joint limit", q, lim[:, 0], lim[:, 1],
+              np.maximum(0.5 * (lim[:, 1] - lim[:, 0]), 1e-3), "rad")
+    if problem.rate_limits is not None:
+        lim = problem.rate_limits
+        worst("rate limit", qd, -lim, lim, np.where(np.isfinite(lim), lim, 1.0), "rad/s")
+    for name, idx, state in (("initial state", 0, problem.initial),
+                             ("terminal state", -1, problem.terminal)):
+        if state is None:
+            continue
+        dq = np.abs(q[idx] - state.q)
+        dv = np.abs(qd[idx] - state.qd)
+        j = int(np.argmax(np.maximum(dq, dv)))
+        amount = float(max(dq[j], dv[j]))
+        unit = "rad" if dq[j] >= dv[j] else "rad/s"
+        out[name] = Violation(name, f"joint {j + 1}", 0 if idx == 0 else problem.intervals,
+                              float(t[idx]), amount, unit, amount)
+    return out
+
+
+def largest(violations: dict[str, Violation]) -> Violation:
+    """The violation with the largest relative amount (``NO_VIOLATION`` if empty)."""
+    best = NO_VIOLATION
+    for v in violations.values():
+        if v.relative > best.relative:
+            best = v
+    return best
+
+
+def final_error(problem: OCPProblem, traj: RobotTrajectory) -> tuple[float, float]:
+    """Max |q(T) − q_d(T)| [rad] and max |q̇(T) − q̇_d(T)| [rad/s] against the reference."""
+    i = int(np.argmax(traj.t))
+    qr, qdr, _ = problem.reference_samples(np.array([problem.horizon]))
+    return (float(np.abs(traj.q[i] - qr[0]).max()), float(np.abs(traj.qd[i] - qdr[0]).max()))
+
+
+__all__ = ["N_JOINTS", "RobotTrajectory", "final_error", "gauss_grid", "largest",
+           "model_violations", "reconstruct"]

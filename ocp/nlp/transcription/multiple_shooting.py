@@ -1,0 +1,169 @@
+"""Multiple shooting with RK4: x_{k+1} = F(x_k, w_k), the cost integrated along with the state.
+
+Each interval [t_k, t_k + h] is covered by ``rk4_steps`` classical RK4 steps of length
+h_s = h/m with the control held. The Lagrange term is integrated either
+
+- ``quadrature="rk4"``: as an extra state by the same steps (L at the four RK4 stage states,
+  two of which are Euler predictions, not points of the trajectory), or
+- ``quadrature="gauss2"``/``"gauss3"``: by 2- or 3-point Gauss–Legendre quadrature, with the
+  state at each Gauss time t_k + c_j h from one RK4 step of length c_j h from x_k — on the
+  trajectory exactly for the inverse form (linear dynamics with a nilpotent matrix), to 4th
+  order otherwise. Two points need half the L evaluations of RK4 for the same degree (3), and
+  the quadrature cannot be gamed by the predictor states (measured: at coarse N the ∫τᵀτ and
+  electrical optima exploit the RK4-stage quadrature).
+
+The signal r(t) is sampled at every stage time it needs.
+
+With ``path_inside`` the path constraints are also imposed at the interval midpoint, on the
+state of one RK4 step of length h/2 from x_k (exact for the inverse form, whose dynamics are
+linear with a nilpotent matrix).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from spraybench.ocp.nlp.transcription.base import TranscribedOCP
+
+QUADRATURES: tuple[str, ...] = ("rk4", "gauss2", "gauss3")
+
+
+def gauss_nodes(quadrature: str) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre nodes c_j ∈ (0, 1) and weights (summing to 1) of a Gauss quadrature.
+
+    Empty for ``"rk4"``.
+    """
+    if quadrature == "rk4":
+        return np.zeros(0), np.zeros(0)
+    xi, wi = np.polynomial.legendre.leggauss(int(quadrature[-1]))
+    return 0.5 * (xi + 1.0), 0.5 * wi
+
+
+def signal_offsets(h: float, steps: int, quadrature: str) -> np.ndarray:
+    """Times within an interval where :func:`rk4_interval` samples the signal [s]."""
+    main = np.arange(2 * steps + 1) * (h / (2 * steps))
+    c, _ = gauss_nodes(quadrature)
+    extra = np.concatenate([[0.5 * cj * h, cj * h] for cj in c]) if c.size else np.zeros(0)
+    return np.concatenate([main, extra])
+
+
+def rk4_step(model_ode: ca.Function, x: ca.SX, w: ca.SX, r0: ca.SX, r1: ca.SX, r2: ca.SX,
+             length: float) -> tuple[ca.SX, list[ca.SX]]:
+    """One classical RK4 step; returns the end state and the four stage states."""
+    k1 = model_ode(x, w, r0)
+    x2 = x + 0.5 * length * k1
+    k2 = model_ode(x2, w, r1)
+    x3 = x + 0.5 * length * k2
+    k3 = model_ode(x3, w, r1)
+    x4 = x + length * k3
+    k4 = model_ode(x4, w, r2)
+    return x + length / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), [x, x2, x3, x4]
+
+
+def rk4_interval(model_ode: ca.Function, lagrange: ca.Function, nx: int, nw: int, nr: int,
+                 h: float, steps: int, quadrature: str = "rk4") -> ca.Function:
+    """One shooting interval as an SX function ``(x, w, R) -> (x_end, cost)``.
+
+    Args:
+        model_ode: ``(x, w, r) -> xdot``.
+        lagrange: ``(x, w, r) -> L``.
+        nx: number of states.
+        nw: number of controls.
+        nr: size of the signal.
+        h: interval length [s].
+        steps: RK4 steps m per interval.
+        quadrature: ``"rk4"``, ``"gauss2"`` or ``"gauss3"`` (module docstring).
+
+    Returns:
+        The function; R holds the signal at t_k + :func:`signal_offsets` (columns).
+    """
+    x = ca.SX.sym("x", nx)
+    w = ca.SX.sym("w", nw)
+    offsets = signal_offsets(h, steps, quadrature)
+    R = ca.SX.sym("R", nr, offsets.size)
+    hs = h / steps
+    xk, cost = x, ca.SX(0)
+    if quadrature != "rk4":
+        c, wg = gauss_nodes(quadrature)
+        base = 2 * steps + 1
+        for j, (cj, wj) in enumerate(zip(c, wg, strict=True)):
+            xj, _ = rk4_step(model_ode, x, w, R[:, 0], R[:, base + 2 * j],
+                             R[:, base + 2 * j + 1], cj * h)
+            cost = cost + h * wj * lagrange(xj, w, R[:, base + 2 * j + 1])
+        for i in range(steps):
+            xk, _ = rk4_step(model_ode, xk, w, R[:, 2 * i], R[:, 2 * i + 1], R[:, 2 * i + 2],
+                             hs)
+        return ca.Function("rk4_interval", [x, w, R], [xk, cost], ["x", "w", "R"],
+                           ["x_end", "cost"])
+    for i in range(steps):
+        r0, r1, r2 = R[:, 2 * i], R[:, 2 * i + 1], R[:, 2 * i + 2]
+        k1, l1 = model_ode(xk, w, r0), lagrange(xk, w, r0)
+        x2 = xk + 0.5 * hs * k1
+        k2, l2 = model_ode(x2, w, r1), lagrange(x2, w, r1)
+        x3 = xk + 0.5 * hs * k2
+        k3, l3 = model_ode(x3, w, r1), lagrange(x3, w, r1)
+        x4 = xk + hs * k3
+        k4, l4 = model_ode(x4, w, r2), lagrange(x4, w, r2)
+        xk = xk + hs / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        cost = cost + hs / 6.0 * (l1 + 2 * l2 + 2 * l3 + l4)
+    return ca.Function("rk4_interval", [x, w, R], [xk, cost], ["x", "w", "R"],
+                       ["x_end", "cost"])
+
+
+def rk4_half(model_ode: ca.Function, nx: int, nw: int, nr: int, h: float) -> ca.Function:
+    """One RK4 step of length h/2: ``(x, w, R) -> x_mid``, R at t_k, t_k + h/4, t_k + h/2."""
+    x = ca.SX.sym("x", nx)
+    w = ca.SX.sym("w", nw)
+    R = ca.SX.sym("R", nr, 3)
+    hs = 0.5 * h
+    k1 = model_ode(x, w, R[:, 0])
+    k2 = model_ode(x + 0.5 * hs * k1, w, R[:, 1])
+    k3 = model_ode(x + 0.5 * hs * k2, w, R[:, 1])
+    k4 = model_ode(x + hs * k3, w, R[:, 2])
+    return ca.Function("rk4_half", [x, w, R], [x + hs / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)],
+                       ["x", "w", "R"], ["x_mid"])
+
+
+class MultipleShooting(TranscribedOCP):
+    """Direct multiple shooting (RK4) of a :class:`ocp.nlp.stage_model.StageModel`."""
+
+    method = "multiple-shooting"
+
+    def _build(self) -> None:
+        m = self.model
+        N, h, steps = m.intervals, m.step, self.options.rk4_steps
+        quad = self.options.quadrature
+        F = rk4_interval(m.ode, m.lagrange, m.nx, m.nw, m.nr, h, steps, quad)
+        if self.options.codegen:
+            F = ca.Function("rk4_interval_c", F.sx_in(), F.call(F.sx_in()),
+                            F.name_in(), F.name_out(), self._jit("rk4_interval"))
+        for _ in range(N):
+            self._new_state()
+            self._new_control()
+        self._new_state()
+        t_stages = (np.arange(N)[:, None] * h
+                    + signal_offsets(h, steps, quad)[None, :]).ravel()
+        R = self._signal(t_stages, m.interval_data(signal_offsets(h, steps, quad).size))
+        Xm = ca.horzcat(*self.X)
+        Wm = ca.horzcat(*self.W)
+        x_end, cost = F.map(N)(Xm[:, :N], Wm, R)
+        self.objective = ca.sum2(cost)
+        path = self._node_path_values()
+        inside: list[list[ca.MX]] = []
+        if self.options.path_inside and m.path:
+            half = rk4_half(m.ode, m.nx, m.nw, m.nr, h)
+            t_half = (np.arange(N)[:, None] * h + np.array([0.0, 0.25, 0.5])[None, :] * h)
+            x_mid = half.map(N)(Xm[:, :N], Wm, self._signal(t_half.ravel(),
+                                                            m.interval_data(3)))
+            inside = self._path_values(x_mid, Wm, np.arange(N) * h + 0.5 * h,
+                                       data=m.interval_data(1))
+        for k in range(N):
+            self._add_defect(k, self.X[k + 1], x_end[:, k])
+            if k == 0:
+                self._add_boundary("initial", 0)
+            self._add_path(k, path[k])
+            if inside:
+                self._add_path(k, inside[k], inside=True)
+        self._add_boundary("terminal", N)
+        self._add_path(N, path[N])

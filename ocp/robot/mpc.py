@@ -1,0 +1,294 @@
+"""Problem 3, receding horizon: the law's fixed time-to-go against a nonlinear MPC (offline).
+
+The law (4.9) read as a receding-horizon controller re-solves, at every instant, the
+minimum-energy terminal problem over the fixed time-to-go T on the decoupled linear model and
+applies its first control. The nonlinear MPC here does the same on the full robot with the limits
+of the OCP: every period h = T/N it solves the terminal OCP over [t, t + T] (∫uᵀu, inverse form,
+first-order hold, terminal state on the reference) from the current state, applies the first
+interval, and shifts. Without active limits both coincide up to the re-planning period (the
+first control of the OCP is the law's K·x(t)); with binding torque limits the MPC respects them
+where the law saturates.
+
+The NLP is built once (``parametric=True``: the reference window and the initial state are
+Opti parameters) and warm-started from the previous solution shifted by one interval. The
+plant is the robot under exact computed torque, so the error follows the applied control
+exactly (ë = −u): the closed form of the applied interval moves the true state. Offline: every
+solve is timed (the solver's own wall time) and reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointTrajectory
+from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.nlp.guess import Guess
+from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
+from spraybench.ocp.nlp.scaling import Scaling
+from spraybench.ocp.nlp.solvers import SolverOptions, solve
+from spraybench.ocp.nlp.transcription import TranscriptionOptions, transcribe
+from spraybench.ocp.robot.forms import build_stage_model
+from spraybench.ocp.robot.transfer import TRANSFER_RATE_LIMIT, default_reference
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    """Settings of the receding-horizon run.
+
+    Attributes:
+        horizon_s: the time-to-go T of each OCP (the law's T) [s].
+        intervals: N per OCP; the re-planning period is h = T/N [s].
+        duration_s: length of the run [s] (the reference must extend to duration + T).
+        torque_limits: |τ| limits (6,) [N m] or ``None``.
+        rate_limits: |q̇| limits (6,) [rad/s] or ``None``.
+        solver: ``"ipopt"`` or ``"fatrop"``.
+        solver_options: common solver settings.
+        samples_per_interval: points per applied interval for the reported trajectory.
+    """
+
+    horizon_s: float = 0.3
+    intervals: int = 15
+    duration_s: float = 1.5
+    torque_limits: np.ndarray | None = None
+    rate_limits: np.ndarray | None = field(
+        default_factory=lambda: np.full(N_JOINTS, TRANSFER_RATE_LIMIT))
+    solver: str = "ipopt"
+    solver_options: SolverOptions = field(default_factory=SolverOptions)
+    samples_per_interval: int = 8
+
+    @property
+    def period_s(self) -> float:
+        """The re-planning period h = T/N [s]."""
+        return self.horizon_s / self.intervals
+
+
+@dataclass(frozen=True)
+class MPCResult:
+    """A receding-horizon run.
+
+    Attributes:
+        config: the settings.
+        t: sample times of the applied motion (n,) [s].
+        q, qd, qdd, tau, u: the applied motion (n, 6).
+        e: tracking error q_d − q (n, 6) [rad].
+        solve_s: the solver's wall time of every solve [s].
+        iterations: iterations of every solve.
+        build_s: time to build the NLP and the solver (first solve) [s].
+    """
+
+    config: MPCConfig
+    t: np.ndarray = field(repr=False)
+    q: np.ndarray = field(repr=False)
+    qd: np.ndarray = field(repr=False)
+    qdd: np.ndarray = field(repr=False)
+    tau: np.ndarray = field(repr=False)
+    u: np.ndarray = field(repr=False)
+    e: np.ndarray = field(repr=False)
+    solve_s: np.ndarray = field(repr=False)
+    iterations: np.ndarray = field(repr=False)
+    build_s: float
+
+    def energy(self, objective: str = "u") -> float:
+        """∫uᵀu [rad²/s³] or ∫τᵀτ [N²m²s] of the applied motion (trapezoid on the samples)."""
+        v = self.u if objective == "u" else self.tau
+        return float(np.trapezoid(np.sum(v ** 2, axis=1), self.t))
+
+    def summary(self) -> dict[str, Any]:
+        """Headline numbers (JSON-ready)."""
+        lim = self.config.torque_limits
+        excess = 0.0 if lim is None else float(np.maximum(np.abs(self.tau) - lim, 0).max())
+        return {"solves": int(self.solve_s.size), "period_s": self.config.period_s,
+                "horizon_s": self.config.horizon_s, "solver": self.config.solver,
+                "time_per_solve_mean_s": float(self.solve_s.mean()),
+                "time_per_solve_max_s": float(self.solve_s.max()),
+                "iterations_mean": float(self.iterations.mean()),
+                "iterations_max": int(self.iterations.max()),
+                "max_tracking_error_rad": float(np.abs(self.e).max()),
+                "final_tracking_error_rad": float(np.abs(self.e[-1]).max()),
+                "energy_u": self.energy("u"), "energy_tau": self.energy("tau"),
+                "peak_torque_Nm": np.abs(self.tau).max(axis=0),
+                "max_torque_limit_excess_Nm": excess, "build_s": self.build_s}
+
+
+def binding_limits_for_run(robot: Robot, reference: JointTrajectory, horizon_s: float,
+                           duration_s: float) -> np.ndarray:
+    """Torque limits that bind at the start-up but let the arm follow the whole reference.
+
+    The transfer's binding limits (:func:`ocp.robot.transfer.binding_torque_limits`: 0.8 of the
+    law's start-up peak) raised to 1.1 × the torque that tracks the reference itself, RNEA of
+    (q_d, q̇_d, q̈_d), anywhere on [0, duration + horizon] — otherwise a later stretch of the
+    reference is infeasible for any controller.
+
+    Returns:
+        The limits (6,) [N m].
+    """
+    from spraybench.ocp.robot.transfer import (
+        TransferConfig,
+        binding_torque_limits,
+        law_motion,
+        motion_trajectory,
+        transfer_problem,
+    )
+
+    p = transfer_problem(robot, reference, TransferConfig(horizon_s=horizon_s))
+    start = binding_torque_limits(p, motion_trajectory(p, law_motion(p), "law"))
+    t = np.linspace(0.0, duration_s + horizon_s, 401)
+    q, qd, qdd = reference.sample(t)
+    track = np.abs(robot.rnea(q, qd, qdd, p.tool_force())).max(axis=0)
+    return np.maximum(start, 1.1 * track)
+
+
+def _interval(x: np.ndarray, w: np.ndarray, s: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """e, ė, u at offsets ``s`` of an interval of the inverse FOH form (exact closed form)."""
+    e0, ed0, u0 = x[0:6], x[6:12], x[12:18]
+    ss = s[:, None]
+    e = e0 + ed0 * ss - u0 * ss ** 2 / 2 - w * ss ** 3 / 6
+    ed = ed0 - u0 * ss - w * ss ** 2 / 2
+    return e, ed, u0 + w * ss
+
+
+def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
+            config: MPCConfig | None = None) -> MPCResult:
+    """Run the receding-horizon NMPC through the seed's start-up (rest at q_d(0)).
+
+    Raises:
+        InputError: if the reference does not cover duration + horizon.
+        SolveFailed: if a solve fails (the step and time in the message).
+    """
+    cfg = config or MPCConfig()
+    ref = reference or default_reference()
+    T, N, h = cfg.horizon_s, cfg.intervals, cfg.period_s
+    if cfg.duration_s + T > ref.duration * (1 + 1e-12):
+        raise InputError("MPCConfig.duration_s", f"duration {cfg.duration_s:g} s + horizon "
+                         f"{T:g} s exceeds the reference '{ref.name}' ({ref.duration:g} s)")
+    steps = round(cfg.duration_s / h)
+    q0, _, _ = ref.sample(np.array([0.0]))
+    qT, qdT, _ = ref.sample(np.array([T]))
+    problem = OCPProblem(robot=robot, horizon=T, intervals=N,
+                         initial=JointState(q0[0], np.zeros(N_JOINTS)),
+                         terminal=JointState(qT[0], qdT[0]), reference=ref, objective="u",
+                         torque_limits=cfg.torque_limits, rate_limits=cfg.rate_limits,
+                         name=f"mpc:{ref.name}")
+    model = build_stage_model(problem)
+    law = MinEnergyLaw(T)
+
+    nodes = problem.node_times()
+
+    def law_guess(x_err: np.ndarray) -> Guess:
+        """The law's open loop over the horizon from the error state: exact without limits."""
+        e, ed, u = (np.empty((N + 1, N_JOINTS)) for _ in range(3))
+        for i in range(N_JOINTS):
+            ui, xi = law.open_loop(nodes, float(x_err[i]), float(x_err[6 + i]))
+            u[:, i], e[:, i], ed[:, i] = ui, xi[0], xi[1]
+        return Guess("law", np.hstack([e, ed, u]), np.diff(u, axis=0) / h)
+
+    x_err = np.concatenate([np.zeros(N_JOINTS), ref.sample(np.array([0.0]))[1][0]])
+    first = law_guess(x_err)
+    energy_scale = float(4 * np.sum(x_err[6:] ** 2) / T) or 1.0
+    nlp = transcribe(model, TranscriptionOptions(parametric=True),
+                     Scaling.from_guess(model, first, energy_scale))
+    guess = first
+    ts, qs, qds, qdds, taus, us, es = [], [], [], [], [], [], []
+    solve_s, iters = [], []
+    build = 0.0
+    s_local = np.linspace(0.0, h, cfg.samples_per_interval, endpoint=False)
+    for k in range(steps):
+        t0 = k * h
+        nlp.set_time_offset(t0)
+        nlp.set_boundary("initial", x_err)
+        try:
+            sol = solve(nlp, guess, cfg.solver, cfg.solver_options)
+        except SolveFailed as err:
+            raise SolveFailed(f"MPC step {k} (t = {t0:.4g} s): {err}", result=err.result) from err
+        build += sol.build_s
+        solve_s.append(sol.wall_s)
+        iters.append(sol.iterations)
+        # apply the first interval to the plant (exact computed torque: exact closed form)
+        x0 = np.concatenate([x_err, sol.x[0, 12:18]])
+        e, ed, u = _interval(x0, sol.w[0], s_local)
+        qr, qdr, qddr = ref.sample(t0 + s_local)
+        q, qd, qdd = qr - e, qdr - ed, qddr + u
+        ts.append(t0 + s_local)
+        qs.append(q)
+        qds.append(qd)
+        qdds.append(qdd)
+        us.append(u)
+        es.append(e)
+        taus.append(robot.rnea(q, qd, qdd, problem.tool_force()))
+        e1, ed1, _ = _interval(x0, sol.w[0], np.array([h]))
+        x_err = np.concatenate([e1[0], ed1[0]])
+        # warm start: the previous plan shifted by one interval, its last interval repeated
+        x_next = np.vstack([sol.x[1:], sol.x[-1:]])
+        x_next[-1, :12] = 0.0
+        guess = Guess("shifted", x_next, np.vstack([sol.w[1:], sol.w[-1:]]))
+    t = np.concatenate(ts)
+    return MPCResult(config=cfg, t=t, q=np.vstack(qs), qd=np.vstack(qds), qdd=np.vstack(qdds),
+                     tau=np.vstack(taus), u=np.vstack(us), e=np.vstack(es),
+                     solve_s=np.asarray(solve_s), iterations=np.asarray(iters), build_s=build)
+
+
+def receding_law(robot: Robot, reference: JointTrajectory | None = None, *,
+                 horizon_s: float = 0.3, duration_s: float = 1.5, rate_hz: float = 2000.0,
+                 torque_limits: np.ndarray | None = None) -> dict[str, Any]:
+    """The law with the fixed time-to-go in the simulator (continuous computed torque).
+
+    Returns:
+        ``{"t", "e", "tau", "u"}`` arrays and the same headline numbers as
+        :meth:`MPCResult.summary` (``energy_u``, ``max_tracking_error_rad``…).
+    """
+    from spraybench.ocp.control.simulate import SimConfig, simulate
+
+    ref = reference or default_reference()
+    cfg = SimConfig(horizon_s=horizon_s, horizon_mode="receding", rate_hz=rate_hz,
+                    sample_and_hold=False, start_at_rest=True,
+                    torque_limits=None if torque_limits is None else tuple(torque_limits))
+    res = simulate(robot, _Cut(ref, duration_s), cfg)
+    qdd = robot.forward_dynamics(res.q[:-1], res.qd[:-1], res.tau)
+    u = qdd - res.qdd_ref[:-1]
+    t = res.t[:-1]
+    e = res.position_error[:-1]
+    excess = 0.0 if torque_limits is None else float(
+        np.maximum(np.abs(res.tau) - torque_limits, 0).max())
+    return {"t": t, "e": e, "tau": res.tau, "u": u,
+            "max_tracking_error_rad": float(np.abs(e).max()),
+            "final_tracking_error_rad": float(np.abs(res.position_error[-1]).max()),
+            "energy_u": float(np.trapezoid(np.sum(u ** 2, axis=1), t)),
+            "energy_tau": float(np.trapezoid(np.sum(res.tau ** 2, axis=1), t)),
+            "peak_torque_Nm": np.abs(res.tau).max(axis=0),
+            "max_torque_limit_excess_Nm": excess}
+
+
+class _Cut:
+    """A reference cut to [0, duration] for the simulator."""
+
+    def __init__(self, inner: JointTrajectory, duration: float) -> None:
+        self.inner = inner
+        self.name = inner.name
+        self.duration = duration
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.inner.sample(np.clip(np.asarray(t, dtype=float), 0.0, self.duration))
+
+
+def receding_law_closed_form(reference: JointTrajectory, horizon_s: float, t: np.ndarray
+                             ) -> np.ndarray:
+    """e(t) of the receding law from rest at q_d(0), exact computed torque, no limits.
+
+    ë + (4/T)ė + (6/T²)e = 0 with e(0) = 0, ė(0) = q̇_d(0): e = ė0/ω_d·e^{−ζω_n t}·sin(ω_d t).
+    """
+    law = MinEnergyLaw(horizon_s)
+    wd = law.omega_n * math.sqrt(1.0 - law.zeta ** 2)
+    edot0 = reference.sample(np.array([0.0]))[1][0]
+    ts = np.asarray(t, dtype=float)[:, None]
+    return edot0 / wd * np.exp(-law.zeta * law.omega_n * ts) * np.sin(wd * ts)
+
+
+__all__ = ["MPCConfig", "MPCResult", "binding_limits_for_run", "receding_law",
+           "receding_law_closed_form", "run_mpc"]

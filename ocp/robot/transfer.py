@@ -1,0 +1,602 @@
+"""Problem 1, the terminal transfer: from rest at q_d(0) onto the reference at time T.
+
+The seed's start-up: the robot rests at q_d(0) while the reference already moves with
+q̇_d(0) ≠ 0. The transfer brings it to (q_d(T), q̇_d(T)) at t = T. Two ways to do it:
+
+- **The law** in closed loop with the *shrinking* horizon T − t (time-to-go to the terminal
+  instant). Under exact computed torque each joint's error obeys ë = −u, and the law is the
+  exact minimum-energy control of that double integrator (principle of optimality: re-solving
+  from the current state with the remaining time reproduces the open-loop optimum). So the
+  closed loop is known analytically: e(t) is the open-loop optimum of
+  :meth:`ocp.control.law.MinEnergyLaw.open_loop` (from the symbolic derivation; with e(0) = 0 and
+  ė(0) = q̇_d(0) it is e(t) = ė(0)·t(1 − t/T)²), u(t) is affine, q = q_d − e, and
+  τ = RNEA(q, q̇, q̈). Its ∫uᵀu is 4Σė_i(0)²/T. :func:`simulate_law` also runs it through the
+  simulator of :mod:`ocp.control.simulate` (continuous computed torque, shrinking horizon).
+- **The OCP** on the full nonlinear robot (:mod:`ocp.robot.forms`, :mod:`ocp.nlp.transcription`,
+  :mod:`ocp.nlp.solvers`), warm-started from the law's own closed-loop trajectory.
+
+On the same index the OCP's cost can never exceed the law's when the law is a feasible point
+of the same NLP: :func:`solve_transfer` evaluates the NLP objective and constraints *at the
+law's trajectory* and raises :class:`ocp.nlp.solution.InvariantViolated` if the optimum is above it
+(beyond the solver tolerance). With a first-order hold in the inverse form the law is exactly
+feasible when no limit binds; with binding torque limits it is not, and the OCP pays for them.
+
+∫τᵀτ is non-convex (gravity): :func:`solve_transfer` solves it from several starts (the law,
+linear interpolation, gravity compensation, seeded random perturbations of the law) on one
+built NLP and reports the spread.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, cast
+
+import numpy as np
+
+from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory
+from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.nlp.guess import Guess
+from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
+from spraybench.ocp.nlp.scaling import Scaling
+from spraybench.ocp.nlp.solution import InvariantViolated, OCPSolution, Violation
+from spraybench.ocp.nlp.solvers import SolverOptions, solve
+from spraybench.ocp.nlp.trajectory_eval import (
+    RobotTrajectory,
+    final_error,
+    gauss_grid,
+    largest,
+    model_violations,
+    reconstruct,
+)
+from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions, transcribe
+from spraybench.ocp.robot.forms import Motion, build_stage_model, guess_from_motion
+
+#: Default horizon of the transfer [s] (the issue's 0.3 s example).
+DEFAULT_HORIZON_S = 0.3
+#: Default number of intervals.
+DEFAULT_INTERVALS = 100
+#: Joint-rate limit of the transfer [rad/s] (all joints). An assumption — the seed gives no
+#: rate limits — of the order of a mid-size arm's main axes, 4x the reference's fastest joint.
+#: It never binds under ∫uᵀu; under ∫τᵀτ it keeps the nearly cost-free wrist from running to
+#: its joint limits (without it the ∫τᵀτ optimum spins joints 4–6 at up to ~90 rad/s).
+TRANSFER_RATE_LIMIT = 2.0
+#: Starts of the ∫τᵀτ multi-start, in order ("random" expands to RANDOM_STARTS seeded ones).
+TAU_STARTS: tuple[str, ...] = ("law", "linear", "gravity", "random")
+RANDOM_STARTS = 3
+#: Standard deviation of the random perturbation amplitudes [rad] and their seed.
+RANDOM_AMPLITUDE_RAD = 0.05
+RANDOM_SEED = 7
+#: Panels of the Gauss–Legendre quadrature of the law's energies (independent of N).
+LAW_PANELS = 400
+#: The torque-limited case: each limit is this fraction of the law's peak torque, but never
+#: below the static torque to hold the arm along the law's path (times HOLD_MARGIN) nor below
+#: MIN_TORQUE_LIMIT_NM.
+LIMIT_FRACTION = 0.8
+HOLD_MARGIN = 1.1
+MIN_TORQUE_LIMIT_NM = 5.0
+#: The OCP's optimum may exceed the cost of a feasible point by this much, relative to that
+#: cost: the NLP objective is scaled to O(1) by that cost, and the solver stops with a scaled
+#: KKT error ≤ tol (1e-8), so its objective is within ~tol of a local optimum; a factor of 10
+#: leaves room for the complementarity term.
+INVARIANT_RTOL_PER_TOL = 10.0
+#: A point is "feasible" for the invariant if no row is violated by more than this (relative).
+FEASIBLE_RTOL = 1e-9
+
+
+def default_reference() -> JointTrajectory:
+    """A smooth joint reference on the seed robot at painting-like speed.
+
+    A quintic per joint over 2 s around q = (0.3, 0.8, −1.2, 0.4, 1.0, 0.2) rad (wrist away
+    from the singularity, |sin q5| ≥ 0.48), starting with q̇_d(0) = (0.4, −0.3, 0.35, 0.5,
+    −0.4, 0.5) rad/s; the nozzle moves at 0.53–0.88 m/s. The colleague's painting scenarios
+    plug in instead through :class:`models.trajectory.JointTrajectory`.
+
+    Returns:
+        The :class:`PolynomialTrajectory` named ``"quintic"``.
+    """
+    c = np.zeros((6, N_JOINTS))
+    c[0] = [0.3, 0.8, -1.2, 0.4, 1.0, 0.2]
+    c[1] = [0.4, -0.3, 0.35, 0.5, -0.4, 0.5]
+    c[2] = [-0.1, 0.05, 0.02, -0.1, 0.1, 0.05]
+    c[3] = [0.01, -0.01, 0.005, 0.01, -0.02, 0.01]
+    c[5] = [0.002, 0.001, -0.002, 0.001, 0.002, -0.001]
+    return cast(JointTrajectory, PolynomialTrajectory("quintic", c, 2.0))
+
+
+@dataclass(frozen=True)
+class TransferConfig:
+    """Settings of one transfer.
+
+    Attributes:
+        horizon_s: T [s].
+        intervals: N.
+        objective: ``"u"`` or ``"tau"`` (or ``"electrical"`` with ``motor``).
+        dynamics: ``"inverse"`` or ``"forward"``.
+        hold: ``"foh"`` or ``"zoh"``.
+        transcription: transcription options (default: multiple shooting, path constraints
+            also at the interval midpoints for every objective but ∫uᵀu, see
+            :meth:`transcription_options`).
+        torque_limits: |τ| limits (6,) [N m] or ``None``.
+        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :data:`TRANSFER_RATE_LIMIT`).
+        joint_limits: impose the robot file's joint limits.
+        motor: drives for the electrical objective.
+    """
+
+    horizon_s: float = DEFAULT_HORIZON_S
+    intervals: int = DEFAULT_INTERVALS
+    objective: str = "u"
+    dynamics: str = "inverse"
+    hold: str = "foh"
+    transcription: TranscriptionOptions | None = None
+    torque_limits: np.ndarray | None = None
+    rate_limits: np.ndarray | None = field(
+        default_factory=lambda: np.full(N_JOINTS, TRANSFER_RATE_LIMIT))
+    joint_limits: bool = True
+    motor: Any = None
+
+
+    def transcription_options(self) -> TranscriptionOptions:
+        """The given transcription options, or the default for the objective.
+
+        ∫uᵀu has smooth optima (the dense model check finds no violation between the nodes), so
+        node constraints suffice; ∫τᵀτ chatters in the wrist between the nodes, so its path
+        constraints are also imposed at the midpoints.
+        """
+        if self.transcription is not None:
+            return self.transcription
+        return TranscriptionOptions(path_inside=self.objective != "u")
+
+
+def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferConfig
+                     ) -> OCPProblem:
+    """The OCP of the transfer: rest at q_d(0) to (q_d(T), q̇_d(T)).
+
+    Raises:
+        InputError: if the reference is not a :class:`JointTrajectory` or the problem data
+            contradict each other (see :class:`ocp.nlp.problem.OCPProblem`).
+    """
+    if not isinstance(reference, JointTrajectory):
+        raise InputError("transfer reference", "must implement spraybench.models.trajectory."
+                         "JointTrajectory (name, duration, sample(t))")
+    T = config.horizon_s
+    q0, _, _ = reference.sample(np.array([0.0]))
+    qT, qdT, _ = reference.sample(np.array([float(T)]))
+    return OCPProblem(
+        robot=robot, horizon=T, intervals=config.intervals,
+        initial=JointState(q0[0], np.zeros(N_JOINTS)), terminal=JointState(qT[0], qdT[0]),
+        reference=reference, objective=config.objective,  # type: ignore[arg-type]
+        dynamics=config.dynamics, hold=config.hold,  # type: ignore[arg-type]
+        torque_limits=config.torque_limits, rate_limits=config.rate_limits,
+        joint_limits=config.joint_limits, motor=config.motor, name=f"transfer:{reference.name}")
+
+
+# ---------------------------------------------------------------------- the law
+def law_motion(problem: OCPProblem) -> Motion:
+    """The law's closed loop (shrinking horizon, exact computed torque) as a motion.
+
+    Returns:
+        ``t -> {"q", "qd", "qdd", "tau", "u"}`` on [0, T], from the open-loop optimum of the
+        symbolic derivation (:meth:`ocp.control.law.MinEnergyLaw.open_loop`) per joint.
+    """
+    law = MinEnergyLaw(horizon=problem.horizon)
+    qr0, qdr0, _ = problem.reference_samples(np.array([0.0]))
+    e0 = qr0[0] - problem.initial.q
+    ed0 = qdr0[0] - problem.initial.qd
+    robot, f_tool = problem.robot, problem.tool_force()
+
+    def motion(t: np.ndarray) -> dict[str, np.ndarray]:
+        ts = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, problem.horizon)
+        e = np.empty((ts.size, N_JOINTS))
+        ed = np.empty_like(e)
+        u = np.empty_like(e)
+        for i in range(N_JOINTS):
+            ui, xi = law.open_loop(ts, float(e0[i]), float(ed0[i]))
+            u[:, i], e[:, i], ed[:, i] = ui, xi[0], xi[1]
+        qr, qdr, qddr = problem.reference_samples(ts)
+        q, qd, qdd = qr - e, qdr - ed, qddr + u
+        tau = robot.rnea(q, qd, qdd, f_tool)
+        return {"q": q, "qd": qd, "qdd": qdd, "tau": tau, "u": u}
+
+    return motion
+
+
+def motion_trajectory(problem: OCPProblem, motion: Motion, name: str,
+                      panels: int = LAW_PANELS) -> RobotTrajectory:
+    """A motion sampled at Gauss points of ``panels`` panels (weighted) and the nodes."""
+    tg, wg, _, _ = gauss_grid(problem.horizon, panels)
+    t = np.concatenate([tg, problem.node_times()])
+    mo = motion(t)
+    return RobotTrajectory(name, t, np.concatenate([wg, np.zeros(problem.intervals + 1)]),
+                           mo["q"], mo["qd"], mo["qdd"], mo["tau"], mo["u"])
+
+
+@dataclass(frozen=True)
+class SimulatedLaw:
+    """The law run through :func:`ocp.control.simulate.simulate` (shrinking horizon).
+
+    Attributes:
+        rate_hz: controller rate [Hz].
+        energy_u: Σ uᵀu·dt with u = ABA(q, q̇, τ) − q̈_d at the samples [rad²/s³].
+        energy_tau: Σ τᵀτ·dt [N²m²s].
+        peak_torque: max |τ| per joint [N m].
+        final_position_error: max |q(T) − q_d(T)| [rad].
+        final_rate_error: max |q̇(T) − q̇_d(T)| [rad/s].
+        torque_limits: the saturation applied, or ``None``.
+    """
+
+    rate_hz: float
+    energy_u: float
+    energy_tau: float
+    peak_torque: np.ndarray
+    final_position_error: float
+    final_rate_error: float
+    torque_limits: np.ndarray | None
+
+
+def simulate_law(problem: OCPProblem, *, rate_hz: float = 2000.0,
+                 torque_limits: np.ndarray | None = None) -> SimulatedLaw:
+    """The law in the closed-loop simulator with the time-to-go T − t.
+
+    Continuous computed torque (``sample_and_hold=False``), the gains held over each RK4 step,
+    the horizon floored at one period so that the gains stay finite at t → T. With
+    ``torque_limits`` the computed torque saturates (then the terminal state is missed).
+
+    Raises:
+        InputError: if the problem does not start at rest at q_d(0) of a reference at t0 = 0.
+    """
+    from spraybench.ocp.control.simulate import SimConfig, simulate
+
+    if problem.reference is None or problem.reference_t0 != 0.0 or not problem.initial.at_rest:
+        raise InputError("simulate_law", "the simulator runs the seed's start-up only: a "
+                         "reference from t = 0 and the robot at rest at q_d(0)")
+    qr0, _, _ = problem.reference_samples(np.array([0.0]))
+    cfg = SimConfig(horizon_s=problem.horizon, horizon_mode="shrinking",
+                    min_horizon_s=1.0 / rate_hz, rate_hz=rate_hz, sample_and_hold=False,
+                    start_at_rest=True, q0_offset_rad=tuple(problem.initial.q - qr0[0]),
+                    torque_limits=None if torque_limits is None else tuple(torque_limits))
+    res = simulate(problem.robot, _Window(problem.reference, problem.horizon), cfg)
+    dt = 1.0 / rate_hz
+    qdd = problem.robot.forward_dynamics(res.q[:-1], res.qd[:-1], res.tau)
+    u = qdd - res.qdd_ref[:-1]
+    return SimulatedLaw(rate_hz=rate_hz, energy_u=float(np.sum(u ** 2) * dt),
+                        energy_tau=float(np.sum(res.tau ** 2) * dt),
+                        peak_torque=np.abs(res.tau).max(axis=0),
+                        final_position_error=float(np.abs(res.position_error[-1]).max()),
+                        final_rate_error=float(np.abs(res.speed_error[-1]).max()),
+                        torque_limits=torque_limits)
+
+
+class _Window:
+    """The reference cut to [0, T] (the simulator runs for the trajectory's duration)."""
+
+    def __init__(self, inner: JointTrajectory, duration: float) -> None:
+        self.inner = inner
+        self.name = inner.name
+        self.duration = duration
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.inner.sample(np.clip(np.asarray(t, dtype=float), 0.0, self.duration))
+
+
+def binding_torque_limits(problem: OCPProblem, law: RobotTrajectory,
+                          fraction: float = LIMIT_FRACTION) -> np.ndarray:
+    """Torque limits that bind on the law but keep the transfer feasible.
+
+    τ_max,i = max(fraction·peak_i, HOLD_MARGIN·max_t |τ_static,i(q_law(t))|, MIN_TORQUE_LIMIT_NM),
+    where τ_static is the torque that holds the arm at rest (gravity and paint thrust).
+
+    Returns:
+        The limits (6,) [N m].
+    """
+    if not 0.0 < fraction <= 1.0:
+        raise InputError("binding_torque_limits", f"fraction must be in (0, 1], got {fraction}")
+    z = np.zeros_like(law.q)
+    static = np.abs(problem.robot.rnea(law.q, z, z, problem.tool_force())).max(axis=0)
+    return np.maximum.reduce([fraction * law.peak_torque(), HOLD_MARGIN * static,
+                              np.full(N_JOINTS, MIN_TORQUE_LIMIT_NM)])
+
+
+# ---------------------------------------------------------------------- starts
+def _perturbed(base: Motion, horizon: float, amplitude: np.ndarray) -> Motion:
+    """Base + a·sin²(πt/T) on q (with consistent q̇, q̈): same boundary states."""
+    def motion(t: np.ndarray) -> dict[str, np.ndarray]:
+        ts = np.atleast_1d(np.asarray(t, dtype=float))
+        mo = dict(base(ts))
+        w = math.pi / horizon
+        s2 = np.sin(w * ts) ** 2
+        ds = w * np.sin(2 * w * ts)
+        dds = 2 * w * w * np.cos(2 * w * ts)
+        mo["q"] = mo["q"] + s2[:, None] * amplitude
+        mo["qd"] = mo["qd"] + ds[:, None] * amplitude
+        mo["qdd"] = mo["qdd"] + dds[:, None] * amplitude
+        mo["u"] = mo["u"] + dds[:, None] * amplitude
+        return mo
+    return motion
+
+
+def start_motions(problem: OCPProblem, kinds: Sequence[str] = TAU_STARTS, *,
+                  seed: int = RANDOM_SEED, n_random: int = RANDOM_STARTS,
+                  amplitude_rad: float = RANDOM_AMPLITUDE_RAD) -> dict[str, Motion]:
+    """The initial guesses of a multi-start, as motions.
+
+    - ``"law"``: the law's closed loop;
+    - ``"linear"``: q and q̇ interpolated linearly between the boundary states (inconsistent
+      with the dynamics on purpose), q̈ the mean acceleration, τ = RNEA;
+    - ``"gravity"``: the arm held at rest at q(0) by τ = g(q(0)) (gravity compensation);
+    - ``"random"``: ``n_random`` perturbations law + a·sin²(πt/T), a ~ N(0, amplitude²) per
+      joint from ``numpy.random.default_rng(seed)`` (same boundary states).
+
+    Returns:
+        ``{name: motion}`` (random ones named ``random-1``…).
+    """
+    robot, f_tool, T = problem.robot, problem.tool_force(), problem.horizon
+    law = law_motion(problem)
+    qT = problem.terminal.q if problem.terminal is not None else problem.initial.q
+    qdT = problem.terminal.qd if problem.terminal is not None else problem.initial.qd
+    q0, qd0 = problem.initial.q, problem.initial.qd
+
+    def linear(t: np.ndarray) -> dict[str, np.ndarray]:
+        s = (np.atleast_1d(np.asarray(t, dtype=float)) / T)[:, None]
+        q = (1 - s) * q0 + s * qT
+        qd = (1 - s) * qd0 + s * qdT
+        qdd = np.broadcast_to((qdT - qd0) / T, q.shape).copy()
+        _, _, qddr = problem.reference_samples(t)
+        return {"q": q, "qd": qd, "qdd": qdd, "tau": robot.rnea(q, qd, qdd, f_tool),
+                "u": qdd - qddr}
+
+    def gravity(t: np.ndarray) -> dict[str, np.ndarray]:
+        n = np.atleast_1d(np.asarray(t, dtype=float)).size
+        q = np.tile(q0, (n, 1))
+        z = np.zeros_like(q)
+        _, _, qddr = problem.reference_samples(t)
+        return {"q": q, "qd": z, "qdd": z.copy(), "tau": robot.rnea(q, z, z, f_tool),
+                "u": -qddr}
+
+    out: dict[str, Motion] = {}
+    rng = np.random.default_rng(seed)
+    for kind in kinds:
+        if kind == "law":
+            out["law"] = law
+        elif kind == "linear":
+            out["linear"] = linear
+        elif kind == "gravity":
+            out["gravity"] = gravity
+        elif kind == "random":
+            for i in range(n_random):
+                amp = rng.normal(0.0, amplitude_rad, N_JOINTS)
+                out[f"random-{i + 1}"] = _perturbed(law, T, amp)
+        else:
+            raise InputError("start", f"unknown start {kind!r}; use law, linear, gravity or "
+                             "random")
+    return out
+
+
+# ---------------------------------------------------------------------- solving
+@dataclass(frozen=True)
+class StartResult:
+    """One start of a multi-start.
+
+    Attributes:
+        start: the start's name.
+        solution: the solution (also for a failed solve).
+        error: the failure message, empty on success.
+    """
+
+    start: str
+    solution: OCPSolution
+    error: str = ""
+
+
+@dataclass(frozen=True)
+class TransferResult:
+    """A solved transfer, compared with the law on the same index.
+
+    Attributes:
+        config: the settings.
+        problem: the OCP.
+        nlp: the transcribed NLP (reusable for more solves).
+        law: the law's closed loop (dense, exact).
+        law_guess: the law's trajectory in the NLP's layout.
+        energy_law: the law's cost on the objective, ∫ over the dense trajectory.
+        energy_law_nlp: the NLP objective evaluated at the law's trajectory.
+        law_violation: the NLP's largest violation at the law's trajectory (named).
+        starts: every start's result, in order.
+        best: the successful start with the lowest objective.
+        ocp: the best solution reconstructed with the model's functions.
+        ocp_model_violations: violations of the reconstruction, per family (model functions).
+    """
+
+    config: TransferConfig
+    problem: OCPProblem
+    nlp: TranscribedOCP = field(repr=False)
+    law: RobotTrajectory = field(repr=False)
+    law_guess: Guess = field(repr=False)
+    energy_law: float
+    energy_law_nlp: float
+    law_violation: Violation
+    starts: tuple[StartResult, ...]
+    best: OCPSolution
+    ocp: RobotTrajectory = field(repr=False)
+    ocp_model_violations: dict[str, Violation] = field(repr=False)
+
+    @property
+    def law_feasible(self) -> bool:
+        """The law's trajectory satisfies every NLP row (so the OCP must not cost more)."""
+        return self.law_violation.relative <= FEASIBLE_RTOL
+
+    @property
+    def energy_ocp(self) -> float:
+        """The best OCP objective (the NLP's quadrature of the index)."""
+        return self.best.objective
+
+    @property
+    def spread_pct(self) -> float:
+        """(max − min)/min of the successful starts' objectives [%] (0 for one start)."""
+        vals = [s.solution.objective for s in self.starts if s.solution.success]
+        if len(vals) < 2:
+            return 0.0
+        return 100.0 * (max(vals) - min(vals)) / min(vals)
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON of ``spraybench ocp transfer``."""
+        b = self.best
+        pos_ocp, rate_ocp = final_error(self.problem, self.ocp)
+        pos_law, rate_law = final_error(self.problem, self.law)
+        out: dict[str, Any] = {
+            "status": "success" if b.success else b.status,
+            "solver_status": b.status,
+            "objective": self.config.objective,
+            "energy_ocp": self.energy_ocp,
+            "energy_law": self.energy_law,
+            "energy_law_nlp": self.energy_law_nlp,
+            "energy_ratio_ocp_over_law": self.energy_ocp / self.energy_law,
+            "energy_ocp_dense": self.ocp.energy(self.config.objective, self._motor_weight()),
+            "law_feasible": self.law_feasible,
+            "law_violation": self.law_violation.as_dict(),
+            "iterations": b.iterations,
+            "wall_s": b.wall_s,
+            "build_s": sum(s.solution.build_s for s in self.starts),
+            "solver": b.solver,
+            "transcription": b.transcription,
+            "dynamics": self.config.dynamics,
+            "hold": self.config.hold,
+            "horizon_s": self.problem.horizon,
+            "N": self.problem.intervals,
+            "start": b.start,
+            "max_violation": b.max_violation.as_dict(),
+            "max_violation_model": largest(self.ocp_model_violations).as_dict(),
+            "peak_torque_ocp_Nm": self.ocp.peak_torque(),
+            "peak_torque_law_Nm": self.law.peak_torque(),
+            "torque_limits_Nm": (None if self.problem.torque_limits is None
+                                 else self.problem.torque_limits),
+            "final_error_ocp": {"position_rad": pos_ocp, "rate_rad_s": rate_ocp},
+            "final_error_law": {"position_rad": pos_law, "rate_rad_s": rate_law},
+            "reference": self.problem.reference.name if self.problem.reference else None,
+        }
+        if b.solver == "fatrop":
+            out["fatrop_structure"] = structure_summary(b, self.problem.intervals)
+        if len(self.starts) > 1:
+            out["starts"] = [{"start": s.start, "status": "success" if s.solution.success
+                              else s.solution.status, "objective": s.solution.objective,
+                              "iterations": s.solution.iterations, "wall_s": s.solution.wall_s}
+                             for s in self.starts]
+            out["spread_pct"] = self.spread_pct
+        return out
+
+    def _motor_weight(self) -> np.ndarray | None:
+        m = self.problem.motor
+        return None if m is None else m.copper_weight
+
+
+def structure_summary(sol: OCPSolution, intervals: int) -> dict[str, Any]:
+    """Fatrop's detected structure and whether it is the transcription's stage structure."""
+    st = dict(sol.stats.get("extras", {})).get("structure", {})
+    nx = st.get("nx") or []
+    detected = st.get("N")
+    return {"N": detected, "nx_first": nx[0] if nx else None,
+            "nu_first": (st.get("nu") or [None])[0], "detected": detected == intervals}
+
+
+def build_transfer_nlp(problem: OCPProblem, options: TranscriptionOptions,
+                       law_guess: Guess, law_cost: float) -> TranscribedOCP:
+    """Transcribe the transfer with scales taken from the law's trajectory and cost."""
+    model = build_stage_model(problem)
+    scaling = Scaling.from_guess(model, law_guess.check(model), law_cost)
+    return transcribe(model, options, scaling)
+
+
+def solve_transfer(robot: Robot, reference: JointTrajectory | None = None,
+                   config: TransferConfig | None = None, *, solver: str = "ipopt",
+                   solver_options: SolverOptions | None = None,
+                   starts: Sequence[str] | None = None, seed: int = RANDOM_SEED,
+                   n_random: int = RANDOM_STARTS, check_invariant: bool = True
+                   ) -> TransferResult:
+    """Solve the transfer OCP and compare it with the law on the same index.
+
+    Args:
+        robot: the robot.
+        reference: the joint reference (default :func:`default_reference`).
+        config: the transfer settings.
+        solver: ``"ipopt"`` or ``"fatrop"``.
+        solver_options: common solver settings.
+        starts: initial guesses (default: ``("law",)`` for ∫uᵀu, :data:`TAU_STARTS` otherwise).
+        seed: seed of the random starts.
+        n_random: number of random starts.
+        check_invariant: raise if the optimum costs more than the law while the law is feasible.
+
+    Returns:
+        The :class:`TransferResult`.
+
+    Raises:
+        SolveFailed: no start succeeded (the first failure's solution attached).
+        InvariantViolated: the OCP's optimum is above the law's cost with the law feasible.
+        InputError: contradictory problem data (before any solve).
+    """
+    cfg = config or TransferConfig()
+    ref = reference or default_reference()
+    problem = transfer_problem(robot, ref, cfg)
+    kinds = tuple(starts) if starts else (("law",) if cfg.objective == "u" else TAU_STARTS)
+    motions = start_motions(problem, kinds, seed=seed, n_random=n_random)
+    law = law_motion(problem)
+    law_traj = motion_trajectory(problem, law, "law")
+    motor_w = None if problem.motor is None else problem.motor.copper_weight
+    energy_law = law_traj.energy(cfg.objective, motor_w)
+    law_guess = guess_from_motion(problem, "law", law)
+    nlp = build_transfer_nlp(problem, cfg.transcription_options(), law_guess, energy_law)
+    energy_law_nlp, g_law = nlp.evaluate(law_guess)
+    law_violation = nlp.violations(g_law)[0]
+    opts = solver_options or SolverOptions()
+    results: list[StartResult] = []
+    for name, motion in motions.items():
+        guess = law_guess if name == "law" else guess_from_motion(problem, name, motion)
+        try:
+            sol = solve(nlp, guess, solver, opts)
+            results.append(StartResult(name, sol))
+        except SolveFailed as e:
+            if not isinstance(e.result, OCPSolution):
+                raise
+            results.append(StartResult(name, e.result, str(e)))
+    ok = [r for r in results if r.solution.success]
+    if not ok:
+        first = results[0]
+        raise SolveFailed(first.error or f"transfer: no start succeeded ({first.solution.status})",
+                          result=first.solution)
+    best = min(ok, key=lambda r: r.solution.objective).solution
+    result = TransferResult(
+        config=cfg, problem=problem, nlp=nlp, law=law_traj, law_guess=law_guess,
+        energy_law=energy_law, energy_law_nlp=energy_law_nlp, law_violation=law_violation,
+        starts=tuple(results), best=best, ocp=reconstruct(problem, best.x, best.w, "ocp"),
+        ocp_model_violations={})
+    result = replace(result, ocp_model_violations=model_violations(problem, result.ocp))
+    if check_invariant:
+        check_not_above_law(result, opts.tol)
+    return result
+
+
+def check_not_above_law(result: TransferResult, tol: float) -> None:
+    """Raise if the OCP's optimum costs more than the law while the law is a feasible point.
+
+    Raises:
+        InvariantViolated: with both costs and the law's largest violation.
+    """
+    if not result.law_feasible:
+        return
+    slack = INVARIANT_RTOL_PER_TOL * tol * abs(result.energy_law_nlp)
+    if result.energy_ocp > result.energy_law_nlp + slack:
+        raise InvariantViolated(
+            f"OCP '{result.problem.name}': optimum {result.energy_ocp:.12g} is above the law's "
+            f"{result.energy_law_nlp:.12g} on the same NLP although the law is feasible "
+            f"(largest violation {result.law_violation.relative:.2g}); this is a bug in the "
+            "transcription or the solver setup")
+
+
+
+__all__ = ["DEFAULT_HORIZON_S", "DEFAULT_INTERVALS", "TAU_STARTS", "TRANSFER_RATE_LIMIT",
+           "SimulatedLaw", "StartResult", "TransferConfig", "TransferResult",
+           "binding_torque_limits", "build_transfer_nlp", "check_not_above_law",
+           "default_reference", "law_motion", "motion_trajectory", "simulate_law",
+           "solve_transfer", "start_motions", "structure_summary", "transfer_problem"]

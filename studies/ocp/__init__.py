@@ -1,0 +1,1 @@
+"""OCP studies: the terminal transfer and NMPC, the painting OCPs."""

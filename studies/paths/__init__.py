@@ -1,0 +1,1 @@
+"""Path studies: arc lengths, singularity margins, teach-in deviations."""

@@ -1,0 +1,1 @@
+"""The report: running every study, the index and the seed-vs-ours table."""

@@ -1,0 +1,1 @@
+"""Robot-model studies: checks against Lagrange and Pinocchio, operation counts."""
