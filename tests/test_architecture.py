@@ -146,3 +146,34 @@ def test_the_wheel_installs_only_the_spraybench_namespace(tmp_path: Path) -> Non
                for p in (ROOT / top).rglob("*.py")}
     assert sources <= set(names), sorted(sources - set(names))[:5]
     assert not any(n.startswith("spraybench/__init__") for n in names)
+
+
+#: The sizes the house keeps (docs/architecture.md): a module holds one idea.
+MAX_MODULE_LINES = 450
+MAX_FUNCTION_LINES = 80
+MAX_MODULES_PER_FOLDER = 10
+
+
+def test_modules_and_functions_stay_small() -> None:
+    long_modules, long_functions = [], []
+    for name, path in _sources().items():
+        text = path.read_text()
+        n = text.count("\n")
+        if n > MAX_MODULE_LINES:
+            long_modules.append(f"{name}: {n} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = (node.end_lineno or node.lineno) - node.lineno + 1
+                if length > MAX_FUNCTION_LINES:
+                    long_functions.append(f"{name}.{node.name}: {length} lines")
+    assert not long_modules and not long_functions, "\n".join(long_modules + long_functions)
+
+
+def test_package_folders_stay_small() -> None:
+    crowded = []
+    for top in TOPS:
+        for folder in [ROOT / top, *(p.parent for p in (ROOT / top).rglob("*/__init__.py"))]:
+            modules = [p for p in folder.glob("*.py") if p.name != "__init__.py"]
+            if len(modules) > MAX_MODULES_PER_FOLDER:
+                crowded.append(f"{folder.relative_to(ROOT)}: {len(modules)} modules")
+    assert not crowded, "\n".join(crowded)
