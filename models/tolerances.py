@@ -10,3 +10,9 @@ from __future__ import annotations
 #: |‖v‖ − 1| accepted for a unit vector computed in double precision (a path's frame, a
 #: plate's normal) [-]: round-off, not a user's rounding.
 UNIT_VECTOR_TOL = 1e-9
+
+# ---------------------------------------------------------------- added by the limits change
+#: Slack of the limit checks of a given state (a boundary state of an OCP), relative to the
+#: limit (or to the joint range) [-]: a state exactly on a limit is inside, round-off above it
+#: too.
+LIMIT_SLACK = 1e-12

@@ -25,13 +25,8 @@ from spraybench.ocp.paint.phases import (
     segment_entry_nodes,
     segment_exit_nodes,
 )
-from spraybench.ocp.paint.solve import (
-    PaintConfig,
-    PaintResult,
-    node_times,
-    paint_problem,
-    solve_paint,
-)
+from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
+from spraybench.ocp.paint.solve import PaintResult, node_times, solve_paint
 from spraybench.studies.cli import main
 
 #: A coarse grid keeps the solves short (N ≈ 33 on the line).
@@ -212,7 +207,8 @@ def test_on_path_ocp_never_costs_more_than_the_feasible_reference_spline(robot) 
     feasible point of the NLP imposed at the nodes (on the path at every node, at speed at the
     ends); the optimum can only cost less. Checked with the transcription's own evaluation."""
     from spraybench.ocp.nlp.transcription import TranscriptionOptions
-    from spraybench.ocp.paint.solve import build_paint_nlp, clamped_spline_guess, reference_windows
+    from spraybench.ocp.paint.guess import clamped_spline_guess, reference_windows
+    from spraybench.ocp.paint.solve import build_paint_nlp
 
     cfg = PaintConfig(phases=COARSE, from_rest=False,
                       transcription=TranscriptionOptions(path_inside=False))
@@ -282,7 +278,7 @@ def test_cli_bad_input_gets_one_line(capsys: pytest.CaptureFixture[str], argv: l
 def test_painting_energy_of_a_raster_leaves_out_the_turnarounds(robot) -> None:
     """Over the three passes of the plate the effort is the whole effort minus the time
     between the windows, never more (a trapezoid across the gaps would count them)."""
-    from spraybench.ocp.paint.solve import motion_energies, reference_motion
+    from spraybench.ocp.paint.compare import motion_energies, reference_motion
 
     problem, ref = paint_problem("teach-plate", robot)
     motion = reference_motion(problem, ref)

@@ -80,25 +80,12 @@ import numpy as np
 from scipy import special
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.validate import cone_half_angle, positive
 
 #: Default cone half-angle: the seed's 30 cm spray width at the robot file's 0.20 m standoff.
 SEED_HALF_ANGLE = math.atan2(0.15, 0.20)
-
-
-def _check_positive(name: str, value: float, hint: str) -> None:
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0.0:
-        raise InputError(f"spray gun {name}", f"must be a finite number > 0, got {value!r}; {hint}")
-
-
-def _check_half_angle(name: str, value: float) -> None:
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and 0.0 < value < math.pi / 2
-    if not ok:
-        shown = f"{math.degrees(value):.6g}°" if isinstance(value, (int, float)) else repr(value)
-        raise InputError(
-            f"spray gun {name}",
-            f"must lie strictly between 0° and 90°, got {shown}; "
-            "typical air guns have 15°–45° (the seed's 30 cm width at 0.2 m is 36.9°)",
-        )
+#: How to fix a half-angle out of range.
+HALF_ANGLE_HINT = "typical air guns have 15°–45° (the seed's 30 cm width at 0.2 m is 36.9°)"
 
 
 @dataclass(frozen=True)
@@ -130,17 +117,18 @@ class SprayGun:
     half_angle_minor: float | None = None
 
     def __post_init__(self) -> None:
-        _check_positive("beta", self.beta,
-                        "β = 1 is a uniform disc, 1.5 a parabolic cross profile")
-        _check_half_angle("half_angle", self.half_angle)
-        _check_positive("standoff", self.standoff, "air guns work at 0.15–0.30 m")
-        _check_positive("flow_rate", self.flow_rate,
-                        "give the solids volume flow in m^3/s, e.g. 2e-6")
+        positive(self.beta, "spray gun beta",
+                 hint="β = 1 is a uniform disc, 1.5 a parabolic cross profile")
+        cone_half_angle(self.half_angle, "spray gun half_angle", hint=HALF_ANGLE_HINT)
+        positive(self.standoff, "spray gun standoff", hint="air guns work at 0.15–0.30 m")
+        positive(self.flow_rate, "spray gun flow_rate",
+                 hint="give the solids volume flow in m^3/s, e.g. 2e-6")
         if self.beta_minor is not None:
-            _check_positive("beta_minor", self.beta_minor,
-                            "or leave it None for a circular pattern")
+            positive(self.beta_minor, "spray gun beta_minor",
+                     hint="or leave it None for a circular pattern")
         if self.half_angle_minor is not None:
-            _check_half_angle("half_angle_minor", self.half_angle_minor)
+            cone_half_angle(self.half_angle_minor, "spray gun half_angle_minor",
+                            hint=HALF_ANGLE_HINT)
             if self.half_angle_minor > self.half_angle:
                 raise InputError(
                     "spray gun half_angle_minor",
@@ -270,7 +258,7 @@ def pass_profile(gun: SprayGun, x: np.ndarray, speed: float) -> np.ndarray:
     Returns:
         Thickness [m], zero for ``|x| >= R1``.
     """
-    _check_positive("pass speed", speed, "give the gun speed in m/s")
+    positive(speed, "spray gun pass speed", hint="give the gun speed in m/s")
     z = np.asarray(x, dtype=float) / gun.radius
     inside = np.abs(z) < 1.0
     core = np.where(inside, 1.0 - z * z, 1.0)

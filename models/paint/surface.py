@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.validate import positive, unit_vector
 
 Vec3 = tuple[float, float, float]
 
@@ -101,23 +102,6 @@ class SurfaceSamples:
         return float(math.sqrt(max(float(self.weights.mean()), 1e-300)))
 
 
-def _unit(name: str, v: Vec3) -> np.ndarray:
-    arr = np.asarray(v, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"plate {name}", f"must be 3 finite numbers, got {v!r}")
-    if abs(float(np.linalg.norm(arr)) - 1.0) > 1e-9:
-        raise InputError(f"plate {name}", f"must be a unit vector, |{name}| = "
-                         f"{np.linalg.norm(arr):.9g}")
-    return arr
-
-
-def _positive(name: str, value: float, *, allow_zero: bool = False) -> None:
-    ok = math.isfinite(value) and (value >= 0.0 if allow_zero else value > 0.0)
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise InputError(f"plate {name}", f"must be a finite number {bound} [m], got {value!r}")
-
-
 @dataclass(frozen=True)
 class RectangularPlate:
     """A flat rectangular part sampled on a cell-centred grid, with a margin around it.
@@ -148,18 +132,18 @@ class RectangularPlate:
     edge_band: float = 0.05
 
     def __post_init__(self) -> None:
-        eu = _unit("edge_u", self.edge_u)
-        ev = _unit("edge_v", self.edge_v)
+        eu = unit_vector(self.edge_u, "plate edge_u")
+        ev = unit_vector(self.edge_v, "plate edge_v")
         if abs(float(eu @ ev)) > 1e-9:
             raise InputError("plate edge_v", f"must be ⊥ edge_u (edge_u·edge_v = {eu @ ev:.3g})")
         o = np.asarray(self.origin, dtype=float)
         if o.shape != (3,) or not np.all(np.isfinite(o)):
             raise InputError("plate origin", f"must be 3 finite numbers, got {self.origin!r}")
-        _positive("size_u", self.size_u)
-        _positive("size_v", self.size_v)
-        _positive("resolution", self.resolution)
-        _positive("margin", self.margin, allow_zero=True)
-        _positive("edge_band", self.edge_band, allow_zero=True)
+        positive(self.size_u, "plate size_u", unit="m")
+        positive(self.size_v, "plate size_v", unit="m")
+        positive(self.resolution, "plate resolution", unit="m")
+        positive(self.margin, "plate margin", unit="m", allow_zero=True)
+        positive(self.edge_band, "plate edge_band", unit="m", allow_zero=True)
         if 2.0 * self.edge_band >= min(self.size_u, self.size_v):
             raise InputError("plate edge_band", f"{self.edge_band} m leaves no interior on a "
                              f"{self.size_u} × {self.size_v} m plate; make it smaller")

@@ -58,6 +58,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import InputError
+from spraybench.models.validate import unit_vector
 
 #: Panels of the composite Gauss–Legendre arc-length rule (the error estimate uses half).
 GL_PANELS = 64
@@ -77,16 +78,6 @@ FRAME_TOL = 1e-9
 def _as_batch(x: np.ndarray | float) -> np.ndarray:
     """A 1-D float array from a scalar or an array."""
     return np.atleast_1d(np.asarray(x, dtype=float)).ravel()
-
-
-def _unit(v: Sequence[float], what: str, tol: float = FRAME_TOL) -> np.ndarray:
-    a = np.asarray(v, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise InputError(what, f"must be 3 finite numbers, got {v!r}")
-    nrm = float(np.linalg.norm(a))
-    if abs(nrm - 1.0) > tol:
-        raise InputError(what, f"must be a unit vector (|v| = {nrm:.9g}); normalise it")
-    return a
 
 
 def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -403,8 +394,8 @@ class FixedHand(HandFrameRule):
     normal: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        t = _unit(self.tangent, "FixedHand.tangent")
-        n = _unit(self.normal, "FixedHand.normal")
+        t = unit_vector(self.tangent, "FixedHand.tangent", FRAME_TOL)
+        n = unit_vector(self.normal, "FixedHand.normal", FRAME_TOL)
         if abs(float(t @ n)) > FRAME_TOL:
             raise InputError("FixedHand", f"tangent and normal must be orthogonal "
                                           f"(t·n = {float(t @ n):.3g})")
@@ -590,7 +581,7 @@ class PolylinePath(PaintPath):
             raise InputError(f"polyline {name!r}", f"vertices {k} and {k + 1} coincide")
         self.name = name
         self.vertices = v
-        self.normal = _unit(normal, f"polyline {name!r} normal")
+        self.normal = unit_vector(normal, f"polyline {name!r} normal", FRAME_TOL)
         dirs = seg / lengths[:, None]
         if tangent is None:
             off = np.abs(dirs @ self.normal)
@@ -600,7 +591,7 @@ class PolylinePath(PaintPath):
                                  "axis; give a constant tangent instead")
             self.tangent: np.ndarray | None = None
         else:
-            t = _unit(tangent, f"polyline {name!r} tangent")
+            t = unit_vector(tangent, f"polyline {name!r} tangent", FRAME_TOL)
             if abs(float(t @ self.normal)) > FRAME_TOL:
                 raise InputError(f"polyline {name!r}", "tangent must be orthogonal to normal")
             self.tangent = t

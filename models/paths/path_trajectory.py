@@ -52,6 +52,7 @@ from spraybench.models.paths.curves import CurvePath, PaintPath
 from spraybench.models.robot.ik import REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
+from spraybench.models.validate import positive
 
 #: Default IK branch: arm facing the target (q1 = atan2(Py, Px)), elbow up, sin q5 > 0.
 DEFAULT_BRANCH = Branch(shoulder=0, elbow=-1, wrist=1)
@@ -73,49 +74,46 @@ REFINE_POINTS = 33
 REFINE_PASSES = 3
 
 
-def _check_positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise InputError(name, f"must be a finite number > 0, got {value!r}")
+@dataclass(frozen=True, kw_only=True)
+class IKOptions:
+    """The inverse-kinematics settings of a joint motion along poses (keyword-only).
 
-
-@dataclass(frozen=True)
-class PathTrajectoryOptions:
-    """Options of :func:`path_trajectory`.
+    Shared by :class:`PathTrajectoryOptions` and
+    :class:`models.paths.teach.TeachOptions`: the branch, the tool's geometry and the
+    singularity tolerances.
 
     Attributes:
-        speed: constant speed ``S`` of the spray spot along the path [m/s].
-        dt: sample interval [s] (the last sample is at the end of the path).
-        branch: IK branch kept along the whole path.
+        branch: IK branch kept along the whole motion.
         standoff: nozzle-to-surface distance [m]; ``None``: the robot file's.
         tool_length: wrist-to-nozzle distance [m]; ``None``: the robot file's.
         sin_q5_tol: ``|sin q5|`` below this raises :class:`WristSingularity`.
-        sin_q3_tol: ``|sin q3|`` below this raises :class:`UnreachablePose` (elbow boundary).
+        sin_q3_tol: ``|sin q3|`` below this raises :class:`UnreachablePose` (elbow stretched
+            or folded).
         axis_tol: wrist point closer than this to the base axis raises
             :class:`ShoulderSingularity` [m].
-        jump_tol: largest accepted step disagreement (see the module docstring) [rad].
     """
 
-    speed: float = DEFAULT_SPEED
-    dt: float = DEFAULT_DT
     branch: Branch = DEFAULT_BRANCH
     standoff: float | None = None
     tool_length: float | None = None
     sin_q5_tol: float = DEFAULT_SIN_Q5_TOL
     sin_q3_tol: float = DEFAULT_SIN_Q3_TOL
     axis_tol: float = DEFAULT_AXIS_TOL_M
-    jump_tol: float = DEFAULT_JUMP_TOL
 
     def __post_init__(self) -> None:
-        _check_positive("speed", self.speed)
-        _check_positive("dt", self.dt)
-        for name in ("sin_q5_tol", "sin_q3_tol", "axis_tol", "jump_tol"):
-            _check_positive(name, getattr(self, name))
+        for name in ("sin_q5_tol", "sin_q3_tol", "axis_tol"):
+            positive(getattr(self, name), name)
         for name in ("standoff", "tool_length"):
             v = getattr(self, name)
-            if v is not None and not (math.isfinite(v) and v >= 0):
-                raise InputError(name, f"must be a finite number >= 0, got {v!r}")
+            if v is not None:
+                positive(v, name, allow_zero=True)
         if not isinstance(self.branch, Branch):
             raise InputError("branch", f"must be a Branch, got {self.branch!r}")
+
+    @property
+    def tolerances(self) -> tuple[float, float, float]:
+        """``(sin_q5_tol, sin_q3_tol, axis_tol)``, in the order of the branch checks."""
+        return self.sin_q5_tol, self.sin_q3_tol, self.axis_tol
 
     def lever(self, robot: Robot) -> float:
         """Surface point to wrist point distance ``standoff + tool length`` [m]."""
@@ -128,6 +126,29 @@ class PathTrajectoryOptions:
     def tool_length_for(self, robot: Robot) -> float:
         """The tool length in use [m]."""
         return robot.params.tool.length if self.tool_length is None else float(self.tool_length)
+
+
+@dataclass(frozen=True)
+class PathTrajectoryOptions(IKOptions):
+    """Options of :func:`path_trajectory`.
+
+    The IK settings are those of :class:`IKOptions` (keywords); besides them:
+
+    Attributes:
+        speed: constant speed ``S`` of the spray spot along the path [m/s].
+        dt: sample interval [s] (the last sample is at the end of the path).
+        jump_tol: largest accepted step disagreement (see the module docstring) [rad].
+    """
+
+    speed: float = DEFAULT_SPEED
+    dt: float = DEFAULT_DT
+    jump_tol: float = DEFAULT_JUMP_TOL
+
+    def __post_init__(self) -> None:
+        positive(self.speed, "speed")
+        positive(self.dt, "dt")
+        super().__post_init__()
+        positive(self.jump_tol, "jump_tol")
 
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
@@ -350,7 +371,7 @@ def path_trajectory(robot: Robot, path: PaintPath,
     kin = path.kinematics(s, lever)
     T6 = poses(kin.wrist, kin.t, kin.b, kin.n)
     chk = check_branch(robot, T6, opt.branch)
-    tols = (opt.sin_q5_tol, opt.sin_q3_tol, opt.axis_tol)
+    tols = opt.tolerances
 
     def fails_at(ss: np.ndarray) -> np.ndarray:
         k = path.kinematics(ss, lever)

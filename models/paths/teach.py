@@ -39,7 +39,6 @@ evaluated exactly from the interpolant) with :meth:`TaughtTrajectory.sampled` gi
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -53,11 +52,8 @@ from spraybench.models.paths.joint_splines import (
 )
 from spraybench.models.paths.knots import KnotSet, knot_times, orthonormalise
 from spraybench.models.paths.path_trajectory import (
-    DEFAULT_AXIS_TOL_M,
-    DEFAULT_BRANCH,
     DEFAULT_DT,
-    DEFAULT_SIN_Q3_TOL,
-    DEFAULT_SIN_Q5_TOL,
+    IKOptions,
     check_branch,
     fit_limits,
     poses,
@@ -67,6 +63,7 @@ from spraybench.models.paths.path_trajectory import (
 from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
+from spraybench.models.validate import positive
 
 Scheme = Literal["overlapped", "spline"]
 #: Interpolation schemes by name (the first is the default).
@@ -76,23 +73,18 @@ DEFAULT_CHORD_CHECKS = 16
 
 
 @dataclass(frozen=True)
-class TeachOptions:
+class TeachOptions(IKOptions):
     """Options of :func:`teach_trajectory`.
 
-    Give exactly one of ``speed`` and ``total_time``.
+    Give exactly one of ``speed`` and ``total_time``. The IK settings (branch for every knot,
+    tool geometry, singularity tolerances at a knot, along a chord or along the result) are
+    those of :class:`models.paths.path_trajectory.IKOptions` (keywords); besides them:
 
     Attributes:
         speed: average speed ``S`` over the chord length [m/s] (5.16).
         total_time: task time ``T`` [s] (5.15).
         dt: sample interval of :meth:`TaughtTrajectory.sampled` [s].
         scheme: ``"overlapped"`` (default) or ``"spline"``.
-        branch: IK branch for every knot.
-        standoff: nozzle-to-surface distance [m]; ``None``: the robot file's.
-        tool_length: wrist-to-nozzle distance [m]; ``None``: the robot file's.
-        sin_q5_tol: ``|sin q5|`` below this at a knot, along a chord or along the result
-            raises.
-        sin_q3_tol: ``|sin q3|`` below this raises (elbow stretched or folded).
-        axis_tol: minimum wrist-point distance from the base axis [m].
         chord_checks: sub-intervals per knot interval checked along the chord (>= 1).
     """
 
@@ -100,43 +92,22 @@ class TeachOptions:
     total_time: float | None = None
     dt: float = DEFAULT_DT
     scheme: Scheme = "overlapped"
-    branch: Branch = DEFAULT_BRANCH
-    standoff: float | None = None
-    tool_length: float | None = None
-    sin_q5_tol: float = DEFAULT_SIN_Q5_TOL
-    sin_q3_tol: float = DEFAULT_SIN_Q3_TOL
-    axis_tol: float = DEFAULT_AXIS_TOL_M
     chord_checks: int = DEFAULT_CHORD_CHECKS
 
     def __post_init__(self) -> None:
         if (self.speed is None) == (self.total_time is None):
             raise InputError("teach-in timing", "give exactly one of speed and total time")
-        for name in ("speed", "total_time", "dt", "sin_q5_tol", "sin_q3_tol", "axis_tol"):
+        for name in ("speed", "total_time", "dt"):
             v = getattr(self, name)
-            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v)
-                                      and v > 0):
-                raise InputError(name, f"must be a finite number > 0, got {v!r}")
-        for name in ("standoff", "tool_length"):
-            v = getattr(self, name)
-            if v is not None and not (math.isfinite(v) and v >= 0):
-                raise InputError(name, f"must be a finite number >= 0, got {v!r}")
+            if v is not None:
+                positive(v, name)
+        super().__post_init__()
         if self.scheme not in SCHEMES:
             raise InputError("scheme", f"must be one of {', '.join(SCHEMES)}, got "
                                        f"{self.scheme!r}")
         if not isinstance(self.chord_checks, int) or self.chord_checks < 1:
             raise InputError("chord_checks", f"must be an integer >= 1, got "
                                              f"{self.chord_checks!r}")
-        if not isinstance(self.branch, Branch):
-            raise InputError("branch", f"must be a Branch, got {self.branch!r}")
-
-    def standoff_for(self, robot: Robot) -> float:
-        """The standoff in use [m]."""
-        return robot.params.tool.standoff if self.standoff is None else float(self.standoff)
-
-    def lever(self, robot: Robot) -> float:
-        """Surface point to wrist point distance ``standoff + tool length`` [m]."""
-        tl = robot.params.tool.length if self.tool_length is None else float(self.tool_length)
-        return self.standoff_for(robot) + tl
 
 
 def _knot_problem(robot: Robot, knots: KnotSet, k: int, T: np.ndarray, branch: Branch,
@@ -202,7 +173,7 @@ def knot_joint_angles(robot: Robot, knots: KnotSet, options: TeachOptions) -> np
             leaves the workspace or meets a singularity (names the two rows).
     """
     lever = options.lever(robot)
-    tols = (options.sin_q5_tol, options.sin_q3_tol, options.axis_tol)
+    tols = options.tolerances
     br = options.branch
     b = np.cross(knots.normals, knots.tangents)
     T_knots = poses(knots.points - lever * knots.normals, knots.tangents, b, knots.normals)

@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.validate import positive
 
 
 def error_model_matrices() -> tuple[np.ndarray, np.ndarray]:
@@ -240,16 +241,6 @@ def _open_loop_function() -> ca.Function:
                        ["t", "x0", "T", "rho"], ["u", "x"])
 
 
-def _check_positive(value: float, where: str, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as e:
-        raise InputError(where, f"{what} must be a number, got {value!r}") from e
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(where, f"{what} must be a finite number > 0, got {v}")
-    return v
-
-
 @dataclass(frozen=True)
 class MinEnergyLaw:
     """The minimum-energy terminal law u = kp·e + kd·ė for one horizon T (receding horizon).
@@ -279,8 +270,8 @@ class MinEnergyLaw:
     omega_n: float = field(init=False)
 
     def __post_init__(self) -> None:
-        T = _check_positive(self.horizon, "MinEnergyLaw.horizon", "the horizon T [s]")
-        rho = _check_positive(self.rho, "MinEnergyLaw.rho", "the control weight rho")
+        T = positive(self.horizon, "MinEnergyLaw.horizon", unit="s")
+        rho = positive(self.rho, "MinEnergyLaw.rho")
         object.__setattr__(self, "horizon", T)
         object.__setattr__(self, "rho", rho)
         kp, kd, zeta, omega_n = (float(v) for v in _law_function()(T, rho))

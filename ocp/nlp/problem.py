@@ -24,13 +24,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import Literal
 
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointTrajectory
+from spraybench.models.validate import joint_vector
 
 Objective = Literal["u", "tau", "electrical"]
 DynamicsForm = Literal["inverse", "forward"]
@@ -41,28 +44,15 @@ FORMS: tuple[str, ...] = ("inverse", "forward")
 HOLDS: tuple[str, ...] = ("zoh", "foh")
 N_JOINTS = 6
 
-#: Slack on the limit checks of boundary states, relative to the limit: a state exactly on a
-#: limit is allowed, round-off above it too.
-LIMIT_SLACK = 1e-12
+def holding_torque(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """The torque that holds the arm at rest at q against gravity and the paint thrust [N m].
 
-
-def _vector(where: str, value: object, n: int = N_JOINTS, *, positive: bool = False
-            ) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as e:
-        raise InputError(where, f"must be {n} numbers, got {value!r}") from e
-    if arr.size == 1 and n > 1:
-        arr = np.full(n, float(arr[0]))
-    if arr.size != n:
-        raise InputError(where, f"must have {n} entries (one per joint), got {arr.size}")
-    if positive:
-        if np.any(np.isnan(arr)) or np.any(arr <= 0.0):
-            raise InputError(where, f"every entry must be > 0 (inf for 'no limit'), got "
-                             f"{np.round(arr, 6).tolist()}")
-    elif not np.all(np.isfinite(arr)):
-        raise InputError(where, f"every entry must be finite, got {arr.tolist()}")
-    return arr
+    Args:
+        robot: the robot (its tool's thrust loads the gun at the nozzle).
+        q: joint positions (6,) [rad].
+    """
+    z = np.zeros(N_JOINTS)
+    return np.asarray(robot.rnea(q, z, z, np.array([0.0, 0.0, -robot.params.tool.thrust])))
 
 
 @dataclass(frozen=True)
@@ -78,8 +68,8 @@ class JointState:
     qd: np.ndarray
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "q", _vector("JointState.q", self.q))
-        object.__setattr__(self, "qd", _vector("JointState.qd", self.qd))
+        object.__setattr__(self, "q", joint_vector(self.q, "JointState.q"))
+        object.__setattr__(self, "qd", joint_vector(self.qd, "JointState.qd"))
 
     @property
     def at_rest(self) -> bool:
@@ -111,7 +101,7 @@ class MotorModel:
 
     def __post_init__(self) -> None:
         for name in ("gear_ratio", "torque_constant", "resistance"):
-            arr = _vector(f"MotorModel.{name}", getattr(self, name), positive=True)
+            arr = joint_vector(getattr(self, name), f"MotorModel.{name}", positive=True)
             if not np.all(np.isfinite(arr)):
                 raise InputError(f"MotorModel.{name}", "must be finite")
             object.__setattr__(self, name, arr)
@@ -187,11 +177,11 @@ class OCPProblem:
             raise InputError(f"{where}: motor", "the 'electrical' objective needs a MotorModel "
                              "(gear ratios, torque constants, resistances)")
         if self.torque_limits is not None:
-            object.__setattr__(self, "torque_limits", _vector(
-                f"{where}: torque_limits [N m]", self.torque_limits, positive=True))
+            object.__setattr__(self, "torque_limits", joint_vector(
+                self.torque_limits, f"{where}: torque_limits [N m]", positive=True))
         if self.rate_limits is not None:
-            object.__setattr__(self, "rate_limits", _vector(
-                f"{where}: rate_limits [rad/s]", self.rate_limits, positive=True))
+            object.__setattr__(self, "rate_limits", joint_vector(
+                self.rate_limits, f"{where}: rate_limits [rad/s]", positive=True))
         if not math.isfinite(self.reference_t0):
             raise InputError(f"{where}: reference_t0", "must be finite")
         if self.reference is not None:
@@ -208,36 +198,16 @@ class OCPProblem:
 
     # ------------------------------------------------------------------ checks
     def _check_boundary(self, which: str, state: JointState) -> None:
-        where = f"OCP '{self.name}': {which} state"
-        if self.joint_limits:
-            lim = self.robot.params.limits
-            span = lim[:, 1] - lim[:, 0]
-            for i in range(N_JOINTS):
-                lo, hi = lim[i]
-                if not (lo - LIMIT_SLACK * span[i] <= state.q[i] <= hi + LIMIT_SLACK * span[i]):
-                    raise InputError(
-                        where, f"q{i + 1} = {math.degrees(state.q[i]):.6g} deg lies outside the "
-                        f"joint limits [{math.degrees(lo):.6g}, {math.degrees(hi):.6g}] deg of "
-                        f"robot '{self.robot.name}'; move the {which} state or widen the limits")
-        if self.rate_limits is not None:
-            for i in range(N_JOINTS):
-                if abs(state.qd[i]) > self.rate_limits[i] * (1 + LIMIT_SLACK):
-                    raise InputError(
-                        where, f"|qd{i + 1}| = {abs(state.qd[i]):.6g} rad/s exceeds the rate "
-                        f"limit {self.rate_limits[i]:.6g} rad/s; raise the limit or change the "
-                        f"{which} state")
-        if self.torque_limits is not None and state.at_rest:
-            thrust = np.array([0.0, 0.0, -self.robot.params.tool.thrust])
-            hold = self.robot.rnea(state.q, np.zeros(N_JOINTS), np.zeros(N_JOINTS), thrust)
-            for i in range(N_JOINTS):
-                if abs(hold[i]) > self.torque_limits[i] * (1 + LIMIT_SLACK):
-                    raise InputError(
-                        where, f"holding the arm at rest there takes |tau{i + 1}| = "
-                        f"{abs(hold[i]):.6g} N m (gravity and paint thrust), above the torque "
-                        f"limit {self.torque_limits[i]:.6g} N m; raise the limit to at least "
-                        f"that or move the {which} state")
+        self.limits.check_state(state.q, state.qd, where=f"OCP '{self.name}': {which} state",
+                                which=which, holding_torque=partial(holding_torque, self.robot))
 
     # ------------------------------------------------------------------ helpers
+    @property
+    def limits(self) -> Limits:
+        """The limits imposed: joint (if ``joint_limits``), rate and torque limits."""
+        return Limits.from_robot(self.robot, rate=self.rate_limits, torque=self.torque_limits,
+                                 position=self.joint_limits)
+
     @property
     def step(self) -> float:
         """The interval length h = T/N [s]."""

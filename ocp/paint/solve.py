@@ -3,8 +3,9 @@
 The robot starts from rest at the scenario reference's q_d(0) (the seed's start), ramps up with
 the gun off, then paints: the spray spot on the path at the standoff, the gun axis along the
 surface normal within 1°, the roll about the gun axis free, the spot speed constant on every
-painting segment (formulation: :mod:`ocp.paint.model`; phases: :mod:`ocp.paint.phases`). The
-default index is the actuator effort ∫τᵀτ (why: :mod:`ocp.paint.model`).
+painting segment (problem: :mod:`ocp.paint.problem`; formulation: :mod:`ocp.paint.model`;
+phases: :mod:`ocp.paint.phases`). The default index is the actuator effort ∫τᵀτ (why:
+:mod:`ocp.paint.model`).
 
 Usage::
 
@@ -12,11 +13,10 @@ Usage::
     res.summary()                                # the JSON of ``spraybench ocp paint``
     t, q, on = paint_joint_history("teach-plate", robot)   # 1 ms history for the coating
 
-The warm start is the scenario's own reference (IK of the curve at constant speed, or the
-overlapped-cubic teach-in), preceded on the ramp-up by a quintic from rest onto its start
-state. The comparison is the same reference run through the computed-torque closed loop from
-rest (:mod:`ocp.control.simulate`, the scenarios study's settings); everything is measured with the
-robot's own FK on dense motions (:mod:`ocp.paint.evaluate`), never on the NLP's variables.
+The scenario's settings and problem: :mod:`ocp.paint.scenario`; the warm start from the
+reference: :mod:`ocp.paint.guess`; the comparison with the reference through the closed loop:
+:mod:`ocp.paint.compare`. The solution is measured with the robot's own FK on dense motions
+(:mod:`ocp.paint.evaluate`), never on the NLP's variables.
 
 A failed solve raises :class:`models.exceptions.SolveFailed` whose message names the largest
 violated constraint, the node, its physical time and, on a painting segment, the arc length.
@@ -31,14 +31,12 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
-from spraybench.ocp.nlp.problem import N_JOINTS, JointState
 from spraybench.ocp.nlp.scaling import Scaling
 from spraybench.ocp.nlp.solution import OCPSolution, Violation
-from spraybench.ocp.nlp.solvers import SolverOptions, solve
+from spraybench.ocp.nlp.solvers import solve
 from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions, transcribe
 from spraybench.ocp.paint.evaluate import (
     DENSE_DT_S,
@@ -49,218 +47,18 @@ from spraybench.ocp.paint.evaluate import (
     gauss_panels,
     path_measures,
 )
-from spraybench.ocp.paint.model import QDD, PaintProblem, U, build_paint_model
-from spraybench.ocp.paint.phases import Phase, PhaseOptions, path_phases, phase_starts
+from spraybench.ocp.paint.guess import reference_guess, reference_windows
+from spraybench.ocp.paint.model import U, build_paint_model
+from spraybench.ocp.paint.phases import phase_starts
+from spraybench.ocp.paint.problem import PaintProblem
+from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
 
-#: Scenarios with a painting OCP.
-PAINT_SCENARIOS: tuple[str, ...] = ("helix", "line", "parabola", "teach-plate", "teach-helix")
 #: Solvers refused for the painting NLP, with the reason (measured, CasADi 3.8.0).
 UNSUPPORTED_SOLVERS: dict[str, str] = {
     "fatrop": "(1.1.8, CasADi 3.8) stalls on the painting NLP: no progress after iteration 0, "
               "with finite constraints and Jacobian, on every scenario tried (docs/ocp.md)"}
-#: Closed loop of the comparison (the scenarios study's): T = 50 ms, 1 kHz sample and hold.
-CLOSED_LOOP_HORIZON_S = 0.05
-CLOSED_LOOP_RATE_HZ = 1000.0
 
 
-@dataclass(frozen=True)
-class PaintConfig:
-    """Settings of a painting OCP.
-
-    Attributes:
-        speed: spot speed S [m/s] (default: the scenario's, 0.5 m/s).
-        phases: interval counts and durations of the phases.
-        from_rest: start from rest at q_d(0) with a ramp-up (default); else start on the
-            reference at speed (no ramp-up: the reference is then a feasible point).
-        objective: ``"tau"`` (∫τᵀτ, default) or ``"qdd"`` (∫q̈ᵀq̈).
-        axis_tol_deg: gun-axis tolerance [deg].
-        roll: ``"free"`` or ``"path"`` (the path frame's roll, like the reference).
-        roll_tol_deg: tolerance of ``roll="path"`` [deg].
-        speed_nodes: where the spot speed is imposed, ``"ends"`` or ``"all"``.
-        entry: how a painting segment is entered, ``"state"`` (default) or ``"speed"``
-            (:class:`ocp.paint.model.PaintProblem`).
-        torque_limits: |τ| limits (6,) [N m] or ``None``.
-        rate_limits: |q̇| limits (6,) [rad/s] or ``None``.
-        transcription: transcription options (default: RK4 multiple shooting, Gauss cost,
-            the inequality rows also at the interval midpoints).
-        solver_options: common solver settings.
-    """
-
-    speed: float | None = None
-    phases: PhaseOptions = field(default_factory=PhaseOptions)
-    from_rest: bool = True
-    objective: str = "tau"
-    axis_tol_deg: float = 1.0
-    roll: str = "free"
-    roll_tol_deg: float = 1.0
-    speed_nodes: str = "ends"
-    entry: str = "state"
-    torque_limits: np.ndarray | None = None
-    rate_limits: np.ndarray | None = None
-    transcription: TranscriptionOptions = field(
-        default_factory=lambda: TranscriptionOptions(path_inside=True))
-    solver_options: SolverOptions = field(default_factory=SolverOptions)
-
-
-# ---------------------------------------------------------------------- the reference
-def reference_windows(path: PaintPath, reference: SampledTrajectory, speed: float
-                      ) -> tuple[PaintWindow, ...]:
-    """Where the reference paints: its time windows of the painting segments.
-
-    A smooth path's IK reference covers s = S·t; a teach-in covers the whole path in its
-    duration; on a raster each pass runs between the times of the teach-in knots at its
-    vertices.
-    """
-    if isinstance(path, CurvePath):
-        return (PaintWindow(0.0, reference.duration, 0.0, path.length),)
-    assert isinstance(path, PolylinePath)
-    meta = reference.meta
-    sv = path.vertex_arc_lengths
-    if "knot_times_s" in meta:
-        pts = np.asarray(meta["knots"].points)
-        times = np.asarray(meta["knot_times_s"])
-        tv = np.array([times[int(np.argmin(np.linalg.norm(pts - v, axis=1)))]
-                       for v in path.vertices])
-    else:
-        tv = sv / speed
-    return tuple(PaintWindow(float(tv[k]), float(tv[k + 1]), float(sv[k]), float(sv[k + 1]))
-                 for k in range(0, len(sv) - 1, 2))
-
-
-def _phase_reference_windows(problem: PaintProblem, windows: tuple[PaintWindow, ...]
-                             ) -> list[tuple[float, float]]:
-    """The reference's time window of every phase (a point at its start for the ramp-up)."""
-    out: list[tuple[float, float]] = []
-    k = 0
-    for p in problem.phases:
-        if p.kind == "paint":
-            out.append((windows[k].t0, windows[k].t1))
-            k += 1
-        elif p.kind == "turn":
-            out.append((windows[k - 1].t1, windows[k].t0))
-        else:
-            out.append((windows[0].t0, windows[0].t0))
-    return out
-
-
-def _quintic(x0: np.ndarray, v0: np.ndarray, a0: np.ndarray, x1: np.ndarray, v1: np.ndarray,
-             a1: np.ndarray, T: float, t: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Per-joint quintic from (x0, v0, a0) at 0 to (x1, v1, a1) at T, with two derivatives."""
-    A = np.array([[T ** 3, T ** 4, T ** 5], [3 * T ** 2, 4 * T ** 3, 5 * T ** 4],
-                  [6 * T, 12 * T ** 2, 20 * T ** 3]])
-    rhs = np.vstack([x1 - x0 - v0 * T - a0 * T ** 2 / 2, v1 - v0 - a0 * T, a1 - a0])
-    c3, c4, c5 = np.linalg.solve(A, rhs)
-    s = t[:, None]
-    q = x0 + v0 * s + a0 * s ** 2 / 2 + c3 * s ** 3 + c4 * s ** 4 + c5 * s ** 5
-    qd = v0 + a0 * s + 3 * c3 * s ** 2 + 4 * c4 * s ** 3 + 5 * c5 * s ** 4
-    qdd = a0 + 6 * c3 * s + 12 * c4 * s ** 2 + 20 * c5 * s ** 3
-    return q, qd, qdd
-
-
-def reference_guess(problem: PaintProblem, reference: SampledTrajectory,
-                    windows: tuple[PaintWindow, ...], name: str = "reference") -> Guess:
-    """The warm start from the reference: each phase mapped onto the reference's window.
-
-    Painting phases and turnarounds take the reference's motion over the same stretch (time
-    scaled if the durations differ); the ramp-up is a quintic from the initial state onto the
-    reference's start state. The jerk is the difference quotient of q̈ over each interval.
-    """
-    phases = problem.phases
-    starts = phase_starts(phases)
-    durations = problem.durations()
-    N = problem.intervals
-    x = np.zeros((N + 1, problem.nx))
-    ref_w = _phase_reference_windows(problem, windows)
-    for i, p in enumerate(phases):
-        a, b = int(starts[i]), int(starts[i + 1])
-        tl = np.linspace(0.0, durations[i], p.intervals + 1)
-        if p.kind == "ramp":
-            qr, qdr, qddr = reference.sample(np.array([ref_w[i][0]]))
-            q0 = problem.initial.q
-            z = np.zeros(N_JOINTS)
-            q, qd, qdd = _quintic(q0, problem.initial.qd, z, qr[0], qdr[0], qddr[0],
-                                  durations[i], tl)
-            u = np.full(tl.size, p.u_start)
-        else:
-            t0, t1 = ref_w[i]
-            f = (t1 - t0) / durations[i]
-            q, qd, qdd = reference.sample(t0 + f * tl)
-            qd, qdd = qd * f, qdd * f * f
-            frac = tl / durations[i]
-            if p.painting:
-                u = problem.path.u_of_s(p.s_start + frac * p.length_m)
-            else:
-                u = p.u_start + frac * (p.u_end - p.u_start)
-        x[a:b + 1, 0:6], x[a:b + 1, 6:12], x[a:b + 1, 12:18] = q, qd, qdd
-        x[a:b + 1, U] = u
-    if problem.free:
-        x[:, U + 1:] = durations[list(problem.free)]
-    if not phases[0].kind == "ramp":
-        x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
-    h = problem.interval_lengths()
-    w = np.diff(x[:, QDD:QDD + 6], axis=0) / h[:, None]
-    return Guess(name, x, w)
-
-
-def clamped_spline_guess(problem: PaintProblem, reference: SampledTrajectory,
-                         windows: tuple[PaintWindow, ...]) -> Guess:
-    """The reference as an exactly representable point of an on-path OCP (no ramp-up).
-
-    On each phase, the C2 cubic spline through the reference's node positions, clamped to the
-    reference's rates at both ends: a first-order-hold jerk motion that is on the path at
-    every node, at speed at the segment ends, and off it by O(h⁴) between the nodes. For a
-    smooth path (one painting phase) it is a feasible point of the NLP.
-    """
-    from scipy.interpolate import CubicSpline
-
-    base = reference_guess(problem, reference, windows, name="reference spline")
-    if problem.phases[0].kind == "ramp" or len(problem.phases) != 1:
-        raise InputError("clamped_spline_guess", "needs a single painting phase without "
-                         "ramp-up (from_rest=False on a smooth path)")
-    t = np.concatenate([[0.0], np.cumsum(problem.interval_lengths())])
-    x = base.x.copy()
-    _qr, qdr, _ = reference.sample(np.array([windows[0].t0, windows[0].t1]))
-    x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
-    cs = CubicSpline(t, x[:, 0:6], axis=0, bc_type=((1, x[0, 6:12]), (1, qdr[1])))
-    x[:, 6:12] = cs(t, 1)
-    x[:, 12:18] = cs(t, 2)
-    h = np.diff(t)
-    w = np.diff(x[:, 12:18], axis=0) / h[:, None]
-    return Guess("reference spline", x, w)
-
-
-# ---------------------------------------------------------------------- problem
-def paint_problem(name: str, robot: Robot, config: PaintConfig | None = None,
-                  reference: SampledTrajectory | None = None) -> tuple[PaintProblem,
-                                                                        SampledTrajectory]:
-    """The painting OCP of a scenario and its reference.
-
-    Raises:
-        InputError: unknown scenario or inconsistent settings (before any solve).
-    """
-    from spraybench.models.paths.scenarios import SCENARIO_SPEED, paint_path, reference_trajectory
-
-    if name not in PAINT_SCENARIOS:
-        raise InputError("ocp paint scenario", f"no painting OCP for {name!r}; use one of "
-                         f"{', '.join(PAINT_SCENARIOS)}")
-    cfg = config or PaintConfig()
-    speed = SCENARIO_SPEED if cfg.speed is None else cfg.speed
-    ref = reference if reference is not None else reference_trajectory(name, robot,
-                                                                       speed=speed)
-    path = paint_path(name)
-    phases = path_phases(path, speed, cfg.phases, ramp_up=cfg.from_rest)
-    q0, qd0, _ = ref.sample(np.array([0.0]))
-    initial = JointState(q0[0], np.zeros(N_JOINTS) if cfg.from_rest else qd0[0])
-    problem = PaintProblem(
-        robot=robot, path=path, speed=speed, phases=phases, initial=initial,
-        objective=cfg.objective,  # type: ignore[arg-type]
-        axis_tol_deg=cfg.axis_tol_deg, roll=cfg.roll, roll_tol_deg=cfg.roll_tol_deg,
-        speed_nodes=cfg.speed_nodes, entry=cfg.entry, torque_limits=cfg.torque_limits,
-        rate_limits=cfg.rate_limits, name=f"paint:{name}")
-    return problem, ref
-
-
-# ---------------------------------------------------------------------- results
 @dataclass(frozen=True)
 class PaintResult:
     """A solved painting OCP, reconstructed and measured with the robot's functions.
@@ -460,36 +258,6 @@ def _values(ocp: TranscribedOCP, sol: OCPSolution) -> list[np.ndarray]:
     return ocp._flat(Guess(sol.start, sol.x, sol.w))
 
 
-# ---------------------------------------------------------------------- comparisons
-def reference_motion(problem: PaintProblem, reference: SampledTrajectory,
-                     dt: float = DENSE_DT_S) -> DenseMotion:
-    """The scenario reference itself on a dense grid (as planned, τ by RNEA)."""
-    n = round(reference.duration / dt)
-    t = np.arange(n + 1) * dt
-    q, qd, qdd = reference.sample(t)
-    tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())
-    windows = reference_windows(problem.path, reference, problem.speed)
-    return DenseMotion("reference", t, q, qd, qdd, tau, windows)
-
-
-def closed_loop_motion(problem: PaintProblem, reference: SampledTrajectory,
-                       simulator: Any = None) -> tuple[DenseMotion, dict[str, Any]]:
-    """The reference through the computed-torque closed loop from rest (1 kHz, T = 50 ms).
-
-    Returns:
-        The motion (τ the applied, held torque) and the simulator's metrics.
-    """
-    from spraybench.ocp.control.simulate import SimConfig, Simulator
-
-    sim = simulator or Simulator(problem.robot, SimConfig(horizon_s=CLOSED_LOOP_HORIZON_S,
-                                                          rate_hz=CLOSED_LOOP_RATE_HZ))
-    res = sim.run(reference)
-    tau = np.vstack([res.tau, res.tau[-1:]])
-    qdd = problem.robot.forward_dynamics(res.q, res.qd, tau)
-    windows = reference_windows(problem.path, reference, problem.speed)
-    return DenseMotion("closed loop", res.t, res.q, res.qd, qdd, tau, windows), res.metrics()
-
-
 def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = None, *,
                         solver: str = "ipopt", dt: float = DENSE_DT_S
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -513,122 +281,15 @@ def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = No
         motion, _, _, _ = reconstruct_paint(res.problem, res.solution.x, res.solution.w, dt=dt)
     return motion.t.copy(), motion.q.copy(), motion.painting()
 
-def _trapezoid_weights(t: np.ndarray, on: np.ndarray | None = None) -> np.ndarray:
-    """Trapezoid weights on the grid ``t``, over the intervals whose two ends are ``on``."""
-    dt = np.diff(t)
-    if on is not None:
-        dt = dt * (on[:-1] & on[1:])
-    w = np.zeros(t.size)
-    w[:-1] += 0.5 * dt
-    w[1:] += 0.5 * dt
-    return w
-
-
-def motion_energies(problem: PaintProblem, motion: DenseMotion) -> tuple[dict[str, float],
-                                                                       dict[str, float]]:
-    """Energies of a sampled motion (trapezoid on its grid): whole motion and painting windows.
-
-    The painting energies integrate only inside the windows: on a raster, the turnarounds
-    between two windows are not painting time.
-    """
-    f = problem.tool_force()
-    args = (motion.q, motion.qd, motion.qdd, f)
-    e_all = energies(problem.robot, motion.t, _trapezoid_weights(motion.t), *args)
-    e_paint = energies(problem.robot, motion.t,
-                       _trapezoid_weights(motion.t, motion.painting()), *args)
-    return e_all, e_paint
-
-
-def motion_row(problem: PaintProblem, motion: DenseMotion,
-               energy: tuple[dict[str, float], dict[str, float]] | None = None
-               ) -> dict[str, Any]:
-    """The comparison metrics of one motion: energies, peak torques, path/speed/axis errors."""
-    e_all, e_paint = energy if energy is not None else motion_energies(problem, motion)
-    m = path_measures(problem.robot, problem.path, problem.speed, motion)
-    return {"energy_J": e_all["energy_J"], "effort_N2m2s": e_all["effort_N2m2s"],
-            "energy_painting_J": e_paint["energy_J"],
-            "effort_painting_N2m2s": e_paint["effort_N2m2s"],
-            "max_path_error_m": m["max_path_error_m"],
-            "rms_path_error_m": m["rms_path_error_m"],
-            "speed_error_rel": m["speed_error_rel"],
-            "speed_error_rms_rel": m["speed_error_rms_rel"],
-            "max_orientation_error_deg": m["max_orientation_error_deg"],
-            "peak_torque_Nm": motion.peak_torque().tolist(),
-            "duration_s": float(motion.t[-1] - motion.t[0])}
-
-
-@dataclass(frozen=True)
-class PaintComparison:
-    """A painting OCP next to its scenario's reference through the computed-torque loop.
-
-    Attributes:
-        ocp: the solved OCP.
-        closed_loop: the closed-loop metrics (:func:`motion_row`), or ``None``.
-        reference: the planned reference's metrics (as planned, no controller).
-        closed_loop_motion: the closed loop's dense motion, or ``None``.
-    """
-
-    ocp: PaintResult
-    closed_loop: dict[str, Any] | None
-    reference: dict[str, Any]
-    closed_loop_motion: DenseMotion | None = field(default=None, repr=False)
-
-    def summary(self) -> dict[str, Any]:
-        """The JSON of ``spraybench ocp paint``: the OCP's keys, plus ``closed_loop``."""
-        out = self.ocp.summary()
-        out["reference"] = self.reference
-        if self.closed_loop is not None:
-            out["closed_loop"] = self.closed_loop
-        return out
-
-
-def compare_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
-                  solver: str = "ipopt", closed_loop: bool = True,
-                  result: PaintResult | None = None) -> PaintComparison:
-    """Solve (or take) a painting OCP and measure the reference and the closed loop the same way.
-
-    Args:
-        name: the scenario.
-        robot: the robot.
-        config: the OCP's settings.
-        solver: ``"ipopt"`` or ``"fatrop"``.
-        closed_loop: also simulate the reference under computed torque from rest.
-        result: an OCP already solved for this scenario (not solved again).
-    """
-    res = result if result is not None else solve_paint(name, robot, config, solver=solver)
-    ref_motion = reference_motion(res.problem, res.reference)
-    ref_row = motion_row(res.problem, ref_motion)
-    cl_row = motion = None
-    if closed_loop:
-        motion, metrics = closed_loop_motion(res.problem, res.reference)
-        cl_row = motion_row(res.problem, motion)
-        cl_row["max_tracking_error_rad"] = float(metrics["max_position_error_rad"])
-    return PaintComparison(res, cl_row, ref_row, motion)
-
 
 __all__ = [
-    "CLOSED_LOOP_HORIZON_S",
-    "CLOSED_LOOP_RATE_HZ",
-    "PAINT_SCENARIOS",
     "UNSUPPORTED_SOLVERS",
-    "PaintComparison",
-    "PaintConfig",
     "PaintResult",
-    "Phase",
     "build_paint_nlp",
-    "clamped_spline_guess",
-    "closed_loop_motion",
-    "compare_paint",
     "describe_violation",
-    "motion_energies",
-    "motion_row",
     "node_times",
     "paint_joint_history",
-    "paint_problem",
     "paint_windows",
     "reconstruct_paint",
-    "reference_guess",
-    "reference_motion",
-    "reference_windows",
     "solve_paint",
 ]

@@ -33,7 +33,8 @@ import numpy as np
 
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.problem import N_JOINTS, OCPProblem
-from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageModel
+from spraybench.ocp.nlp.stage_model import BoundaryCondition, StageModel
+from spraybench.ocp.robot.limits import limit_rows
 
 NR = 3 * N_JOINTS
 
@@ -48,24 +49,6 @@ FORWARD_CONTROL_FLOOR = {"zoh": 1.0, "foh": 10.0}
 
 def _names(prefix: str) -> tuple[str, ...]:
     return tuple(f"{prefix}{i + 1}" for i in range(N_JOINTS))
-
-
-def _joint_labels() -> tuple[str, ...]:
-    return tuple(f"joint {i + 1}" for i in range(N_JOINTS))
-
-
-def _finite_rows(x: ca.SX, w: ca.SX, r: ca.SX, expr: ca.SX, lower: np.ndarray,
-                 upper: np.ndarray, scale: np.ndarray, name: str, unit: str
-                 ) -> PathConstraint | None:
-    """Keep the rows that have a finite bound; ``None`` if there is none."""
-    keep = [i for i in range(N_JOINTS) if np.isfinite(lower[i]) or np.isfinite(upper[i])]
-    if not keep:
-        return None
-    fn = ca.Function(f"{name.replace(' ', '_')}", [x, w, r], [expr[keep]], ["x", "w", "r"], ["c"])
-    labels = _joint_labels()
-    return PathConstraint(name=name, function=fn, lower=lower[keep].copy(),
-                          upper=upper[keep].copy(), labels=tuple(labels[i] for i in keep),
-                          unit=unit, scale=scale[keep].copy())
 
 
 def build_stage_model(problem: OCPProblem) -> StageModel:
@@ -130,25 +113,7 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
     outputs = ca.Function("outputs", [x, w, r], [q, qd, qdd, tau, u], ["x", "w", "r"],
                           ["q", "qd", "qdd", "tau", "u"])
 
-    path: list[PathConstraint] = []
-    if problem.torque_limits is not None:
-        lim = problem.torque_limits
-        pc = _finite_rows(x, w, r, tau, -lim, lim, lim, "torque limit", "N m")
-        if pc is not None:
-            path.append(pc)
-    if problem.joint_limits:
-        lim = robot.params.limits
-        half_span = np.maximum(0.5 * (lim[:, 1] - lim[:, 0]), 1e-3)
-        pc = _finite_rows(x, w, r, q, lim[:, 0].copy(), lim[:, 1].copy(), half_span,
-                          "joint limit", "rad")
-        if pc is not None:
-            path.append(pc)
-    if problem.rate_limits is not None:
-        lim = problem.rate_limits
-        pc = _finite_rows(x, w, r, qd, -lim, lim, np.where(np.isfinite(lim), lim, 1.0),
-                          "rate limit", "rad/s")
-        if pc is not None:
-            path.append(pc)
+    path = limit_rows(problem.limits, x, w, r, q=q, qd=qd, tau=tau)
 
     def boundary(name: str, t: float, q_b: np.ndarray, qd_b: np.ndarray) -> BoundaryCondition:
         if problem.dynamics == "inverse":
@@ -173,7 +138,7 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
     state_unit = tuple(unit for _, unit in blocks for _ in range(N_JOINTS))
     return StageModel(
         name=problem.name, horizon=problem.horizon, intervals=problem.intervals, ode=ode,
-        lagrange=lagrange, signal=signal, initial=initial, terminal=terminal, path=tuple(path),
+        lagrange=lagrange, signal=signal, initial=initial, terminal=terminal, path=path,
         state_names=state_names, control_names=_names(control[0]), state_unit=state_unit,
         control_unit=(control[1],) * N_JOINTS, outputs=outputs,
         state_scale_floor=np.repeat(np.asarray(floors, dtype=float), N_JOINTS),

@@ -26,7 +26,7 @@ from spraybench.models.robot.model import load_robot
 from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
-from spraybench.ocp.paint.solve import PAINT_SCENARIOS
+from spraybench.ocp.paint.scenario import PAINT_SCENARIOS
 from spraybench.ocp.robot.transfer import (
     DEFAULT_HORIZON_S,
     DEFAULT_INTERVALS,
@@ -206,8 +206,9 @@ def cmd_transfer(args: argparse.Namespace) -> int:
 
 def cmd_paint(args: argparse.Namespace) -> int:
     """Solve a painting OCP and compare it with the reference through the closed loop."""
+    from spraybench.ocp.paint.compare import compare_paint
     from spraybench.ocp.paint.phases import PhaseOptions
-    from spraybench.ocp.paint.solve import PaintConfig, compare_paint
+    from spraybench.ocp.paint.scenario import PaintConfig
 
     robot = load_robot(args.robot)
     ramp = None if args.ramp_up == "free" else float(args.ramp_up)

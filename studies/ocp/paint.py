@@ -26,19 +26,17 @@ import numpy as np
 
 from spraybench.models.robot.model import load_robot
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.ocp.paint.evaluate import DenseMotion, spot_kinematics
-from spraybench.ocp.paint.model import PaintProblem
-from spraybench.ocp.paint.phases import PhaseOptions
-from spraybench.ocp.paint.solve import (
+from spraybench.ocp.paint.compare import (
     PaintComparison,
-    PaintConfig,
-    PaintResult,
     closed_loop_motion,
     compare_paint,
     motion_row,
-    paint_problem,
-    solve_paint,
 )
+from spraybench.ocp.paint.evaluate import DenseMotion, spot_kinematics
+from spraybench.ocp.paint.phases import PhaseOptions
+from spraybench.ocp.paint.problem import PaintProblem
+from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
+from spraybench.ocp.paint.solve import PaintResult, solve_paint
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.io import save_figure
 from spraybench.studies.progress import progress
