@@ -16,3 +16,11 @@ UNIT_VECTOR_TOL = 1e-9
 #: limit (or to the joint range) [-]: a state exactly on a limit is inside, round-off above it
 #: too.
 LIMIT_SLACK = 1e-12
+#: Relative round-off slack of a comparison between two computed times (a horizon's end
+#: against a reference's duration) [-]: equal up to round-off counts as equal.
+ROUNDOFF_REL = 1e-12
+#: Slack of a time comparison against round-off, absolute [s] (the same check near t = 0).
+TIME_ROUNDOFF_S = 1e-12
+#: Slack before rounding a ratio to a whole count (intervals of a phase, samples of a grid)
+#: [-]: a ratio that is an integer up to round-off is not rounded past it.
+COUNT_SLACK = 1e-9

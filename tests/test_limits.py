@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.robot.limits import Limits
+from spraybench.models.robot.limits import JOINT_SCALE_FLOOR_RAD, Limits
 from spraybench.models.robot.model import load_robot
 from spraybench.ocp.nlp.problem import JointState, OCPProblem
 from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
-from spraybench.ocp.robot.limits import JOINT_SCALE_FLOOR_RAD, limit_rows
+from spraybench.ocp.robot.limits import limit_rows
 
 POSITION = np.array([[-1.0, 1.0]] * 5 + [[-0.5, 2.0]])
 RATE = np.array([1.0, 2.0, 3.0, 4.0, 5.0, math.inf])
@@ -146,3 +146,36 @@ def test_both_problem_types_reject_the_same_bad_start_with_the_same_message(robo
     assert "painting OCP 'paint:line': initial state: " in str(paint_err.value)
     assert "OCP 'ocp': initial state: " in str(ocp_err.value)
     assert _reason(paint_err) == _reason(ocp_err)
+
+
+# ------------------------------------------------------------------ one declaration of options
+def test_paint_config_and_problem_share_the_formulation(robot) -> None:
+    """Every formulation setting of a PaintConfig reaches the PaintProblem (none mirrored)."""
+    from dataclasses import fields
+
+    from spraybench.ocp.paint.problem import PaintFormulation, PaintProblem
+
+    names = {f.name for f in fields(PaintFormulation)}
+    assert len(names) == 12
+    assert issubclass(PaintConfig, PaintFormulation) and issubclass(PaintProblem,
+                                                                    PaintFormulation)
+    cfg = PaintConfig(objective="qdd", axis_tol_deg=2.0, roll="path", roll_tol_deg=3.0,
+                      speed_nodes="all", entry="speed", rate_limits=np.full(6, 50.0),
+                      torque_limits=np.full(6, 1e4), joint_limits=False,
+                      initial_acceleration=np.zeros(6), qdd_weight=0.5, position_tol_m=2e-5)
+    problem, _ = paint_problem("line", robot, cfg)
+    for name in names:
+        np.testing.assert_array_equal(getattr(problem, name), getattr(cfg, name), err_msg=name)
+
+
+def test_both_option_types_share_the_ik_settings() -> None:
+    from spraybench.models.paths.path_trajectory import IKOptions, PathTrajectoryOptions
+    from spraybench.models.paths.teach import TeachOptions
+
+    assert issubclass(PathTrajectoryOptions, IKOptions) and issubclass(TeachOptions, IKOptions)
+    for make in (PathTrajectoryOptions, lambda **k: TeachOptions(speed=0.5, **k)):
+        with pytest.raises(InputError, match="sin_q5_tol: must be a finite number > 0, got 0"):
+            make(sin_q5_tol=0.0)
+        with pytest.raises(InputError, match="standoff: must be a finite number >= 0"):
+            make(standoff=-0.1)
+        assert make(sin_q3_tol=0.1, axis_tol=0.2).tolerances == (0.02, 0.1, 0.2)

@@ -27,6 +27,30 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
 
 #: Joints of the robot.
 N_JOINTS = 6
+#: Smallest scale of a joint-position limit [rad]: half the joint's range, but never below
+#: this (a nearly fixed joint would otherwise give a huge scaled row or violation).
+JOINT_SCALE_FLOOR_RAD = 1e-3
+
+
+@dataclass(frozen=True)
+class LimitBounds:
+    """One kind of limit as bounds on one quantity, per joint.
+
+    Attributes:
+        name: the family name in constraints and violations (``"torque limit"``).
+        quantity: the bounded quantity, ``"q"``, ``"qd"`` or ``"tau"``.
+        lower: lower bounds (6,) (``-inf``: none).
+        upper: upper bounds (6,) (``inf``: none).
+        scale: a typical magnitude per joint (the limit; half the range for a position).
+        unit: the unit of the quantity.
+    """
+
+    name: str
+    quantity: str
+    lower: np.ndarray
+    upper: np.ndarray
+    scale: np.ndarray
+    unit: str
 
 
 @dataclass(frozen=True)
@@ -85,6 +109,23 @@ class Limits:
         return cls(position=np.asarray(robot.params.limits, dtype=float) if position else None,
                    rate=rate, torque=torque, source=f"robot '{robot.name}'")
 
+    def bounds(self) -> tuple[LimitBounds, ...]:
+        """The limits imposed, as bounds, in the order torque, joint position, rate."""
+        out: list[LimitBounds] = []
+        if self.torque is not None:
+            lim = self.torque
+            out.append(LimitBounds("torque limit", "tau", -lim, lim.copy(),
+                                   np.where(np.isfinite(lim), lim, 1.0), "N m"))
+        if self.position is not None:
+            lo, hi = self.position[:, 0].copy(), self.position[:, 1].copy()
+            out.append(LimitBounds("joint limit", "q", lo, hi,
+                                   np.maximum(0.5 * (hi - lo), JOINT_SCALE_FLOOR_RAD), "rad"))
+        if self.rate is not None:
+            lim = self.rate
+            out.append(LimitBounds("rate limit", "qd", -lim, lim.copy(),
+                                   np.where(np.isfinite(lim), lim, 1.0), "rad/s"))
+        return tuple(out)
+
     def check_state(self, q: np.ndarray, qd: np.ndarray, *, where: str, which: str,
                     holding_torque: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
         """Check that a given state lies within the limits (each up to :data:`LIMIT_SLACK`).
@@ -136,4 +177,4 @@ class Limits:
                     f"{which} state")
 
 
-__all__ = ["N_JOINTS", "Limits"]
+__all__ = ["JOINT_SCALE_FLOOR_RAD", "N_JOINTS", "LimitBounds", "Limits"]

@@ -32,6 +32,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import ROUNDOFF_REL, TIME_ROUNDOFF_S
 from spraybench.models.trajectory import JointTrajectory
 from spraybench.models.validate import joint_vector
 
@@ -186,7 +187,8 @@ class OCPProblem:
             raise InputError(f"{where}: reference_t0", "must be finite")
         if self.reference is not None:
             end = self.reference_t0 + self.horizon
-            if self.reference_t0 < 0.0 or end > self.reference.duration * (1 + 1e-12) + 1e-12:
+            if self.reference_t0 < 0.0 or end > (self.reference.duration * (1 + ROUNDOFF_REL)
+                                                + TIME_ROUNDOFF_S):
                 raise InputError(
                     f"{where}: reference", f"the horizon [{self.reference_t0:g}, {end:g}] s "
                     f"leaves the reference '{self.reference.name}' (duration "

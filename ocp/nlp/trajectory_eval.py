@@ -194,16 +194,9 @@ def model_violations(problem: OCPProblem, traj: RobotTrajectory) -> dict[str, Vi
                               float(t[i]), float(excess[i, j]), unit, float(rel[i, j]))
 
     q, qd, tau = traj.q[order], traj.qd[order], traj.tau[order]
-    if problem.torque_limits is not None:
-        lim = problem.torque_limits
-        worst("torque limit", tau, -lim, lim, np.where(np.isfinite(lim), lim, 1.0), "N m")
-    if problem.joint_limits:
-        lim = problem.robot.params.limits
-        worst("joint limit", q, lim[:, 0], lim[:, 1],
-              np.maximum(0.5 * (lim[:, 1] - lim[:, 0]), 1e-3), "rad")
-    if problem.rate_limits is not None:
-        lim = problem.rate_limits
-        worst("rate limit", qd, -lim, lim, np.where(np.isfinite(lim), lim, 1.0), "rad/s")
+    values = {"q": q, "qd": qd, "tau": tau}
+    for b in problem.limits.bounds():
+        worst(b.name, values[b.quantity], b.lower, b.upper, b.scale, b.unit)
     for name, idx, state in (("initial state", 0, problem.initial),
                              ("terminal state", -1, problem.terminal)):
         if state is None:

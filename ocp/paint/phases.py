@@ -34,6 +34,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.tolerances import COUNT_SLACK
 
 PhaseKind = Literal["ramp", "paint", "turn"]
 
@@ -135,7 +136,7 @@ class PhaseOptions:
 
 
 def _paint_intervals(duration: float, options: PhaseOptions) -> int:
-    return max(options.min_intervals, math.ceil(duration / options.step_s - 1e-9))
+    return max(options.min_intervals, math.ceil(duration / options.step_s - COUNT_SLACK))
 
 
 def _free_phase(kind: PhaseKind, intervals: int, fixed: float | None, guess: float,

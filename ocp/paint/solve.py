@@ -32,6 +32,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import COUNT_SLACK
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.scaling import Scaling
@@ -158,7 +159,7 @@ def reconstruct_paint(problem: PaintProblem, x: np.ndarray, w: np.ndarray, name:
     """The OCP motion on a dense grid, its energies (whole and painting) and phase durations."""
     tn = node_times(problem, x)
     durations = np.diff(tn[phase_starts(problem.phases)])
-    n = math.floor(tn[-1] / dt + 1e-9)
+    n = math.floor(tn[-1] / dt + COUNT_SLACK)
     t = np.union1d(np.arange(n + 1) * dt, [tn[-1]])
     q, qd, qdd = cubic_motion(tn, x, w, t)
     tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())

@@ -14,10 +14,6 @@ import numpy as np
 from spraybench.models.robot.limits import N_JOINTS, Limits
 from spraybench.ocp.nlp.stage_model import PathConstraint
 
-#: Smallest row scale of a joint-position limit [rad]: half the joint's range, but never
-#: below this (a nearly fixed joint would otherwise give a huge scaled row).
-JOINT_SCALE_FLOOR_RAD = 1e-3
-
 
 def joint_labels() -> tuple[str, ...]:
     """The row labels ``"joint 1"`` … ``"joint 6"``."""
@@ -41,9 +37,11 @@ def limit_rows(limits: Limits, x: ca.SX, w: ca.SX, r: ca.SX, *, q: ca.SX, qd: ca
                tau: ca.SX) -> tuple[PathConstraint, ...]:
     """The path constraints of the limits, in the order torque, joint position, rate.
 
-    A joint whose limit is infinite on both sides gets no row; a kind of limit that is
-    ``None`` or infinite for every joint gets no constraint. Each row is scaled by its limit
-    (a position row by half the joint's range, at least :data:`JOINT_SCALE_FLOOR_RAD`).
+    The rows are the bounds of :meth:`models.robot.limits.Limits.bounds`. A joint whose
+    limit is infinite on both sides gets no row; a kind of limit that is ``None`` or infinite
+    for every joint gets no constraint. Each row is scaled by its limit (a position row by
+    half the joint's range, at least
+    :data:`models.robot.limits.JOINT_SCALE_FLOOR_RAD`).
 
     Args:
         limits: the limits.
@@ -59,20 +57,10 @@ def limit_rows(limits: Limits, x: ca.SX, w: ca.SX, r: ca.SX, *, q: ca.SX, qd: ca
         ``"rate limit"`` [rad/s] that apply, imposed at every node (and inside the intervals
         when the transcription asks for it).
     """
-    rows: list[PathConstraint | None] = []
-    if limits.torque is not None:
-        lim = limits.torque
-        rows.append(_rows(x, w, r, tau, -lim, lim, np.where(np.isfinite(lim), lim, 1.0),
-                          "torque limit", "N m"))
-    if limits.position is not None:
-        lo, hi = limits.position[:, 0].copy(), limits.position[:, 1].copy()
-        half_span = np.maximum(0.5 * (hi - lo), JOINT_SCALE_FLOOR_RAD)
-        rows.append(_rows(x, w, r, q, lo, hi, half_span, "joint limit", "rad"))
-    if limits.rate is not None:
-        lim = limits.rate
-        rows.append(_rows(x, w, r, qd, -lim, lim, np.where(np.isfinite(lim), lim, 1.0),
-                          "rate limit", "rad/s"))
+    exprs = {"q": q, "qd": qd, "tau": tau}
+    rows = (_rows(x, w, r, exprs[b.quantity], b.lower, b.upper, b.scale, b.name, b.unit)
+            for b in limits.bounds())
     return tuple(pc for pc in rows if pc is not None)
 
 
-__all__ = ["JOINT_SCALE_FLOOR_RAD", "joint_labels", "limit_rows"]
+__all__ = ["joint_labels", "limit_rows"]

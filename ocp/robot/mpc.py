@@ -26,6 +26,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import ROUNDOFF_REL
 from spraybench.models.trajectory import JointTrajectory
 from spraybench.ocp.control.law import MinEnergyLaw
 from spraybench.ocp.nlp.guess import Guess
@@ -165,7 +166,7 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
     cfg = config or MPCConfig()
     ref = reference or default_reference()
     T, N, h = cfg.horizon_s, cfg.intervals, cfg.period_s
-    if cfg.duration_s + T > ref.duration * (1 + 1e-12):
+    if cfg.duration_s + T > ref.duration * (1 + ROUNDOFF_REL):
         raise InputError("MPCConfig.duration_s", f"duration {cfg.duration_s:g} s + horizon "
                          f"{T:g} s exceeds the reference '{ref.name}' ({ref.duration:g} s)")
     steps = round(cfg.duration_s / h)
