@@ -9,7 +9,7 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.paint.coating import PaintBudget, coat_plate, coating_metrics, film_stats
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import ideal_raster
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 
 TOL = {"exact": 1e-12}
 

@@ -11,7 +11,7 @@ import pytest
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.overlap import optimal_overlap
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.coating.overlap import cv_from_2d, optimum_from_2d, overlap_summary
 from spraybench.studies.coating.sensitivity import coating_sensitivity, slice_transfer
 

@@ -18,8 +18,8 @@ from spraybench.models.paint.deposition import (
 from spraybench.models.paint.gun import SprayGun, pass_profile, rate_matrix
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.paint.raster import RasterSpec, ideal_raster, raster_history
-from spraybench.models.paint.surface import (
-    RectangularPlate,
+from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.parts.surface import (
     SurfaceSamples,
     parametric_surface,
     triangulated_surface,

@@ -9,14 +9,12 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import (
+from spraybench.models.paths.curves import FixedHand, FrenetHand, SpaceCurve
+from spraybench.models.paths.paint_path import CurvePath
+from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.seed_curves import (
     SEED_HELIX_HEIGHT,
     SEED_HELIX_RANGE,
-    CurvePath,
-    FixedHand,
-    FrenetHand,
-    PolylinePath,
-    SpaceCurve,
     line_hand,
     seed_helix,
     seed_line,

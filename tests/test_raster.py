@@ -10,7 +10,7 @@ import pytest
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import RasterSpec, ideal_raster, pass_spacing, raster_history
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 
 TOL = {"exact": 1e-12, "time": 1e-6}
 

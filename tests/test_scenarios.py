@@ -8,16 +8,11 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paint.plate import (
-    PLATE_GUN_AXIS,
-    RectPlate,
-    pass_spacing,
-    pattern_overlap,
-    raster_vertices,
-    seed_plate,
-)
-from spraybench.models.paths.curves import CurvePath, PolylinePath
+from spraybench.models.parts.plate import PLATE_GUN_AXIS, RectangularPlate, seed_plate
 from spraybench.models.paths.knots import read_knots
+from spraybench.models.paths.paint_path import CurvePath
+from spraybench.models.paths.plate_raster import pass_spacing, pattern_overlap, raster_vertices
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.scenarios import (
     HELIX_KNOT_MIN_GAP_M,
     builtin_knot_csv,
@@ -116,11 +111,11 @@ def test_plate_geometry() -> None:
     np.testing.assert_allclose(np.linalg.norm(c[1] - c[0]), 0.5)
     np.testing.assert_allclose(p.to_local(c)[:, :2], [[0, 0], [0.5, 0], [0.5, 0.3], [0, 0.3]],
                                atol=1e-15)
-    np.testing.assert_allclose(p.point(0.25, 0.15), [p.center], atol=1e-15)
+    np.testing.assert_allclose(p.point(0.25, 0.15), p.center, atol=1e-15)
     assert pass_spacing(p, 3) == pytest.approx(0.15)
     assert pattern_overlap(p, 3, 0.30) == pytest.approx(0.5)
-    with pytest.raises(InputError, match="orthogonal"):
-        RectPlate((0, 0, 0), (1, 0, 0), (1, 1, 0))
+    with pytest.raises(InputError, match="⊥ edge_u"):
+        RectangularPlate((0, 0, 0), (1, 0, 0), (0.6, 0.8, 0))
     with pytest.raises(InputError, match="at least 2 passes"):
         pass_spacing(p, 1)
 

@@ -8,11 +8,8 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paint.surface import (
-    RectangularPlate,
-    parametric_surface,
-    triangulated_surface,
-)
+from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.parts.surface import parametric_surface, triangulated_surface
 
 TOL = {"exact": 1e-12, "midpoint_area": 1e-5}
 

@@ -18,7 +18,7 @@ two discretisations of the same integral; it converges to zero as the grid and t
 quadrature are refined.
 
 Film statistics are reported over the whole part and over the *interior* (the part minus
-the edge band of :class:`models.paint.surface.RectangularPlate`), because the edges are where a
+the edge band of :class:`models.parts.plate.RectangularPlate`), because the edges are where a
 raster's defects concentrate: strokes that stop at the part ends half-coat them, and outer
 passes that are not centred on the part's edges leave them thin (at 50 % overlap with
 passes centred on the edges, as in the seed's plate, a β = 1.5 pattern happens to coat the
@@ -43,7 +43,8 @@ from spraybench.models.paint.deposition import (
 )
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
-from spraybench.models.paint.surface import RectangularPlate, SurfaceSamples
+from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.parts.surface import SurfaceSamples
 
 #: Gauss nodes of the plate's ray budget (see :func:`models.paint.gun.pattern_fraction`).
 RAY_NODES = 24

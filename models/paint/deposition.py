@@ -28,7 +28,8 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.gun import SprayGun, pattern_fraction, rate_matrix
 from spraybench.models.paint.gun_history import GunHistory
-from spraybench.models.paint.surface import RectangularPlate, SurfaceSamples
+from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.parts.surface import SurfaceSamples
 
 #: Largest number of (point, pose) pairs evaluated in one block. Small blocks stay in the
 #: CPU cache (about 3x faster than large ones); ~10 such float64 arrays are alive at once.

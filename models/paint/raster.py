@@ -34,7 +34,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory, concatenate
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,8 @@
-"""Painting paths: space curves with their moving trihedral, and polylines (seed 5.2, 7.2–7.4).
+"""Space curves and their moving trihedral, and the rules of the hand frame (seed 5.1–5.10).
 
-A **space curve** is any regular parametric curve ``r(u)`` given as a CasADi ``SX`` expression
-in one symbol ``u`` (5.1–5.2). CasADi's algorithmic differentiation gives every derivative, so
-nothing below is differentiated by hand:
+A **space curve** (:class:`SpaceCurve`) is any regular parametric curve ``r(u)`` given as a
+CasADi ``SX`` expression in one symbol ``u`` (5.1–5.2). CasADi's algorithmic differentiation
+gives every derivative, so nothing below is differentiated by hand:
 
 - unit tangent ``T = r'/|r'|`` (5.6), binormal ``B = r' × r''/|r' × r''|``, principal normal
   ``N = B × T`` (5.7), curvature ``κ = |r' × r''|/|r'|³`` and torsion
@@ -15,34 +15,11 @@ nothing below is differentiated by hand:
   method on ``s(u) − s = 0`` (derivative ``|r'(u)|``), vectorised over all samples, started from
   linear interpolation in the table of panel ends. It converges quadratically, to 1e-14 m.
 
-A **paint path** (:class:`PaintPath`) adds the hand frame ``[t b n]`` of the gun: ``t`` the stroke
-tangent, ``n`` the gun axis pointing at the surface, ``b = n × t`` (right-handed). The nozzle
-sits ``standoff`` before the surface point along ``n``, the wrist point (frame-6 origin)
-``standoff + tool length`` before it. Two kinds:
-
-- :class:`CurvePath`: a :class:`SpaceCurve` with a hand-frame rule — :class:`FrenetHand`
-  (``t = T``, ``n = ±N``: the helix uses ``n = −N``, outward, the parabola ``n = +N``) or
-  :class:`FixedHand` (a constant frame, the seed's line at α = 40°);
-- :class:`PolylinePath`: piecewise-linear rasters (the plate), with the tool frame held
-  constant as the seed does for the plate (7.30–7.32), or following the segments.
-
-Both evaluate vectorised ``frame(s)`` for arc lengths ``s ∈ [0, length]`` and give a CasADi
-``Function`` of the curve parameter (:meth:`PaintPath.casadi_frame`) for OCPs that move a
-progress variable along the path.
-
-The seed's three curves, with the seed's coefficients, are :func:`seed_line`,
-:func:`seed_helix` and :func:`seed_parabola`.
-
-Arc lengths (closed forms, checked by the tests):
-
-- helix ``eᵘ(cos u, sin u, 0.577)``, ``u ∈ [π/12, π/4]`` (7.4): ``ds/du = √(2 + 0.577²) eᵘ``
-  (7.8), so ``L = √2.332929 (e^{π/4} − e^{π/12}) = 1.36551 m``. The seed prints 1.363 m
-  (7.18): it writes ``√2.33`` for ``√(2 + 0.577²) = √2.332929`` (−0.06 %) and the limits 15°
-  and 45° as 0.262 and 0.785 rad: ``√2.33 (e^0.785 − e^0.262) = 1.3629``;
-- parabola ``(u, 2(u − 0.7)² + 1, 0.5)``, ``u ∈ [0.1, 1.3]`` (7.20): with ``w = 4(u − 0.7)``,
-  ``L = [w√(1 + w²) + asinh w]/8`` from −2.4 to 2.4 ``= 1.96236 m`` (the seed states none);
-- line P1 (1, 1.54, 0) → P2 (0.1, 2.2, 0.56) (7.1): ``L = |P2 − P1| = 1.24868 m``, direction
-  cosines (−0.72076, 0.52855, 0.44847); (7.2) should read ``z = 0.44847 s`` (erratum 2).
+A **hand-frame rule** (:class:`HandFrameRule`) says how the gun's frame ``[t b n]`` follows a
+curve: :class:`FrenetHand` (``t = T``, ``n = ±N``, optionally turned about ``T``) or
+:class:`FixedHand` (a constant frame). A curve with a rule is a paint path
+(:class:`models.paths.paint_path.CurvePath`); the seed's three curves are in
+:mod:`models.paths.seed_curves`.
 """
 
 from __future__ import annotations
@@ -89,9 +66,6 @@ def _unit(v: Sequence[float], what: str, tol: float = FRAME_TOL) -> np.ndarray:
     return a
 
 
-def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.cross(a, b)
-
 
 class FrenetFrame(NamedTuple):
     """The moving trihedral of a curve at a batch of parameters, all arrays (N, 3) or (N,).
@@ -114,74 +88,6 @@ class FrenetFrame(NamedTuple):
     torsion: np.ndarray
     speed: np.ndarray
 
-
-class PathFrame(NamedTuple):
-    """Surface points and tool frames along a paint path, each (N, 3) in the base frame.
-
-    Attributes:
-        p: surface point [m].
-        t: stroke tangent, the hand frame's x axis.
-        n: gun axis, pointing at the surface (the hand frame's z axis).
-    """
-
-    p: np.ndarray
-    t: np.ndarray
-    n: np.ndarray
-
-
-class CasadiPathFrame(NamedTuple):
-    """A paint path as a CasADi function of its curve parameter, for OCPs.
-
-    Attributes:
-        function: ``u -> (p, t, n, ds_du)``: surface point (3,) [m], stroke tangent (3,),
-            gun axis (3,) pointing at the surface, and ``ds/du`` [m per unit of u].
-        u_min: parameter at arc length 0.
-        u_max: parameter at the end of the path.
-    """
-
-    function: ca.Function
-    u_min: float
-    u_max: float
-
-
-class PathKinematics(NamedTuple):
-    """What a joint trajectory along a path needs at a batch of arc lengths (arrays (N, 3)).
-
-    Derivatives are with respect to arc length ``s``; at a constant speed ``S`` multiply first
-    derivatives by ``S`` and second derivatives by ``S²`` to get time derivatives.
-
-    Attributes:
-        s: arc length [m], (N,).
-        u: curve parameter, (N,).
-        p: surface point [m].
-        t: stroke tangent (hand x axis).
-        b: hand y axis ``n × t``.
-        n: gun axis (hand z axis), pointing at the surface.
-        tangent: unit path tangent ``dp/ds`` (equals ``t`` unless the frame is held fixed).
-        kappa: curvature [1/m], (N,).
-        torsion: torsion [1/m], (N,) (NaN where ``κ = 0``).
-        wrist: wrist point ``p − lever·n`` [m].
-        wrist_s: ``d wrist/ds`` [-].
-        wrist_ss: ``d² wrist/ds²`` [1/m].
-        omega_s: angular velocity of the hand frame per unit arc length [rad/m]:
-            ``dR/ds = [ω_s]× R``, ``ω_s = ½ (t × t' + b × b' + n × n')``.
-        omega_ss: ``d ω_s/ds`` [rad/m²].
-    """
-
-    s: np.ndarray
-    u: np.ndarray
-    p: np.ndarray
-    t: np.ndarray
-    b: np.ndarray
-    n: np.ndarray
-    tangent: np.ndarray
-    kappa: np.ndarray
-    torsion: np.ndarray
-    wrist: np.ndarray
-    wrist_s: np.ndarray
-    wrist_ss: np.ndarray
-    omega_s: np.ndarray
-    omega_ss: np.ndarray
 
 
 # ----------------------------------------------------------------------------- space curve
@@ -332,6 +238,7 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in name)
 
 
+
 # ----------------------------------------------------------------------------- hand frames
 
 class HandFrameRule(ABC):
@@ -419,344 +326,11 @@ class FixedHand(HandFrameRule):
                 f"n = ({', '.join(f'{x:.5g}' for x in self.normal)})")
 
 
-# ----------------------------------------------------------------------------- paint paths
-
-class PaintPath(ABC):
-    """A path for the gun: surface points with a tool frame, parametrised by arc length.
-
-    Attributes:
-        name: identifier (a scenario name such as ``"helix"``).
-    """
-
-    name: str
-
-    @property
-    @abstractmethod
-    def length(self) -> float:
-        """Arc length of the path [m]."""
-
-    @property
-    @abstractmethod
-    def smooth(self) -> bool:
-        """True if the path is C2 with a C2 frame (a constant-speed trajectory exists)."""
-
-    @abstractmethod
-    def u_of_s(self, s: np.ndarray | float) -> np.ndarray:
-        """Curve parameter at arc lengths ``s`` [m], (N,)."""
-
-    @abstractmethod
-    def s_of_u(self, u: np.ndarray | float) -> np.ndarray:
-        """Arc lengths [m] at curve parameters ``u``, (N,)."""
-
-    @abstractmethod
-    def frame_at_u(self, u: np.ndarray | float) -> PathFrame:
-        """Surface points and tool frames at curve parameters ``u``."""
-
-    @abstractmethod
-    def casadi_frame(self) -> CasadiPathFrame:
-        """The path as a CasADi ``Function`` of its parameter ``u -> (p, t, n, ds_du)``."""
-
-    def frame(self, s: np.ndarray | float) -> PathFrame:
-        """Surface points ``p`` [m], stroke tangents ``t`` and gun axes ``n``, each (N, 3).
-
-        Args:
-            s: arc lengths in ``[0, length]`` [m].
-        """
-        return self.frame_at_u(self.u_of_s(s))
-
-    def check_arc_length(self, s: np.ndarray | float) -> np.ndarray:
-        """``s`` as a 1-D array, or :class:`InputError` if outside ``[0, length]``."""
-        ss = _as_batch(s)
-        if ss.size and (ss.min() < -1e-9 or ss.max() > self.length + 1e-9):
-            raise InputError(f"path {self.name!r}",
-                             f"arc length must lie in [0, {self.length:.6f}] m, got "
-                             f"[{ss.min():.6g}, {ss.max():.6g}]")
-        return np.clip(ss, 0.0, self.length)
-
-
-class CurvePath(PaintPath):
-    """A space curve with a hand-frame rule: a smooth paint path.
-
-    Args:
-        curve: the space curve.
-        hand: the hand-frame rule.
-        name: identifier (default: the curve's name).
-    """
-
-    def __init__(self, curve: SpaceCurve, hand: HandFrameRule, name: str | None = None
-                 ) -> None:
-        self.curve = curve
-        self.hand = hand
-        self.name = curve.name if name is None else name
-        u = curve.u
-        t, n = hand.build(curve)
-        p = curve.r
-        speed = ca.norm_2(curve.r_u)
-        self._frame_fn = ca.Function(f"paint_frame_{_safe(self.name)}", [u],
-                                     [p, t, n, speed], ["u"], ["p", "t", "n", "ds_du"])
-        self._frame = BatchEvaluator(self._frame_fn)
-        lever = ca.SX.sym("lever")
-
-        def d_ds(f: ca.SX) -> ca.SX:
-            return ca.jacobian(f, u) / speed
-
-        b = ca.cross(n, t)
-        tangent = curve.r_u / speed
-        omega = 0.5 * (ca.cross(t, d_ds(t)) + ca.cross(b, d_ds(b)) + ca.cross(n, d_ds(n)))
-        wrist = p - lever * n
-        wrist_s = d_ds(wrist)
-        cr = ca.cross(curve.r_u, curve.r_uu)
-        ncr = ca.norm_2(cr)
-        kappa = ncr / speed ** 3
-        torsion = ca.dot(cr, curve.r_uuu) / ncr ** 2
-        self._kin = BatchEvaluator(ca.Function(
-            f"path_kinematics_{_safe(self.name)}", [u, lever],
-            [p, t, b, n, tangent, kappa, torsion, wrist, wrist_s, d_ds(wrist_s), omega,
-             d_ds(omega)],
-            ["u", "lever"],
-            ["p", "t", "b", "n", "tangent", "kappa", "torsion", "wrist", "wrist_s",
-             "wrist_ss", "omega_s", "omega_ss"]))
-
-    @property
-    def length(self) -> float:
-        """Arc length [m] (composite Gauss–Legendre, :attr:`SpaceCurve.length_error`)."""
-        return self.curve.length
-
-    @property
-    def smooth(self) -> bool:
-        """Always true for a curve path."""
-        return True
-
-    def u_of_s(self, s: np.ndarray | float) -> np.ndarray:
-        """Newton inverse of the arc length (:meth:`SpaceCurve.u_of_s`)."""
-        return self.curve.u_of_s(self.check_arc_length(s))
-
-    def s_of_u(self, u: np.ndarray | float) -> np.ndarray:
-        """Arc length by quadrature (:meth:`SpaceCurve.s_of_u`)."""
-        return self.curve.s_of_u(u)
-
-    def frame_at_u(self, u: np.ndarray | float) -> PathFrame:
-        """Surface points and tool frames at parameters ``u``."""
-        p, t, n, _ = self._frame(_as_batch(u)[:, None])
-        return PathFrame(p, t, n)
-
-    def casadi_frame(self) -> CasadiPathFrame:
-        """``u -> (p, t, n, ds_du)`` with the curve's parameter range."""
-        return CasadiPathFrame(self._frame_fn, self.curve.u_min, self.curve.u_max)
-
-    def kinematics(self, s: np.ndarray | float, lever: float) -> PathKinematics:
-        """Frames, wrist points and their arc-length derivatives (by CasADi AD).
-
-        Args:
-            s: arc lengths [m].
-            lever: distance from the surface point back to the wrist point along ``n``,
-                ``standoff + tool length`` [m].
-        """
-        ss = self.check_arc_length(s)
-        u = self.curve.u_of_s(ss)
-        out = self._kin(u[:, None], np.array([float(lever)]))
-        p, t, b, n, tangent, kappa, torsion, wrist, wrist_s, wrist_ss, om, om_s = out
-        return PathKinematics(ss, u, p, t, b, n, tangent, kappa[:, 0], torsion[:, 0], wrist,
-                              wrist_s, wrist_ss, om, om_s)
-
-    def __repr__(self) -> str:
-        return f"CurvePath({self.name!r}, {self.hand.describe()}, length {self.length:.6f} m)"
-
-
-class PolylinePath(PaintPath):
-    """A piecewise-linear paint path (rasters), parametrised by arc length (``u = s``).
-
-    Args:
-        name: identifier.
-        vertices: (M, 3) corner points on the surface [m], M >= 2, no two consecutive equal.
-        normal: constant gun axis (3,), unit, pointing at the surface.
-        tangent: constant stroke tangent (3,), unit, orthogonal to ``normal`` (the seed holds
-            the plate's frame constant, 7.30–7.32); ``None``: each segment's direction,
-            projected orthogonal to ``normal`` (then every segment must be orthogonal to it).
-
-    Raises:
-        InputError: fewer than two vertices, a zero-length segment, or a bad frame.
-    """
-
-    def __init__(self, name: str, vertices: np.ndarray, normal: Sequence[float],
-                 tangent: Sequence[float] | None = None) -> None:
-        v = np.asarray(vertices, dtype=float)
-        if v.ndim != 2 or v.shape[1] != 3 or v.shape[0] < 2 or not np.all(np.isfinite(v)):
-            raise InputError(f"polyline {name!r}", "vertices must be (M, 3) finite, M >= 2")
-        seg = np.diff(v, axis=0)
-        lengths = np.linalg.norm(seg, axis=1)
-        if lengths.min() <= 1e-12:
-            k = int(np.argmin(lengths))
-            raise InputError(f"polyline {name!r}", f"vertices {k} and {k + 1} coincide")
-        self.name = name
-        self.vertices = v
-        self.normal = _unit(normal, f"polyline {name!r} normal")
-        dirs = seg / lengths[:, None]
-        if tangent is None:
-            off = np.abs(dirs @ self.normal)
-            if off.max() > FRAME_TOL:
-                raise InputError(f"polyline {name!r}",
-                                 f"segment {int(np.argmax(off))} is not orthogonal to the gun "
-                                 "axis; give a constant tangent instead")
-            self.tangent: np.ndarray | None = None
-        else:
-            t = _unit(tangent, f"polyline {name!r} tangent")
-            if abs(float(t @ self.normal)) > FRAME_TOL:
-                raise InputError(f"polyline {name!r}", "tangent must be orthogonal to normal")
-            self.tangent = t
-        self._dirs = dirs
-        self._knots_s = np.concatenate([[0.0], np.cumsum(lengths)])
-
-    @property
-    def length(self) -> float:
-        """Total length of the segments [m]."""
-        return float(self._knots_s[-1])
-
-    @property
-    def smooth(self) -> bool:
-        """False: the corners make the velocity of a constant-speed traversal jump."""
-        return False
-
-    @property
-    def vertex_arc_lengths(self) -> np.ndarray:
-        """Arc length of each vertex [m], (M,)."""
-        return self._knots_s.copy()
-
-    def u_of_s(self, s: np.ndarray | float) -> np.ndarray:
-        """The identity: a polyline is parametrised by arc length."""
-        return self.check_arc_length(s)
-
-    def s_of_u(self, u: np.ndarray | float) -> np.ndarray:
-        """The identity (clipped to ``[0, length]``)."""
-        return np.clip(_as_batch(u), 0.0, self.length)
-
-    def _segment(self, s: np.ndarray) -> np.ndarray:
-        return np.clip(np.searchsorted(self._knots_s, s, side="right") - 1, 0,
-                       len(self.vertices) - 2)
-
-    def frame_at_u(self, u: np.ndarray | float) -> PathFrame:
-        """Points by linear interpolation; ``t`` held or the segment's direction."""
-        s = self.check_arc_length(u)
-        p = np.stack([np.interp(s, self._knots_s, self.vertices[:, k]) for k in range(3)],
-                     axis=1)
-        n = np.broadcast_to(self.normal, p.shape).copy()
-        if self.tangent is not None:
-            t = np.broadcast_to(self.tangent, p.shape).copy()
-        else:
-            t = self._dirs[self._segment(s)]
-        return PathFrame(p, t, n)
-
-    def direction(self, s: np.ndarray | float) -> np.ndarray:
-        """Unit direction of travel (the segment's) at arc lengths ``s``, (N, 3)."""
-        return self._dirs[self._segment(self.check_arc_length(s))]
-
-    def casadi_frame(self) -> CasadiPathFrame:
-        """``u -> (p, t, n, ds_du)`` with ``u = s``: ``pw_lin`` points, ``ds/du = 1``.
-
-        The function is continuous in ``p`` but not differentiable at the vertices.
-        """
-        u = ca.SX.sym("u")
-        grid = ca.DM(self._knots_s)
-        p = ca.vertcat(*[ca.pw_lin(u, grid, ca.DM(self.vertices[:, k])) for k in range(3)])
-        if self.tangent is not None:
-            t = ca.SX(ca.DM(self.tangent))
-        else:
-            inner = ca.DM(self._knots_s[1:-1]) if len(self._knots_s) > 2 else ca.DM.zeros(0, 1)
-            t = ca.vertcat(*[ca.pw_const(u, inner, ca.DM(self._dirs[:, k])) for k in range(3)])
-        n = ca.SX(ca.DM(self.normal))
-        fn = ca.Function(f"paint_frame_{_safe(self.name)}", [u], [p, t, n, ca.SX(1.0)],
-                         ["u"], ["p", "t", "n", "ds_du"])
-        return CasadiPathFrame(fn, 0.0, self.length)
-
-    def __repr__(self) -> str:
-        return (f"PolylinePath({self.name!r}, {len(self.vertices)} vertices, "
-                f"length {self.length:.6f} m)")
-
-
-# ----------------------------------------------------------------------------- seed curves
-
-#: Spatial line of (7.1): start and end points [m].
-SEED_LINE_P1 = (1.0, 1.54, 0.0)
-SEED_LINE_P2 = (0.1, 2.2, 0.56)
-#: Inclination of the line's constant hand frame [deg] (7.1).
-SEED_LINE_ALPHA_DEG = 40.0
-#: Conic helix (7.4): height coefficient (the seed's 0.577 for a 60° cone) and range [rad].
-SEED_HELIX_HEIGHT = 0.577
-SEED_HELIX_RANGE = (math.radians(15.0), math.radians(45.0))
-#: Spatial parabola (7.20): ``(u, a(u − c)² + k, z)`` and its range [m].
-SEED_PARABOLA = {"a": 2.0, "c": 0.7, "k": 1.0, "z": 0.5}
-SEED_PARABOLA_RANGE = (0.1, 1.3)
-#: Gun tilt about the tangent of the ``parabola`` scenario [deg]: clears the wrist singularity
-#: of the seed's horizontal gun axis (|sin q5| >= sin 20° = 0.342 along the path).
-PARABOLA_TILT_DEG = 20.0
-
-
-def line_hand(alpha_deg: float = SEED_LINE_ALPHA_DEG) -> FixedHand:
-    """The line's constant hand frame for inclination α (7.1).
-
-    ``t = (−1, 0, 0)``, ``b = (0, cos α, sin α)``, ``n = (0, sin α, −cos α)``; for α = 40° these
-    are the seed's columns (0, .76604, .64279) and (0, .64279, −.76604).
-    """
-    a = math.radians(alpha_deg)
-    return FixedHand((-1.0, 0.0, 0.0), (0.0, math.sin(a), -math.cos(a)))
-
-
-def seed_line() -> CurvePath:
-    """The spatial line P1 → P2 with the constant hand frame at α = 40° (7.1–7.2, erratum 2).
-
-    ``r(u) = P1 + u (P2 − P1)``, ``u ∈ [0, 1]``; length 1.24868 m.
-    """
-    u = ca.SX.sym("u")
-    p1, p2 = ca.DM(SEED_LINE_P1), ca.DM(SEED_LINE_P2)
-    return CurvePath(SpaceCurve("line", u, p1 + u * (p2 - p1), (0.0, 1.0)), line_hand())
-
-
-def seed_helix() -> CurvePath:
-    """The conic helix ``eᵘ(cos u, sin u, 0.577)``, ``u ∈ [15°, 45°]``, gun along ``−N`` (7.4–7.16).
-
-    The robot stands on the helix's axis, so the gun points outward (7.15). Length 1.36551 m.
-    """
-    u = ca.SX.sym("u")
-    r = ca.exp(u) * ca.vertcat(ca.cos(u), ca.sin(u), SEED_HELIX_HEIGHT)
-    return CurvePath(SpaceCurve("helix", u, r, SEED_HELIX_RANGE), FrenetHand(-1.0))
-
-
-def seed_parabola(tilt_deg: float = 0.0) -> CurvePath:
-    """The spatial parabola ``(u, 2(u − 0.7)² + 1, 0.5)``, ``u ∈ [0.1, 1.3]``, gun along ``+N``.
-
-    (7.20–7.28); the robot is outside the curve so the hand normal is the principal normal.
-    Length 1.96236 m.
-
-    With the seed's rule (``tilt_deg = 0``) the gun axis is horizontal, and near
-    ``s = 1.194 m`` (``u = 0.895``) it is perpendicular to the arm's vertical plane, i.e. along
-    joint 2's axis: ``sin q5 = 0`` on every IK branch of the seed's wrist. The scenario
-    ``parabola`` therefore turns the gun by :data:`PARABOLA_TILT_DEG` about the tangent (see
-    :mod:`models.paths.scenarios`).
-
-    Args:
-        tilt_deg: rotation of the gun axis about the tangent [deg] (:class:`FrenetHand`).
-    """
-    u = ca.SX.sym("u")
-    c = SEED_PARABOLA
-    r = ca.vertcat(u, c["a"] * (u - c["c"]) ** 2 + c["k"], c["z"])
-    return CurvePath(SpaceCurve("parabola", u, r, SEED_PARABOLA_RANGE),
-                     FrenetHand(1.0, math.radians(tilt_deg)))
-
-
 __all__ = [
-    "CasadiPathFrame",
-    "CurvePath",
+    "FRAME_TOL",
     "FixedHand",
     "FrenetFrame",
     "FrenetHand",
     "HandFrameRule",
-    "PaintPath",
-    "PathFrame",
-    "PathKinematics",
-    "PolylinePath",
     "SpaceCurve",
-    "line_hand",
-    "seed_helix",
-    "seed_line",
-    "seed_parabola",
 ]

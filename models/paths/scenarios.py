@@ -9,7 +9,7 @@ Every module of the workbench uses these names::
 - ``line``, ``helix``: the seed's curves (:mod:`models.paths.curves`), spot speed 0.5 m/s, branch
   front/elbow-/wrist+ (:data:`models.paths.path_trajectory.DEFAULT_BRANCH`).
 - ``parabola``: the seed's curve, but the gun axis is turned by
-  :data:`models.paths.curves.PARABOLA_TILT_DEG` = 20° about the tangent (towards +z): with the
+  :data:`models.paths.seed_curves.PARABOLA_TILT_DEG` = 20° about the tangent (towards +z): with the
   seed's horizontal gun axis (``n = +N``) the path crosses the wrist singularity ``sin q5 = 0`` at
   ``s = 1.194 m`` on every branch, and no fixed branch reaches both ends. Tilted, it runs on
   front/elbow-/wrist- (elbow up; the elbow-down branch, which suits the opposite tilt, puts the
@@ -17,7 +17,7 @@ Every module of the workbench uses these names::
 - ``teach-helix``: 16 knots drawn at random along the helix (seed :data:`HELIX_KNOT_SEED`,
   both ends included, redrawn until no two are closer than :data:`HELIX_KNOT_MIN_GAP_M`),
   taught at 0.5 m/s over the chord length.
-- ``teach-plate``: the 44 knots on the inclined 50 × 30 cm plate (:mod:`models.paint.plate`),
+- ``teach-plate``: the 44 knots on the inclined 50 × 30 cm plate (:mod:`models.parts.plate`),
   0.5 m/s.
 
 The teach-in knots ship as CSV files in ``models/data/`` (``teach-helix.csv``,
@@ -36,27 +36,21 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paint.plate import (
-    PLATE_SPEED,
-    RectPlate,
-    raster_knots,
-    raster_path,
-    seed_plate,
-)
-from spraybench.models.paths.curves import (
-    PARABOLA_TILT_DEG,
-    CurvePath,
-    PaintPath,
-    PolylinePath,
-    seed_helix,
-    seed_line,
-    seed_parabola,
-)
+from spraybench.models.parts.plate import RectangularPlate, seed_plate
 from spraybench.models.paths.knots import KnotSet, knots_csv_text, read_knots, write_knots
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.path_trajectory import (
     DEFAULT_BRANCH,
     PathTrajectoryOptions,
     path_trajectory,
+)
+from spraybench.models.paths.plate_raster import PLATE_SPEED, raster_knots, raster_path
+from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.seed_curves import (
+    PARABOLA_TILT_DEG,
+    seed_helix,
+    seed_line,
+    seed_parabola,
 )
 from spraybench.models.paths.teach import TeachOptions, teach_trajectory
 from spraybench.models.robot.ik import Branch
@@ -122,8 +116,8 @@ def get_scenario(name: str) -> Scenario:
                                  f"{', '.join(scenario_names())}")
 
 
-def teach_plate() -> RectPlate:
-    """The plate of ``teach-plate`` (:func:`models.paint.plate.seed_plate`)."""
+def teach_plate() -> RectangularPlate:
+    """The plate of ``teach-plate`` (:func:`models.parts.plate.seed_plate`)."""
     return seed_plate()
 
 

@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.robot.model import Robot
 
 #: Sample interval of dense motions [s] (the coating's gun-pose history step).

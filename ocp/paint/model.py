@@ -58,7 +58,8 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.nlp.problem import LIMIT_SLACK, N_JOINTS, JointState, _vector
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageData, StageModel
@@ -90,7 +91,7 @@ class PaintProblem:
 
     Attributes:
         robot: the model.
-        path: the paint path (:class:`models.paths.curves.CurvePath` or a raster polyline).
+        path: the paint path (:class:`models.paths.paint_path.CurvePath` or a raster polyline).
         speed: spot speed S on the painting segments [m/s].
         phases: the phases (:func:`ocp.paint.phases.path_phases`).
         initial: the state at t = 0 (at rest after a ramp-up phase; on the path at speed

@@ -10,8 +10,8 @@ transcription:
 - ``turn``: between two painting segments of a raster (the plate's connecting strokes at the
   short edges, gun off), free motion of free or chosen duration.
 
-A smooth path (:class:`models.paths.curves.CurvePath`) is ``ramp`` + one ``paint`` phase over its
-whole length. A raster (:class:`models.paths.curves.PolylinePath`) has corners where a
+A smooth path (:class:`models.paths.paint_path.CurvePath`) is ``ramp`` + one ``paint`` phase over
+its whole length. A raster (:class:`models.paths.polyline.PolylinePath`) has corners where a
 constant-speed spot would need an infinite acceleration: its even segments (the passes) are
 ``paint`` phases, its odd segments (the connecting strokes) become free ``turn`` phases, so constant
 speed is required exactly where the gun sprays (the coating's trigger is on the passes only,
@@ -33,7 +33,8 @@ from typing import Literal
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.polyline import PolylinePath
 
 PhaseKind = Literal["ramp", "paint", "turn"]
 

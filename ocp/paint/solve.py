@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess

@@ -28,7 +28,7 @@ from spraybench.models.paint.coating import CoatingResult, coat_plate
 from spraybench.models.paint.deposition import plane_capture_fractions
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import RasterSpec, raster_history
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.plots import plot_curves, plot_thickness_map
 

@@ -13,10 +13,13 @@ Sources of the gun-pose history (``spraybench coat plate --source …``):
 The gun is triggered on the passes only: the flow is on while the spray spot (nozzle +
 standoff along the gun axis) lies within :data:`TRIGGER_BAND_M` of a pass centre line, and off
 on the connecting strokes at the plate's short edges. The plate is the scenario's plate in the
-base frame (:func:`models.paths.scenarios.teach_plate`), sampled for the deposition model.
+base frame (:func:`models.paths.scenarios.teach_plate`), sampled for the deposition model at the
+requested resolution.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -24,8 +27,8 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
-from spraybench.models.paint.plate import PLATE_PASSES, RectPlate, pass_spacing
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.paths.plate_raster import PLATE_PASSES, pass_spacing
 from spraybench.models.robot.model import Robot
 
 SOURCES = ("ideal", "reference", "closed-loop", "ocp")
@@ -45,17 +48,7 @@ def available_sources() -> tuple[str, ...]:
     return tuple(robot_sources)
 
 
-def coating_surface(plate: RectPlate, resolution: float = 0.002, margin: float = 0.10,
-                    edge_band: float = 0.05) -> RectangularPlate:
-    """The deposition model's sampled plate for a base-frame plate, painted side to the robot."""
-    su, sv = plate.size
-    u, v = plate.u_axis, plate.v_axis
-    return RectangularPlate(origin=plate.origin, edge_u=(float(u[0]), float(u[1]), float(u[2])),
-                            edge_v=(float(v[0]), float(v[1]), float(v[2])), size_u=su, size_v=sv,
-                            resolution=resolution, margin=margin, edge_band=edge_band)
-
-
-def pass_trigger(plate: RectPlate, spots: np.ndarray, passes: int = PLATE_PASSES,
+def pass_trigger(plate: RectangularPlate, spots: np.ndarray, passes: int = PLATE_PASSES,
                  band: float = TRIGGER_BAND_M) -> np.ndarray:
     """Flow fraction (M,): 1 while the spray spot is within ``band`` of a pass centre line."""
     local = plate.to_local(spots)
@@ -66,7 +59,7 @@ def pass_trigger(plate: RectPlate, spots: np.ndarray, passes: int = PLATE_PASSES
     return (near & inside).astype(float)
 
 
-def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
+def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectangularPlate,
                         standoff: float | None = None, trigger: str = "passes",
                         planned: np.ndarray | None = None) -> GunHistory:
     """Gun-pose history of a joint history through the robot's FK, triggered on the passes.
@@ -92,7 +85,7 @@ def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectP
     return GunHistory.from_nozzle_frames(t, frames, pattern_column=1, trigger=flow)
 
 
-def motion_errors(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectPlate,
+def motion_errors(robot: Robot, t: np.ndarray, q: np.ndarray, plate: RectangularPlate,
                   speed: float = 0.5, planned: np.ndarray | None = None) -> dict[str, float]:
     """How far an executed gun motion is from the painting rules, while the gun sprays.
 
@@ -154,7 +147,7 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray, np
 
 def executed_history(source: str, robot: Robot, trigger: str = "passes",
                      history: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-                     ) -> tuple[GunHistory, RectPlate]:
+                     ) -> tuple[GunHistory, RectangularPlate]:
     """The gun-pose history of a source and the scenario's plate.
 
     ``history`` is the source's ``(t, q, planned)`` when the caller already has it
@@ -175,4 +168,4 @@ def coat_source(source: str, robot: Robot, gun: SprayGun, resolution: float = 0.
     from spraybench.models.paint.coating import coat_plate
 
     hist, plate = executed_history(source, robot, trigger, history)
-    return coat_plate(hist, coating_surface(plate, resolution), gun, max_step=max_step)
+    return coat_plate(hist, replace(plate, resolution=resolution), gun, max_step=max_step)

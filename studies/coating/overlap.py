@@ -25,7 +25,7 @@ from spraybench.models.paint.coating import coat_plate
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.overlap import optimal_overlap, raster_cv, raster_film
 from spraybench.models.paint.raster import RasterSpec, pass_spacing, raster_history
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.plots import plot_curves
 

@@ -21,7 +21,7 @@ from spraybench.models.paint.coating import CoatingResult, coat_plate
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.paint.raster import ideal_raster
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.plots import plot_thickness_map
 

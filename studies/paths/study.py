@@ -23,28 +23,28 @@ from scipy.spatial import cKDTree
 
 from spraybench.models import load_robot
 from spraybench.models.exceptions import SprayBenchError
-from spraybench.models.paint.plate import (
+from spraybench.models.paths.joint_splines import CubicSplineC2, OverlappedCubics, SwitchedCubics
+from spraybench.models.paths.path_trajectory import time_grid
+from spraybench.models.paths.plate_raster import (
     PLATE_PASSES,
     PLATE_PATTERN_WIDTH,
     pass_spacing,
     pattern_overlap,
 )
-from spraybench.models.paths.curves import (
-    SEED_HELIX_HEIGHT,
-    SEED_HELIX_RANGE,
-    SEED_LINE_P1,
-    SEED_LINE_P2,
-    PolylinePath,
-    seed_parabola,
-)
-from spraybench.models.paths.joint_splines import CubicSplineC2, OverlappedCubics, SwitchedCubics
-from spraybench.models.paths.path_trajectory import time_grid
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.scenarios import (
     get_scenario,
     paint_path,
     reference_trajectory,
     scenario_names,
     teach_plate,
+)
+from spraybench.models.paths.seed_curves import (
+    SEED_HELIX_HEIGHT,
+    SEED_HELIX_RANGE,
+    SEED_LINE_P1,
+    SEED_LINE_P2,
+    seed_parabola,
 )
 from spraybench.models.paths.teach import TaughtTrajectory
 from spraybench.models.robot.model import Robot

@@ -46,7 +46,7 @@ def _agree(ours: float, seed: float, digits: int) -> str:
 
 
 def _geometry_rows() -> list[list[str]]:
-    from spraybench.models.paths.curves import seed_helix, seed_line
+    from spraybench.models.paths.seed_curves import seed_helix, seed_line
 
     robot = load_robot()
     p = robot.params

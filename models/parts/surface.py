@@ -11,8 +11,9 @@ deposited volume. Every sample is labelled:
   (stroke ends, outer passes), so film statistics are reported both over the whole part and
   over the interior.
 
-Three builders: :class:`RectangularPlate` (cell-centred grid, the seed's plate), and, for
-any other shape, :func:`parametric_surface` and :func:`triangulated_surface`.
+Three builders: :meth:`models.parts.plate.RectangularPlate.samples` (cell-centred grid, the
+seed's plate), and, for any other shape, :func:`parametric_surface` and
+:func:`triangulated_surface`.
 """
 
 from __future__ import annotations
@@ -24,8 +25,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-
-Vec3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,139 +98,6 @@ class SurfaceSamples:
     def spacing(self) -> float:
         """Typical sample spacing, ``sqrt(mean area weight)`` [m]."""
         return float(math.sqrt(max(float(self.weights.mean()), 1e-300)))
-
-
-def _unit(name: str, v: Vec3) -> np.ndarray:
-    arr = np.asarray(v, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"plate {name}", f"must be 3 finite numbers, got {v!r}")
-    if abs(float(np.linalg.norm(arr)) - 1.0) > 1e-9:
-        raise InputError(f"plate {name}", f"must be a unit vector, |{name}| = "
-                         f"{np.linalg.norm(arr):.9g}")
-    return arr
-
-
-def _positive(name: str, value: float, *, allow_zero: bool = False) -> None:
-    ok = math.isfinite(value) and (value >= 0.0 if allow_zero else value > 0.0)
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise InputError(f"plate {name}", f"must be a finite number {bound} [m], got {value!r}")
-
-
-@dataclass(frozen=True)
-class RectangularPlate:
-    """A flat rectangular part sampled on a cell-centred grid, with a margin around it.
-
-    The part spans ``origin + u·edge_u + v·edge_v`` for ``u ∈ [0, size_u]``,
-    ``v ∈ [0, size_v]``. Its painted side faces ``normal = edge_u × edge_v``. Cells are
-    squares-ish of side ``size/ceil(size/resolution)``; the margin is rounded up to whole
-    cells, so part and margin are tiled exactly by the cells.
-
-    Attributes:
-        origin: a corner of the part [m].
-        edge_u: unit vector along the first edge (the stroke direction of a raster).
-        edge_v: unit vector along the second edge, ⊥ ``edge_u``.
-        size_u: part length along ``edge_u`` [m].
-        size_v: part length along ``edge_v`` [m].
-        resolution: requested cell size [m].
-        margin: width of the sampled band around the part [m] (overspray catcher).
-        edge_band: width of the part's edge band excluded from the interior [m].
-    """
-
-    origin: Vec3 = (0.0, 0.0, 0.0)
-    edge_u: Vec3 = (1.0, 0.0, 0.0)
-    edge_v: Vec3 = (0.0, 1.0, 0.0)
-    size_u: float = 0.50
-    size_v: float = 0.30
-    resolution: float = 0.002
-    margin: float = 0.10
-    edge_band: float = 0.05
-
-    def __post_init__(self) -> None:
-        eu = _unit("edge_u", self.edge_u)
-        ev = _unit("edge_v", self.edge_v)
-        if abs(float(eu @ ev)) > 1e-9:
-            raise InputError("plate edge_v", f"must be ⊥ edge_u (edge_u·edge_v = {eu @ ev:.3g})")
-        o = np.asarray(self.origin, dtype=float)
-        if o.shape != (3,) or not np.all(np.isfinite(o)):
-            raise InputError("plate origin", f"must be 3 finite numbers, got {self.origin!r}")
-        _positive("size_u", self.size_u)
-        _positive("size_v", self.size_v)
-        _positive("resolution", self.resolution)
-        _positive("margin", self.margin, allow_zero=True)
-        _positive("edge_band", self.edge_band, allow_zero=True)
-        if 2.0 * self.edge_band >= min(self.size_u, self.size_v):
-            raise InputError("plate edge_band", f"{self.edge_band} m leaves no interior on a "
-                             f"{self.size_u} × {self.size_v} m plate; make it smaller")
-        if max(self.size_u, self.size_v) / self.resolution > 20000:
-            raise InputError("plate resolution", f"{self.resolution} m gives more than 20000 "
-                             "cells along an edge; use a coarser resolution")
-
-    @property
-    def normal(self) -> np.ndarray:
-        """Unit normal of the painted side, ``edge_u × edge_v``."""
-        return np.cross(np.asarray(self.edge_u, float), np.asarray(self.edge_v, float))
-
-    @property
-    def cells(self) -> tuple[int, int]:
-        """Number of part cells ``(n_u, n_v)``."""
-        return (max(1, math.ceil(self.size_u / self.resolution - 1e-9)),
-                max(1, math.ceil(self.size_v / self.resolution - 1e-9)))
-
-    @property
-    def cell_size(self) -> tuple[float, float]:
-        """Cell sides ``(du, dv)`` [m]."""
-        nu, nv = self.cells
-        return self.size_u / nu, self.size_v / nv
-
-    @property
-    def margin_cells(self) -> tuple[int, int]:
-        """Margin width in cells ``(m_u, m_v)``."""
-        du, dv = self.cell_size
-        return (math.ceil(self.margin / du - 1e-9), math.ceil(self.margin / dv - 1e-9))
-
-    @property
-    def sampled_extent(self) -> tuple[float, float, float, float]:
-        """``(u0, u1, v0, v1)`` of part plus margin [m] (the margin rounded to whole cells)."""
-        du, dv = self.cell_size
-        mu, mv = self.margin_cells
-        return (-mu * du, self.size_u + mu * du, -mv * dv, self.size_v + mv * dv)
-
-    def point(self, u: np.ndarray | float, v: np.ndarray | float) -> np.ndarray:
-        """World points of plate coordinates (…, 3) [m].
-
-        Args:
-            u: coordinate along ``edge_u`` [m].
-            v: coordinate along ``edge_v`` [m].
-
-        Returns:
-            ``origin + u·edge_u + v·edge_v``.
-        """
-        u = np.asarray(u, dtype=float)[..., None]
-        v = np.asarray(v, dtype=float)[..., None]
-        return (np.asarray(self.origin, float) + u * np.asarray(self.edge_u, float)
-                + v * np.asarray(self.edge_v, float))
-
-    def samples(self) -> SurfaceSamples:
-        """The cell-centred samples of part and margin (row-major, v slowest)."""
-        nu, nv = self.cells
-        du, dv = self.cell_size
-        mu, mv = self.margin_cells
-        iu = np.arange(-mu, nu + mu)
-        iv = np.arange(-mv, nv + mv)
-        u = (iu + 0.5) * du
-        v = (iv + 0.5) * dv
-        U, V = np.meshgrid(u, v)
-        on_part = ((U > 0) & (U < self.size_u) & (V > 0) & (V < self.size_v)).ravel()
-        b = self.edge_band
-        interior = ((U > b) & (U < self.size_u - b) & (V > b) & (V < self.size_v - b)).ravel()
-        pts = self.point(U.ravel(), V.ravel())
-        normals = np.broadcast_to(self.normal, pts.shape)
-        return SurfaceSamples(points=pts, normals=normals, weights=np.full(len(pts), du * dv),
-                              on_part=on_part, interior=interior & on_part,
-                              grid_shape=(len(v), len(u)),
-                              coords=np.column_stack([U.ravel(), V.ravel()]),
-                              part_extent=(0.0, self.size_u, 0.0, self.size_v))
 
 
 def parametric_surface(surface: Callable[[np.ndarray, np.ndarray], np.ndarray],

@@ -1,0 +1,1 @@
+"""The parts to paint: the seed's plate and sampled surfaces."""
