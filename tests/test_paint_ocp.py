@@ -14,9 +14,10 @@ import pytest
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.paths.scenarios import paint_path
 from spraybench.models.robot.model import load_robot
+from spraybench.models.robot.spot import spot_kinematics
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.nlp.stage_model import StageData
-from spraybench.ocp.paint.evaluate import cubic_motion, spot_kinematics, travel_frame
+from spraybench.ocp.paint.evaluate import cubic_motion, travel_frame
 from spraybench.ocp.paint.model import QD, QDD, U, build_paint_model
 from spraybench.ocp.paint.phases import (
     PhaseOptions,
@@ -141,7 +142,8 @@ def test_path_constraints_hold_at_the_nodes_by_the_robots_fk(line: PaintResult, 
     x = line.solution.x
     nodes = sorted(painting_nodes(problem.phases) - {0})
     q, qd = x[nodes, 0:6], x[nodes, QD:QD + 6]
-    spot, v, z = spot_kinematics(robot, q, qd)
+    spot, v, R = spot_kinematics(robot, q, qd, robot.params.tool.standoff, origin="nozzle")
+    z = R[:, :, 2]
     s = problem.path.s_of_u(x[nodes, U])  # the progress is the curve parameter u
     p, T, n = travel_frame(problem.path, s)
     assert np.abs(spot - p).max() <= problem.position_tol_m * (1 + 1e-6)

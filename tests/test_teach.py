@@ -94,7 +94,8 @@ def test_path_deviation_converges(seed_robot, scheme) -> None:
     """Uniform knots on the helix, twice as dense: the spot's distance from the helix drops
     more than 8 times (order > 3; measured 10.7 from 17 to 33 knots, and 12.7 from 33 to 65,
     on the way to the order 4 of chord-length cubic interpolation)."""
-    from spraybench.studies.paths.study import nearest_on_polyline, spot_kinematics
+    from spraybench.models.robot.spot import spot_kinematics
+    from spraybench.studies.paths.study import nearest_on_polyline
 
     path = seed_helix()
     s_dense = np.linspace(0, path.length, 40001)

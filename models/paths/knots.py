@@ -123,11 +123,6 @@ class KnotSet:
         """The chord-length parameter ``u_i`` [m] (5.11–5.13), (N,)."""
         return chord_parameter(self.points)
 
-    @property
-    def chord_length(self) -> float:
-        """Total chord length ``d = u_n`` [m] (5.16)."""
-        return float(self.chord_parameter()[-1])
-
 
 def _check_frame(where: str, p: np.ndarray, t: np.ndarray, n: np.ndarray) -> None:
     if not (np.all(np.isfinite(p)) and np.all(np.isfinite(t)) and np.all(np.isfinite(n))):

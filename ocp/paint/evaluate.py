@@ -28,6 +28,7 @@ import numpy as np
 from spraybench.models.paths.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.robot.model import Robot
+from spraybench.models.robot.spot import spot_kinematics
 
 #: Sample interval of dense motions [s] (the coating's gun-pose history step).
 DENSE_DT_S = 0.001
@@ -107,19 +108,6 @@ def travel_frame(path: PaintPath, s: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return fr.p, T, fr.n
 
 
-def spot_kinematics(robot: Robot, q: np.ndarray, qd: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Spray-spot positions [m], velocities [m/s] and gun axes, each (M, 3), by FK and J q̇."""
-    T = robot.fk_nozzle(q)
-    J = robot.jacobian_nozzle(q)
-    h = robot.params.tool.standoff
-    z = T[:, :3, 2]
-    spot = T[:, :3, 3] + h * z
-    twist = np.einsum("mij,mj->mi", J, qd)
-    v = twist[:, :3] + np.cross(twist[:, 3:], h * z)
-    return spot, v, z
-
-
 def project(path: PaintPath, points: np.ndarray, s_guess: np.ndarray, s_lo: np.ndarray,
             s_hi: np.ndarray) -> np.ndarray:
     """Arc lengths of the closest path points to ``points``, started at ``s_guess``.
@@ -146,7 +134,8 @@ def path_measures(robot: Robot, path: PaintPath, speed: float, motion: DenseMoti
     """
     mask = motion.painting()
     t, q, qd = motion.t[mask], motion.q[mask], motion.qd[mask]
-    spot, v, z = spot_kinematics(robot, q, qd)
+    spot, v, R = spot_kinematics(robot, q, qd, robot.params.tool.standoff, origin="nozzle")
+    z = R[:, :, 2]
     s_guess = np.empty(t.size)
     lo = np.empty(t.size)
     hi = np.empty(t.size)
@@ -214,4 +203,4 @@ def energies(robot: Robot, t: np.ndarray, weights: np.ndarray, q: np.ndarray, qd
 
 
 __all__ = ["DENSE_DT_S", "DenseMotion", "PaintWindow", "cubic_motion", "energies",
-           "gauss_panels", "path_measures", "project", "spot_kinematics", "travel_frame"]
+           "gauss_panels", "path_measures", "project", "travel_frame"]

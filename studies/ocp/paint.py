@@ -25,8 +25,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from spraybench.models.robot.model import load_robot
+from spraybench.models.robot.spot import spot_kinematics
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.ocp.paint.evaluate import DenseMotion, spot_kinematics
+from spraybench.ocp.paint.evaluate import DenseMotion
 from spraybench.ocp.paint.model import PaintProblem
 from spraybench.ocp.paint.phases import PhaseOptions
 from spraybench.ocp.paint.solve import (
@@ -111,7 +112,8 @@ def _figure(cmp: PaintComparison, cl_motion: DenseMotion, path: Path) -> None:
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     for motion, ls, label, shift in ((res.motion, "-", "OCP", res.ramp_up_s),
                                      (cl_motion, "--", "closed loop from rest", 0.0)):
-        _, v, _ = spot_kinematics(robot, motion.q, motion.qd)
+        v = spot_kinematics(robot, motion.q, motion.qd, robot.params.tool.standoff,
+                            origin="nozzle").v
         t = motion.t - shift
         axes[0].plot(t, np.linalg.norm(v, axis=1), ls=ls, lw=1.2, label=label)
         for j, c in zip(range(3), ("tab:blue", "tab:orange", "tab:green"), strict=True):

@@ -48,6 +48,7 @@ from spraybench.models.paths.seed_curves import (
 )
 from spraybench.models.paths.teach import TaughtTrajectory
 from spraybench.models.robot.model import Robot
+from spraybench.models.robot.spot import spot_kinematics
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.io import save_figure
@@ -73,25 +74,6 @@ def decade_bound(x: float, floor: float = 1e-16) -> float:
 
 
 # ----------------------------------------------------------------------------- geometry
-
-def spot_kinematics(robot: Robot, q: np.ndarray, qd: np.ndarray, lever: float
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Spray spot position and velocity, and hand rotation, from joint samples by FK.
-
-    The spot is ``lever`` ahead of the wrist point along the gun axis ``n``; its velocity is
-    ``v_w + ω × (lever n)`` with ``[v_w; ω] = J θ̇``.
-
-    Returns:
-        ``(p, v, R)``: (N, 3) [m], (N, 3) [m/s], (N, 3, 3).
-    """
-    T = robot.fk(q)
-    J = robot.jacobian(q)
-    tw = np.einsum("nij,nj->ni", J, qd)
-    n = T[:, :3, 2]
-    p = T[:, :3, 3] + lever * n
-    v = tw[:, :3] + lever * np.cross(tw[:, 3:], n)
-    return p, v, T[:, :3, :3]
-
 
 def rotation_angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
     """Angle of ``Raᵀ Rb`` per sample [deg] (robust near 0: from the skew part)."""
@@ -646,4 +628,4 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                        tables=tables, figures=figures, key_numbers=key)
 
 
-__all__ = ["decade_bound", "nearest_on_polyline", "run", "spot_kinematics", "teach_deviation"]
+__all__ = ["decade_bound", "nearest_on_polyline", "run", "teach_deviation"]
