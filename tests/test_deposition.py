@@ -15,9 +15,10 @@ from spraybench.models.paint.deposition import (
     film_thickness,
     plane_capture_fractions,
 )
-from spraybench.models.paint.gun import SprayGun, pass_profile, rate_matrix
+from spraybench.models.paint.gun import SprayGun, pass_profile
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.paint.raster import RasterSpec, ideal_raster, raster_history
+from spraybench.models.paint.rate import rate_matrix
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.parts.surface import (
     SurfaceSamples,

@@ -11,15 +11,12 @@ from scipy import special
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.gun import (
     SprayGun,
-    _symmetric_beta_cdf,
-    deposition_rate,
     pass_profile,
-    pattern_fraction,
-    pattern_quadrature,
     pattern_shape,
-    rate_matrix,
     reference_plane_rate,
 )
+from spraybench.models.paint.rate import deposition_rate, rate_matrix
+from spraybench.models.paint.rays import _symmetric_beta_cdf, pattern_fraction, pattern_quadrature
 
 # Tolerances, each justified where it is used.
 TOL = {

@@ -46,7 +46,7 @@ from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.parts.surface import SurfaceSamples
 
-#: Gauss nodes of the plate's ray budget (see :func:`models.paint.gun.pattern_fraction`).
+#: Gauss nodes of the plate's ray budget (see :func:`models.paint.rays.pattern_fraction`).
 RAY_NODES = 24
 
 

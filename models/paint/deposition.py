@@ -1,7 +1,7 @@
 """Film thickness on a sampled surface: the time integral of the gun's deposition rate.
 
 ``T(x) = ∫ trigger(t)·q(x; p(t), a(t), e1(t)) dt`` with the rate ``q`` of
-:func:`models.paint.gun.rate_matrix` and the trapezoid weights of
+:func:`models.paint.rate.rate_matrix` and the trapezoid weights of
 :meth:`models.paint.gun_history.GunHistory.time_weights`. The history must be sampled finely
 enough for the trapezoid rule (:meth:`GunHistory.resampled` does that; see
 :func:`default_max_step`).
@@ -26,8 +26,10 @@ from collections.abc import Iterator
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paint.gun import SprayGun, pattern_fraction, rate_matrix
+from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.paint.rate import rate_matrix
+from spraybench.models.paint.rays import pattern_fraction
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.parts.surface import SurfaceSamples
 
@@ -146,7 +148,7 @@ def plane_capture_fractions(history: GunHistory, plate: RectangularPlate, gun: S
 
     The part's rectangle and the rectangle of part plus margin, together with "the ray
     points at the plate's front", are half-planes in the gun's pattern coordinates
-    (:func:`models.paint.gun.pattern_fraction`), so this is a 1-D quadrature with an exact
+    (:func:`models.paint.rays.pattern_fraction`), so this is a 1-D quadrature with an exact
     inner integral, independent of the surface grid. A nozzle behind the plate paints
     nothing on it.
 
