@@ -9,7 +9,7 @@ warm start, the coating model through FK) only use this interface.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -67,6 +67,9 @@ class SampledTrajectory:
         q: positions (N, 6) [rad].
         qd: velocities (N, 6) [rad/s].
         qdd: accelerations (N, 6) [rad/s^2].
+        meta: what the producer knows besides the samples, a frozen info object (for a
+            trajectory along a path :class:`models.paths.trajectory_info.TrajectoryInfo`), or
+            ``None``.
     """
 
     name: str
@@ -74,7 +77,7 @@ class SampledTrajectory:
     q: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
-    meta: dict = field(default_factory=dict, compare=False)
+    meta: Any = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         _check_samples(np.asarray(self.t), np.asarray(self.q), np.asarray(self.qd),

@@ -25,6 +25,7 @@ from spraybench.models.paths.path_trajectory import (
 )
 from spraybench.models.paths.scenarios import SCENARIOS, paint_path, reference_trajectory
 from spraybench.models.paths.seed_curves import seed_parabola
+from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import ALL_BRANCHES, Branch
 from spraybench.models.robot.model import Robot
 from tests.tolerances import PATH_FD_ATOL, POSE_ATOL
@@ -50,16 +51,16 @@ def test_fk_reproduces_the_path(seed_robot, trajectories, name) -> None:
     tr = trajectories[name]
     m = tr.meta
     T = seed_robot.fk(tr.q)
-    np.testing.assert_allclose(T[:, :3, 0], m["tangents"], atol=POSE_ATOL)
-    np.testing.assert_allclose(T[:, :3, 1], m["binormals"], atol=POSE_ATOL)
-    np.testing.assert_allclose(T[:, :3, 2], m["normals"], atol=POSE_ATOL)
-    np.testing.assert_allclose(T[:, :3, 3], m["wrist_points"], atol=POSE_ATOL)
+    np.testing.assert_allclose(T[:, :3, 0], m.tangents, atol=POSE_ATOL)
+    np.testing.assert_allclose(T[:, :3, 1], m.binormals, atol=POSE_ATOL)
+    np.testing.assert_allclose(T[:, :3, 2], m.normals, atol=POSE_ATOL)
+    np.testing.assert_allclose(T[:, :3, 3], m.wrist_points, atol=POSE_ATOL)
     Tn = seed_robot.fk_nozzle(tr.q)
-    np.testing.assert_allclose(Tn[:, :3, 3] + m["standoff_m"] * Tn[:, :3, 2], m["points"],
+    np.testing.assert_allclose(Tn[:, :3, 3] + m.standoff_m * Tn[:, :3, 2], m.points,
                                atol=POSE_ATOL)
-    np.testing.assert_allclose(m["s"], 0.5 * tr.t, atol=1e-12)
-    assert tr.duration == pytest.approx(m["arc_length_m"] / 0.5, rel=1e-14)
-    np.testing.assert_allclose(m["points"], paint_path(name).frame(m["s"]).p, atol=1e-14)
+    np.testing.assert_allclose(m.s, 0.5 * tr.t, atol=1e-12)
+    assert tr.duration == pytest.approx(m.arc_length_m / 0.5, rel=1e-14)
+    np.testing.assert_allclose(m.points, paint_path(name).frame(m.s).p, atol=1e-14)
 
 
 @pytest.mark.parametrize("name", PATH_NAMES)
@@ -67,17 +68,17 @@ def test_joint_rates_reproduce_the_spot_velocity(seed_robot, trajectories, name)
     """J θ̇ is the wrist twist; the spray spot then moves at exactly S along the tangent."""
     tr = trajectories[name]
     m = tr.meta
-    path = m["path"]
-    k = path.kinematics(m["s"], m["standoff_m"] + m["tool_length_m"])
+    path = m.path
+    k = path.kinematics(m.s, m.standoff_m + m.tool_length_m)
     tw = np.einsum("nij,nj->ni", seed_robot.jacobian(tr.q), tr.qd)
-    lever = m["standoff_m"] + m["tool_length_m"]
-    v_spot = tw[:, :3] + lever * np.cross(tw[:, 3:], m["normals"])
+    lever = m.standoff_m + m.tool_length_m
+    v_spot = tw[:, :3] + lever * np.cross(tw[:, 3:], m.normals)
     np.testing.assert_allclose(v_spot, 0.5 * k.tangent, atol=1e-12)
     np.testing.assert_allclose(tw[:, 3:], 0.5 * k.omega_s, atol=1e-12)
     # the nozzle's own velocity (not S: it sits `standoff` before the spot)
     v_noz = np.einsum("nij,nj->ni", seed_robot.jacobian_nozzle(tr.q), tr.qd)[:, :3]
-    np.testing.assert_allclose(v_noz, v_spot - m["standoff_m"] * np.cross(tw[:, 3:],
-                                                                          m["normals"]),
+    np.testing.assert_allclose(v_noz, v_spot - m.standoff_m * np.cross(tw[:, 3:],
+                                                                          m.normals),
                                atol=1e-12)
 
 
@@ -98,11 +99,11 @@ def test_joint_velocity_and_acceleration_against_finite_differences(seed_robot, 
                                                                     name) -> None:
     tr = trajectories[name]
     m = tr.meta
-    path, S = m["path"], m["speed_m_s"]
-    lever = m["standoff_m"] + m["tool_length_m"]
+    path, S = m.path, m.speed_m_s
+    lever = m.standoff_m + m.tool_length_m
     idx = np.linspace(1, len(tr.t) - 2, 6).astype(int)
-    s = m["s"][idx]
-    br = Branch.parse(m["branch"])
+    s = m.s[idx]
+    br = Branch.parse(m.branch)
     h = 1e-6
     qp, qdp, _ = _q_qd_at(seed_robot, path, s + h, br, S, lever, tr.q[idx])
     qm, qdm, _ = _q_qd_at(seed_robot, path, s - h, br, S, lever, tr.q[idx])
@@ -130,7 +131,7 @@ def test_jdot_term_against_finite_differences(seed_robot, rng) -> None:
 def test_branch_continuity_along_every_scenario(seed_robot, name) -> None:
     """Every sample is the scenario branch's IK solution (mod 2π) and the history is smooth."""
     tr = reference_trajectory(name, seed_robot)
-    br = Branch.parse(tr.meta["branch"])
+    br = Branch.parse(tr.meta.branch)
     T = seed_robot.fk(tr.q)
     ik = check_branch(seed_robot, T, br).q
     np.testing.assert_allclose(np.cos(ik - tr.q), 1.0, atol=1e-12)
@@ -144,15 +145,16 @@ def test_branch_continuity_along_every_scenario(seed_robot, name) -> None:
     assert np.all(tr.q >= lim[:, 0] - 1e-9) and np.all(tr.q <= lim[:, 1] + 1e-9)
 
 
-def test_margins_in_meta(trajectories, seed_robot) -> None:
+def test_margins_in_the_path_info(trajectories, seed_robot) -> None:
     for tr in trajectories.values():
         m = tr.meta
-        assert m["min_abs_sin_q5"] == pytest.approx(np.abs(np.sin(tr.q[:, 4])).min(), abs=1e-15)
+        assert m.min_abs_sin_q5 == pytest.approx(np.abs(np.sin(tr.q[:, 4])).min(), abs=1e-15)
         cond = np.linalg.cond(seed_robot.jacobian(tr.q))
-        assert m["max_cond_jacobian"] == pytest.approx(cond.max(), rel=1e-12)
-        for key in ("arc_length_m", "duration_s", "branch", "min_abs_sin_q5",
-                    "max_cond_jacobian", "points", "tangents", "normals", "path"):
-            assert key in m
+        assert m.max_cond_jacobian == pytest.approx(cond.max(), rel=1e-12)
+        assert isinstance(m, PathInfo) and m.duration_s == tr.duration
+        assert m.arc_length_m == m.path.length
+        for samples in (m.points, m.tangents, m.binormals, m.normals, m.wrist_points):
+            assert samples.shape == (tr.t.size, 3)
 
 
 def test_speed_and_dt_options(seed_robot) -> None:
@@ -164,7 +166,7 @@ def test_speed_and_dt_options(seed_robot) -> None:
     np.testing.assert_allclose(b.qd, 2 * a.qd, atol=1e-12)
     np.testing.assert_allclose(b.qdd, 4 * a.qdd, atol=1e-11)
     c = path_trajectory(seed_robot, path, PathTrajectoryOptions(standoff=0.25))
-    np.testing.assert_allclose(np.linalg.norm(c.meta["points"] - c.meta["wrist_points"], axis=1),
+    np.testing.assert_allclose(np.linalg.norm(c.meta.points - c.meta.wrist_points, axis=1),
                                0.35, atol=1e-12)
 
 

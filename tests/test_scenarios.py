@@ -24,6 +24,8 @@ from spraybench.models.paths.scenarios import (
     scenario_names,
     teach_plate,
 )
+from spraybench.models.paths.teach import TaughtTrajectory, teach_info
+from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.robot_file import data_file
 from spraybench.models.trajectory import SampledTrajectory
 
@@ -125,17 +127,29 @@ def test_reference_trajectories(seed_robot, name) -> None:
     tr = reference_trajectory(name, seed_robot)
     assert isinstance(tr, SampledTrajectory) and tr.name == name
     assert tr.t[0] == 0.0 and tr.duration > 1.0
-    assert tr.meta["path"].name == name
-    assert tr.meta["min_abs_sin_q5"] > 0.3
-    assert tr.meta["branch"] == get_scenario(name).branch.label
-    assert tr.meta["points"].shape == (tr.t.size, 3)
+    assert tr.meta.path.name == name
+    assert tr.meta.min_abs_sin_q5 > 0.3
+    assert tr.meta.branch == get_scenario(name).branch.label
+    assert tr.meta.points.shape == (tr.t.size, 3)
+    if get_scenario(name).kind == "teach":
+        info = teach_info(tr)
+        assert isinstance(info.teach, TaughtTrajectory) and info.teach.name == name
+        np.testing.assert_array_equal(info.knot_times_s, info.teach.knot_times)
+        assert info.length_m == info.path_length_m == info.teach.path_length
+        with pytest.raises(InputError, match="smooth curve"):
+            path_info(tr)
+    else:
+        info_p = path_info(tr)
+        assert info_p.length_m == info_p.arc_length_m == paint_path(name).length
+        with pytest.raises(InputError, match="teach-in"):
+            teach_info(tr)
 
 
 def test_reference_trajectory_options(seed_robot) -> None:
     a = reference_trajectory("helix", seed_robot)
     b = reference_trajectory("helix", seed_robot, speed=1.0, branch="front/elbow+/wrist+")
     assert b.duration == pytest.approx(a.duration / 2)
-    assert b.meta["branch"] == "front/elbow+/wrist+"
+    assert b.meta.branch == "front/elbow+/wrist+"
     c = reference_trajectory("teach-plate", seed_robot, total_time=7.2)
     assert c.duration == pytest.approx(7.2)
     with pytest.raises(InputError, match="unknown option\\(s\\) sped"):

@@ -84,9 +84,9 @@ def test_sampled_trajectory_is_the_contract(seed_robot, taught) -> None:
             for dt in (0.01, 0.005)]
     assert errs[0] / errs[1] > 10.0, errs
     m = st.meta
-    assert m["path_length_m"] == pytest.approx(1.8, abs=1e-9)
-    assert len(m["knot_times_s"]) == 44
-    assert set(m["max_junction_jump"]) == {"position", "velocity", "acceleration", "jerk"}
+    assert m.path_length_m == pytest.approx(1.8, abs=1e-9)
+    assert len(m.knot_times_s) == 44
+    assert set(m.max_junction_jump) == {"position", "velocity", "acceleration", "jerk"}
 
 
 @pytest.mark.parametrize("scheme", ["overlapped", "spline"])

@@ -49,6 +49,7 @@ from spraybench.models.exceptions import (
     WristSingularity,
 )
 from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
@@ -319,13 +320,9 @@ def path_trajectory(robot: Robot, path: PaintPath,
         options: speed, sampling, branch, tool geometry and tolerances.
 
     Returns:
-        A :class:`SampledTrajectory` named after the path, with ``meta``: ``arc_length_m``,
-        ``duration_s``, ``speed_m_s``, ``branch`` (label), ``standoff_m``, ``tool_length_m``,
-        ``min_abs_sin_q5``, ``s_at_min_abs_sin_q5_m``, ``min_abs_sin_q3``,
-        ``max_cond_jacobian``, ``s_at_max_cond_m``, and per sample ``s`` (N,) [m], ``u`` (N,),
-        ``points`` (N, 3) surface points, ``tangents``/``binormals``/``normals`` (N, 3) the tool
-        frame ``[t b n]``, ``wrist_points`` (N, 3), ``sin_q5`` (N,), ``cond_jacobian`` (N,),
-        and ``path`` (the :class:`PaintPath`).
+        A :class:`SampledTrajectory` named after the path, its ``meta`` the
+        :class:`models.paths.trajectory_info.PathInfo` (margins, per-sample surface points,
+        tool frames and wrist points, and the path).
 
     Raises:
         InputError: the path has corners (a polyline: use teach-in), a joint would have to
@@ -387,30 +384,30 @@ def path_trajectory(robot: Robot, path: PaintPath,
                          f"{opt.jump_tol:g}); reduce dt or choose another branch")
     cond = np.linalg.cond(J)
     m = margins(q, cond, s)
-    meta = {
-        "arc_length_m": path.length,
-        "duration_s": duration,
-        "speed_m_s": S,
-        "dt_s": opt.dt,
-        "branch": opt.branch.label,
-        "standoff_m": opt.standoff_for(robot),
-        "tool_length_m": opt.tool_length_for(robot),
-        "min_abs_sin_q5": m.min_abs_sin_q5,
-        "s_at_min_abs_sin_q5_m": m.s_at_min_abs_sin_q5,
-        "min_abs_sin_q3": m.min_abs_sin_q3,
-        "max_cond_jacobian": m.max_cond_jacobian,
-        "s_at_max_cond_m": m.s_at_max_cond,
-        "s": s,
-        "u": kin.u,
-        "points": kin.p,
-        "tangents": kin.t,
-        "binormals": kin.b,
-        "normals": kin.n,
-        "wrist_points": kin.wrist,
-        "sin_q5": np.sin(q[:, 4]),
-        "cond_jacobian": cond,
-        "path": path,
-    }
+    meta = PathInfo(
+        arc_length_m=path.length,
+        duration_s=duration,
+        speed_m_s=S,
+        dt_s=opt.dt,
+        branch=opt.branch.label,
+        standoff_m=opt.standoff_for(robot),
+        tool_length_m=opt.tool_length_for(robot),
+        min_abs_sin_q5=m.min_abs_sin_q5,
+        s_at_min_abs_sin_q5_m=m.s_at_min_abs_sin_q5,
+        min_abs_sin_q3=m.min_abs_sin_q3,
+        max_cond_jacobian=m.max_cond_jacobian,
+        s_at_max_cond_m=m.s_at_max_cond,
+        s=s,
+        u=kin.u,
+        points=kin.p,
+        tangents=kin.t,
+        binormals=kin.b,
+        normals=kin.n,
+        wrist_points=kin.wrist,
+        sin_q5=np.sin(q[:, 4]),
+        cond_jacobian=cond,
+        path=path,
+    )
     return SampledTrajectory(path.name, t, q, qd, qdd, meta)
 
 

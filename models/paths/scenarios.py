@@ -243,9 +243,11 @@ def reference_trajectory(name: str, robot: Robot | None = None, **options: Any
             scenario's branch.
 
     Returns:
-        The :class:`SampledTrajectory`; its ``meta`` holds the margins, the per-sample surface
-        points and tool frames, and ``path`` (:func:`paint_path`). Teach-in scenarios add
-        ``teach`` (the exact :class:`models.paths.teach.TaughtTrajectory`).
+        The :class:`SampledTrajectory`; its ``meta`` is a
+        :class:`models.paths.trajectory_info.PathInfo` (path scenarios) or a
+        :class:`models.paths.teach.TeachInfo` (teach-in scenarios, with the exact
+        :class:`models.paths.teach.TaughtTrajectory`): the margins, the per-sample surface
+        points and tool frames, and the ``path`` (:func:`paint_path`).
 
     Raises:
         InputError: unknown name or option.
@@ -257,10 +259,7 @@ def reference_trajectory(name: str, robot: Robot | None = None, **options: Any
         return path_trajectory(rob, paint_path(name), opt)
     topt = _options(TeachOptions, options, sc)
     taught = teach_trajectory(rob, scenario_knots(name), topt)
-    tr = taught.sampled(rob)
-    tr.meta["path"] = paint_path(name)
-    tr.meta["teach"] = taught
-    return tr
+    return taught.sampled(rob, path=paint_path(name))
 
 
 __all__ = [

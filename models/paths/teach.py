@@ -52,6 +52,7 @@ from spraybench.models.paths.joint_splines import (
     PiecewiseInterpolant,
 )
 from spraybench.models.paths.knots import KnotSet, knot_times, orthonormalise
+from spraybench.models.paths.paint_path import PaintPath
 from spraybench.models.paths.path_trajectory import (
     DEFAULT_AXIS_TOL_M,
     DEFAULT_BRANCH,
@@ -64,6 +65,7 @@ from spraybench.models.paths.path_trajectory import (
     raise_margin_error,
     time_grid,
 )
+from spraybench.models.paths.trajectory_info import TrajectoryInfo, trajectory_info
 from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
@@ -297,55 +299,96 @@ class TaughtTrajectory:
         """Uniform sample times ``0, dt, …`` and the end [s]."""
         return time_grid(self.duration, self.options.dt if dt is None else dt)
 
-    def sampled(self, robot: Robot, dt: float | None = None) -> SampledTrajectory:
+    def sampled(self, robot: Robot, dt: float | None = None, path: PaintPath | None = None
+                ) -> SampledTrajectory:
         """Samples on the uniform grid merged with the knot times (exact at the knots).
 
         Args:
             robot: the robot (for the margins and the tool frames by FK).
             dt: sample interval [s] (default: the options').
+            path: the path the knots came from, recorded in the info (default: none).
 
         Returns:
-            The samples, with ``meta``: ``duration_s``, ``path_length_m`` (chord length),
-            ``knot_times_s``, ``max_junction_jump`` (dict), ``scheme``, ``branch``,
-            ``speed_m_s`` (average over the chords), ``standoff_m``, ``min_abs_sin_q5``,
-            ``min_abs_sin_q3``, ``max_cond_jacobian``, ``knots``, ``knot_q``, and per sample
-            ``points`` (spray spot by FK), ``tangents``/``binormals``/``normals`` (tool frame by
-            FK), ``sin_q5``, ``cond_jacobian``.
+            The samples, with the :class:`TeachInfo` as ``meta``.
         """
         step = self.options.dt if dt is None else dt
         grid = self.time_grid(step)
         near = np.min(np.abs(grid[:, None] - self.knot_times[None, :]), axis=1) < 1e-3 * step
         t = np.union1d(grid[~near], self.knot_times)
         q, qd, qdd = self.sample(t)
-        return SampledTrajectory(self.name, t, q, qd, qdd, self.meta(robot, t, q))
+        return SampledTrajectory(self.name, t, q, qd, qdd, self.info(robot, q, path))
 
-    def meta(self, robot: Robot, t: np.ndarray, q: np.ndarray) -> dict[str, Any]:
-        """Summary and per-sample FK data at samples ``(t, q)`` (see :meth:`sampled`)."""
+    def info(self, robot: Robot, q: np.ndarray, path: PaintPath | None = None) -> TeachInfo:
+        """Summary and per-sample FK data at joint samples ``q`` (N, 6) (see :meth:`sampled`)."""
         T6 = robot.fk(q)
         J = robot.jacobian(q)
         cond = np.linalg.cond(J)
         n = T6[:, :3, 2]
-        return {
-            "duration_s": self.duration,
-            "path_length_m": self.path_length,
-            "knot_times_s": self.knot_times.copy(),
-            "max_junction_jump": self.junction_jumps(),
-            "scheme": self.options.scheme,
-            "branch": self.options.branch.label,
-            "speed_m_s": self.path_length / self.duration,
-            "standoff_m": self.standoff,
-            "min_abs_sin_q5": float(np.abs(np.sin(q[:, 4])).min()),
-            "min_abs_sin_q3": float(np.abs(np.sin(q[:, 2])).min()),
-            "max_cond_jacobian": float(cond.max()),
-            "knots": self.knots,
-            "knot_q": self.knot_q.copy(),
-            "points": T6[:, :3, 3] + self.lever * n,
-            "tangents": T6[:, :3, 0],
-            "binormals": T6[:, :3, 1],
-            "normals": n,
-            "sin_q5": np.sin(q[:, 4]),
-            "cond_jacobian": cond,
-        }
+        return TeachInfo(
+            duration_s=self.duration,
+            path_length_m=self.path_length,
+            knot_times_s=self.knot_times.copy(),
+            max_junction_jump=self.junction_jumps(),
+            scheme=self.options.scheme,
+            branch=self.options.branch.label,
+            speed_m_s=self.path_length / self.duration,
+            standoff_m=self.standoff,
+            min_abs_sin_q5=float(np.abs(np.sin(q[:, 4])).min()),
+            min_abs_sin_q3=float(np.abs(np.sin(q[:, 2])).min()),
+            max_cond_jacobian=float(cond.max()),
+            knots=self.knots,
+            knot_q=self.knot_q.copy(),
+            points=T6[:, :3, 3] + self.lever * n,
+            tangents=T6[:, :3, 0],
+            binormals=T6[:, :3, 1],
+            normals=n,
+            sin_q5=np.sin(q[:, 4]),
+            cond_jacobian=cond,
+            path=path,
+            teach=self,
+        )
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class TeachInfo(TrajectoryInfo):
+    """A teach-in trajectory's summary and per-sample FK data (the spot by FK, not the path).
+
+    Attributes:
+        path_length_m: chord length of the knots [m] (5.16).
+        knot_times_s: knot times (K,) [s].
+        max_junction_jump: largest jumps at the interior knots by derivative
+            (:meth:`TaughtTrajectory.junction_jumps`).
+        scheme: the interpolation scheme (:data:`SCHEMES`).
+        knots: the taught knots.
+        knot_q: joint angles at the knots (K, 6) [rad].
+        teach: the exact teach-in trajectory the samples were taken from.
+    """
+
+    path_length_m: float
+    knot_times_s: np.ndarray
+    max_junction_jump: dict[str, float]
+    scheme: str
+    knots: KnotSet
+    knot_q: np.ndarray
+    teach: TaughtTrajectory
+
+    @property
+    def length_m(self) -> float:
+        """The chord length [m]."""
+        return self.path_length_m
+
+
+def teach_info(traj: Any) -> TeachInfo:
+    """The info of a teach-in trajectory (its ``meta``).
+
+    Raises:
+        InputError: the trajectory was not planned by teach-in.
+    """
+    info = trajectory_info(traj)
+    if not isinstance(info, TeachInfo):
+        raise InputError(f"trajectory {getattr(traj, 'name', '')!r}",
+                         "was not planned by teach-in")
+    return info
 
 
 def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> TaughtTrajectory:
@@ -389,8 +432,10 @@ def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> Tau
 __all__ = [
     "SCHEMES",
     "TaughtTrajectory",
+    "TeachInfo",
     "TeachOptions",
     "chord_samples",
     "knot_joint_angles",
+    "teach_info",
     "teach_trajectory",
 ]

@@ -268,7 +268,7 @@ class Simulator:
             noise[:, :6] = rng.normal(0.0, cfg.noise_q_rad, (n, 6))
         if cfg.noise_qd_rad_s > 0:
             noise[:, 6:] = rng.normal(0.0, cfg.noise_qd_rad_s, (n, 6))
-        targets = getattr(traj, "meta", {}).get("knot_times_s") if hasattr(traj, "meta") else None
+        targets = getattr(getattr(traj, "meta", None), "knot_times_s", None)  # a teach-in's
         kp, kd = _gains(horizons(cfg, t[:-1], targets))
         k = np.arange(n)
         if cfg.policy == "every-step":

@@ -33,6 +33,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.paths.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.teach import TeachInfo
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
@@ -117,9 +118,9 @@ def reference_windows(path: PaintPath, reference: SampledTrajectory, speed: floa
     assert isinstance(path, PolylinePath)
     meta = reference.meta
     sv = path.vertex_arc_lengths
-    if "knot_times_s" in meta:
-        pts = np.asarray(meta["knots"].points)
-        times = np.asarray(meta["knot_times_s"])
+    if isinstance(meta, TeachInfo):
+        pts = np.asarray(meta.knots.points)
+        times = np.asarray(meta.knot_times_s)
         tv = np.array([times[int(np.argmin(np.linalg.norm(pts - v, axis=1)))]
                        for v in path.vertices])
     else:

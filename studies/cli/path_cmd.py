@@ -29,6 +29,7 @@ from spraybench.models.paths.scenarios import (
     scenario_knots,
 )
 from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajectory
+from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import Branch
 from spraybench.models.robot.model import load_robot
 from spraybench.studies.cli.common import add_common, positive_float, print_json
@@ -81,26 +82,26 @@ def cmd_path(args: argparse.Namespace) -> int:
                                 branch=args.branch if args.branch is not None else sc.branch,
                                 standoff=args.standoff)
     tr = path_trajectory(robot, paint_path(sc.name), opt)
-    m = tr.meta
+    m = path_info(tr)
     csv = None
     if args.out:
         t = tr.t
         csv = write_trajectory_csv(args.out, t, tr.q, tr.qd, tr.qdd)
     summary = {
         "scenario": sc.name,
-        "arc_length_m": m["arc_length_m"],
-        "duration_s": m["duration_s"],
-        "speed_m_s": m["speed_m_s"],
-        "dt_s": m["dt_s"],
+        "arc_length_m": m.arc_length_m,
+        "duration_s": m.duration_s,
+        "speed_m_s": m.speed_m_s,
+        "dt_s": m.dt_s,
         "samples": int(tr.t.size),
-        "branch": m["branch"],
-        "standoff_m": m["standoff_m"],
-        "tool_length_m": m["tool_length_m"],
-        "min_abs_sin_q5": m["min_abs_sin_q5"],
-        "s_at_min_abs_sin_q5_m": m["s_at_min_abs_sin_q5_m"],
-        "min_abs_sin_q3": m["min_abs_sin_q3"],
-        "max_cond_jacobian": m["max_cond_jacobian"],
-        "s_at_max_cond_m": m["s_at_max_cond_m"],
+        "branch": m.branch,
+        "standoff_m": m.standoff_m,
+        "tool_length_m": m.tool_length_m,
+        "min_abs_sin_q5": m.min_abs_sin_q5,
+        "s_at_min_abs_sin_q5_m": m.s_at_min_abs_sin_q5_m,
+        "min_abs_sin_q3": m.min_abs_sin_q3,
+        "max_cond_jacobian": m.max_cond_jacobian,
+        "s_at_max_cond_m": m.s_at_max_cond_m,
         "max_abs_qd_rad_s": float(np.abs(tr.qd).max()),
         "max_abs_qdd_rad_s2": float(np.abs(tr.qdd).max()),
         "trajectory_csv": str(csv) if csv else None,
@@ -108,10 +109,10 @@ def cmd_path(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
         return 0
-    print(f"{sc.name}: arc length {m['arc_length_m']:.6f} m, {m['duration_s']:.4f} s at "
-          f"{m['speed_m_s']:g} m/s, {tr.t.size} samples, branch {m['branch']}")
-    print(f"  min |sin q5| {m['min_abs_sin_q5']:.4f} at s = {m['s_at_min_abs_sin_q5_m']:.3f} m, "
-          f"max cond(J) {m['max_cond_jacobian']:.3f} at s = {m['s_at_max_cond_m']:.3f} m")
+    print(f"{sc.name}: arc length {m.arc_length_m:.6f} m, {m.duration_s:.4f} s at "
+          f"{m.speed_m_s:g} m/s, {tr.t.size} samples, branch {m.branch}")
+    print(f"  min |sin q5| {m.min_abs_sin_q5:.4f} at s = {m.s_at_min_abs_sin_q5_m:.3f} m, "
+          f"max cond(J) {m.max_cond_jacobian:.3f} at s = {m.s_at_max_cond_m:.3f} m")
     if csv:
         print(f"  wrote {csv}")
     return 0

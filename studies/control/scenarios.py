@@ -16,6 +16,7 @@ import numpy as np
 
 from spraybench.models import load_robot
 from spraybench.models.paths.scenarios import reference_trajectory, scenario_names, teach_plate
+from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.simulate import SimConfig, SimResult, Simulator
 from spraybench.studies.base import Figure, StudyResult, Table
@@ -46,10 +47,10 @@ def nozzle_error_mm(robot: Robot, res: SimResult) -> np.ndarray:
 
 
 def _three_d(robot: Robot, name: str, traj: object, out_dir: Path) -> Figure:
-    meta = traj.meta  # type: ignore[attr-defined]
-    pts = np.asarray(meta["points"])
+    info = trajectory_info(traj)
+    pts = np.asarray(info.points)
     k = max(1, len(pts) // 24)
-    frames = (pts[::k], np.asarray(meta["tangents"])[::k], np.asarray(meta["normals"])[::k])
+    frames = (pts[::k], np.asarray(info.tangents)[::k], np.asarray(info.normals)[::k])
     t_show = np.linspace(0.0, traj.duration, 4)  # type: ignore[attr-defined]
     q_show = traj.sample(t_show)[0]  # type: ignore[attr-defined]
     skel = [robot.origins(q) for q in q_show]
@@ -76,7 +77,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     worst_after, worst_noz_after, peak_ratio = 0.0, 0.0, []
     for name in progress(scenario_names(), desc="scenarios", enabled=sys.stderr.isatty()):
         traj = reference_trajectory(name, robot)
-        meta = traj.meta
+        info = trajectory_info(traj)
         res = from_rest.run(traj)
         res_on = on_path.run(traj)
         m, m_on = res.metrics(), res_on.metrics()
@@ -92,10 +93,9 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         worst_after = max(worst_after, e_after)
         worst_noz_after = max(worst_noz_after, noz_after)
         peak_ratio.append((name, ratio, t_peak, startup_peak))
-        length = meta.get("arc_length_m", meta.get("path_length_m"))
-        geo_rows.append([name, f"{length:.5f}", f"{traj.duration:.3f}",
-                         meta.get("branch", ""), f"{meta['min_abs_sin_q5']:.3f}",
-                         f"{meta['max_cond_jacobian']:.2f}"])
+        geo_rows.append([name, f"{info.length_m:.5f}", f"{traj.duration:.3f}",
+                         info.branch, f"{info.min_abs_sin_q5:.3f}",
+                         f"{info.max_cond_jacobian:.2f}"])
         loop_rows.append([name, f"{m['max_position_error_rad']:.3e}", f"{e_after:.3e}",
                           f"{noz.max():.2f}", f"{noz_after:.4f}",
                           f"{m['max_speed_error_rad_s']:.3f}", f"{ed_after:.2e}",

@@ -46,7 +46,8 @@ from spraybench.models.paths.seed_curves import (
     SEED_LINE_P2,
     seed_parabola,
 )
-from spraybench.models.paths.teach import TaughtTrajectory
+from spraybench.models.paths.teach import TaughtTrajectory, TeachInfo, teach_info
+from spraybench.models.paths.trajectory_info import PathInfo, path_info, trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.robot.spot import spot_kinematics
 from spraybench.models.trajectory import SampledTrajectory
@@ -123,7 +124,7 @@ def teach_deviation(robot: Robot, taught: TaughtTrajectory, reference: SampledTr
     Args:
         robot: the robot.
         taught: the teach-in trajectory.
-        reference: the analytic trajectory along the curve (``meta['path']``, ``meta['s']``).
+        reference: the analytic trajectory along the curve (its ``meta`` a ``PathInfo``).
         interpolant: evaluate this instead of ``taught.interpolant`` (same knots and times).
 
     Returns:
@@ -139,10 +140,11 @@ def teach_deviation(robot: Robot, taught: TaughtTrajectory, reference: SampledTr
     lever = taught.lever
     p, v, R = spot_kinematics(robot, q, qd, lever)
     pr, _, Rr = spot_kinematics(robot, qr, qdr, lever)
-    path = reference.meta["path"]
+    ref = path_info(reference)
+    path = ref.path
     s_dense = np.linspace(0.0, path.length, CURVE_SAMPLES)
     dist, s_near = nearest_on_polyline(p, path.frame(s_dense).p, s_dense)
-    S = reference.meta["speed_m_s"]
+    S = ref.speed_m_s
     q_near = reference.sample(s_near / S)[0]
     _, _, R_near = spot_kinematics(robot, q_near, np.zeros_like(q_near), lever)
     gun = np.degrees(np.arccos(np.clip(np.sum(R[:, :, 2] * R_near[:, :, 2], axis=1), -1, 1)))
@@ -238,9 +240,9 @@ def _joint_figure(traj: SampledTrajectory, title: str, path: Path, dpi: int,
         ax.legend(fontsize=8, loc="best")
     for ax in axes[1]:
         ax.set_xlabel("time [s]")
-    if "knot_times_s" in traj.meta:
+    if isinstance(traj.meta, TeachInfo):
         for ax in axes.ravel():
-            ax.vlines(traj.meta["knot_times_s"], 0, 1, transform=ax.get_xaxis_transform(),
+            ax.vlines(traj.meta.knot_times_s, 0, 1, transform=ax.get_xaxis_transform(),
                       colors="0.8", linewidth=0.5, zorder=0)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
@@ -260,14 +262,14 @@ def _frames_figure(robot: Robot, trajs: dict[str, SampledTrajectory], path: Path
     for k, name in enumerate(names):
         tr = trajs[name]
         ax = fig.add_subplot(2, 2, k + 1, projection="3d")
-        m = tr.meta
-        p = m["points"]
+        m = trajectory_info(tr)
+        p = m.points
         ax.plot(p[:, 0], p[:, 1], p[:, 2], "k-", linewidth=1.2, label="spray spot")
-        ax.plot(*m["wrist_points"].T if "wrist_points" in m else
-                (p - 0.3 * m["normals"]).T, color="0.6", linewidth=0.8, label="wrist point")
+        ax.plot(*m.wrist_points.T if isinstance(m, PathInfo) else
+                (p - 0.3 * m.normals).T, color="0.6", linewidth=0.8, label="wrist point")
         idx = np.linspace(0, len(p) - 1, 9).round().astype(int)
-        for vec, col, lab in ((m["tangents"], "tab:red", "t"), (m["binormals"], "tab:green", "b"),
-                              (m["normals"], "tab:blue", "n")):
+        for vec, col, lab in ((m.tangents, "tab:red", "t"), (m.binormals, "tab:green", "b"),
+                              (m.normals, "tab:blue", "n")):
             ax.quiver(p[idx, 0], p[idx, 1], p[idx, 2], vec[idx, 0], vec[idx, 1], vec[idx, 2],
                       length=0.12, color=col, linewidth=0.8, label=lab)
         arm = robot.origins(tr.q[0])
@@ -277,7 +279,7 @@ def _frames_figure(robot: Robot, trajs: dict[str, SampledTrajectory], path: Path
             c = teach_plate().corners()
             c = np.vstack([c, c[:1]])
             ax.plot(c[:, 0], c[:, 1], c[:, 2], color="tab:purple", linewidth=1.0, label="plate")
-            kp = m["knots"].points
+            kp = teach_info(tr).knots.points
             ax.scatter(kp[:, 0], kp[:, 1], kp[:, 2], s=6, color="tab:purple")
         ax.set_title(name, fontsize=10)
         ax.set_xlabel("x [m]")
@@ -392,14 +394,13 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     trajs = {name: reference_trajectory(name, robot) for name in scenario_names()}
     rows = []
     for name, tr in trajs.items():
-        m = tr.meta
-        length = m.get("arc_length_m", m.get("path_length_m"))
-        rows.append([name, m["branch"], length, tr.duration, m["min_abs_sin_q5"],
-                     m["min_abs_sin_q3"], m["max_cond_jacobian"], float(np.abs(tr.qd).max()),
+        m = trajectory_info(tr)
+        rows.append([name, m.branch, m.length_m, tr.duration, m.min_abs_sin_q5,
+                     m.min_abs_sin_q3, m.max_cond_jacobian, float(np.abs(tr.qd).max()),
                      float(np.abs(tr.qdd).max()), get_scenario(name).description])
         key[f"{name.replace('-', '_')}_duration_s"] = tr.duration
-        key[f"{name.replace('-', '_')}_min_abs_sin_q5"] = m["min_abs_sin_q5"]
-        key[f"{name.replace('-', '_')}_max_cond_jacobian"] = m["max_cond_jacobian"]
+        key[f"{name.replace('-', '_')}_min_abs_sin_q5"] = m.min_abs_sin_q5
+        key[f"{name.replace('-', '_')}_max_cond_jacobian"] = m.max_cond_jacobian
     seed_par_error = ""
     try:
         from spraybench.models.paths.path_trajectory import path_trajectory
@@ -418,7 +419,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
              f"`{seed_par_error}`; the scenario turns the gun 20° about the tangent."))
 
     # ---- teach-in on the helix
-    taught: TaughtTrajectory = trajs["teach-helix"].meta["teach"]
+    taught = teach_info(trajs["teach-helix"]).teach
     reference = reference_trajectory("helix", robot, dt=REFERENCE_DT)
     t_k, q_k = taught.knot_times, taught.knot_q
     schemes = {
@@ -457,7 +458,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
          "max orientation error, same point [deg]"], rows,
         note=f"{len(taught.knots)} knots (chords {gaps.min() * 1000:.0f}–{gaps.max() * 1000:.0f} "
              f"mm), 0.5 m/s over the chord length {taught.path_length:.6f} m "
-             f"(arc {reference.meta['arc_length_m']:.6f} m), so the taught task takes "
+             f"(arc {path_info(reference).arc_length_m:.6f} m), so the taught task takes "
              f"{taught.duration:.5f} s against {reference.duration:.5f} s. 'Joint error', "
              "'spot position error' and 'orientation error' compare at equal normalised time "
              "t/T, which includes the chord-versus-arc timing; 'same point' compares with the "
@@ -469,7 +470,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
              "degree."))
 
     # ---- junction jumps and the halving test
-    plate_taught: TaughtTrajectory = trajs["teach-plate"].meta["teach"]
+    plate_taught = teach_info(trajs["teach-plate"]).teach
     rows = []
     jumps: dict[str, np.ndarray] = {}
     dt = HALVING_DT
@@ -516,7 +517,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     st = plate_statistics(robot, plate_taught, raster)
     st_spline = plate_statistics(robot, plate_taught, raster,
                                  CubicSplineC2(plate_taught.knot_times, plate_taught.knot_q))
-    pm = trajs["teach-plate"].meta
+    pm = teach_info(trajs["teach-plate"])
     rows = []
     for k, c in enumerate(plate.corners()):
         rows.append([f"corner {k + 1}", c[0], c[1], c[2], float(np.linalg.norm(c))])
@@ -541,10 +542,10 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         ["smallest / largest knot spacing [mm]",
          f"{chords.min() * 1000:.1f} / {chords.max() * 1000:.1f}"],
         ["task time at 0.5 m/s [s]", plate_taught.duration],
-        ["branch", pm["branch"]],
-        ["min |sin q5| along the trajectory", pm["min_abs_sin_q5"]],
-        ["min |sin q3|", pm["min_abs_sin_q3"]],
-        ["max cond(J)", pm["max_cond_jacobian"]],
+        ["branch", pm.branch],
+        ["min |sin q5| along the trajectory", pm.min_abs_sin_q5],
+        ["min |sin q3|", pm.min_abs_sin_q3],
+        ["max cond(J)", pm.max_cond_jacobian],
         ["slowest spot speed [m/s]", st["min_speed_m_s"]],
         ["max tool-frame error [deg]", st["orientation_error_deg"]],
         ["max |qd| [rad/s]", st["max_abs_qd_rad_s"]],
@@ -572,7 +573,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         "teach_plate_pass_spacing_m": spacing,
         "teach_plate_overlap_pct": 100 * overlap,
         "teach_plate_center_distance_m": float(np.linalg.norm(cc)),
-        "teach_plate_min_abs_sin_q5": pm["min_abs_sin_q5"],
+        "teach_plate_min_abs_sin_q5": pm.min_abs_sin_q5,
         "teach_plate_max_path_deviation_mm": st["zones"][0.0][0],
         "teach_plate_max_speed_error_pct": st["zones"][0.0][1],
         "teach_plate_max_path_deviation_10cm_from_corners_mm": st["zones"][0.10][0],
@@ -614,12 +615,13 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                           "Teach-in on the helix: largest joint error against the analytic "
                           "trajectory, per scheme"))
 
+    helix = path_info(trajs["helix"])
     intro = (
         "Paths are CasADi expressions r(u); tangent, normal, binormal, curvature and torsion "
         "come from AD, the arc length from Gauss–Legendre quadrature and u(s) from Newton's "
         "method, so the spray spot moves at a constant speed S with s = S·t. The hand frame is "
         "[t b n] with b = n × t; the wrist point is the spot minus (standoff + tool length)·n "
-        f"= {trajs['helix'].meta['standoff_m'] + trajs['helix'].meta['tool_length_m']:.2f} m "
+        f"= {helix.standoff_m + helix.tool_length_m:.2f} m "
         "along the gun axis. Joint velocities are θ̇ = J⁻¹V (3.36, erratum 7) with V the "
         "wrist point's twist; accelerations θ̈ = J⁻¹(A − J̇θ̇). Each trajectory stays on one IK "
         "branch. Teach-in: IK at the knots, chord-length timing (5.11–5.16) and overlapped "
