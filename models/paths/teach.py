@@ -65,7 +65,7 @@ from spraybench.models.paths.path_trajectory import (
     raise_margin_error,
     time_grid,
 )
-from spraybench.models.paths.trajectory_info import TrajectoryInfo, trajectory_info
+from spraybench.models.paths.trajectory_info import TrajectoryInfo, info_of
 from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
@@ -384,11 +384,7 @@ def teach_info(traj: Any) -> TeachInfo:
     Raises:
         InputError: the trajectory was not planned by teach-in.
     """
-    info = trajectory_info(traj)
-    if not isinstance(info, TeachInfo):
-        raise InputError(f"trajectory {getattr(traj, 'name', '')!r}",
-                         "was not planned by teach-in")
-    return info
+    return info_of(traj, TeachInfo, "was not planned by teach-in")
 
 
 def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> TaughtTrajectory:

@@ -10,7 +10,7 @@ for a teach-in. Both share :class:`TrajectoryInfo`; read them with :func:`trajec
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -93,17 +93,34 @@ class PathInfo(TrajectoryInfo):
         return self.arc_length_m
 
 
+Info = TypeVar("Info", bound=TrajectoryInfo)
+
+
+def info_of(traj: Any, kind: type[Info], missing: str) -> Info:
+    """The ``meta`` of a trajectory if it is a ``kind``.
+
+    Args:
+        traj: a trajectory (any object with ``name`` and ``meta``).
+        kind: the info class expected.
+        missing: what the message says when it is not, e.g. "was not planned by teach-in".
+
+    Raises:
+        InputError: the trajectory carries no info of that kind.
+    """
+    info = getattr(traj, "meta", None)
+    if not isinstance(info, kind):
+        raise InputError(f"trajectory {getattr(traj, 'name', '')!r}", missing)
+    return info
+
+
 def trajectory_info(traj: Any) -> TrajectoryInfo:
     """The info of a trajectory along a path (its ``meta``).
 
     Raises:
         InputError: the trajectory carries none (it was not planned along a path).
     """
-    info = getattr(traj, "meta", None)
-    if not isinstance(info, TrajectoryInfo):
-        raise InputError(f"trajectory {getattr(traj, 'name', '')!r}",
-                         "has no path information: plan it along a path or by teach-in")
-    return info
+    return info_of(traj, TrajectoryInfo,
+                   "has no path information: plan it along a path or by teach-in")
 
 
 def path_info(traj: Any) -> PathInfo:
@@ -112,11 +129,7 @@ def path_info(traj: Any) -> PathInfo:
     Raises:
         InputError: the trajectory was not planned along a curve.
     """
-    info = trajectory_info(traj)
-    if not isinstance(info, PathInfo):
-        raise InputError(f"trajectory {getattr(traj, 'name', '')!r}",
-                         "was not planned along a smooth curve")
-    return info
+    return info_of(traj, PathInfo, "was not planned along a smooth curve")
 
 
-__all__ = ["PathInfo", "TrajectoryInfo", "path_info", "trajectory_info"]
+__all__ = ["PathInfo", "TrajectoryInfo", "info_of", "path_info", "trajectory_info"]
