@@ -4,6 +4,10 @@ Every error a user can cause derives from :class:`SprayBenchError`. Each carries
 failing object (a file, a field, a joint value, an arc length) and a message that says
 what went wrong, where, and how to fix it. The CLI prints ``str(err)`` as one line and
 exits non-zero; ``--debug`` shows the traceback.
+
+Likely mistakes that are not errors (a value plausible only in another unit, a joint value
+outside the robot file's limits) are warnings of the family :class:`SprayBenchWarning`,
+issued with :func:`warnings.warn`; the CLI prints each as one line ``spraybench: warning: …``.
 """
 
 from __future__ import annotations
@@ -48,16 +52,31 @@ class IKUnsupported(SprayBenchError):
 class UnreachablePose(SprayBenchError):
     """A wrist point lies outside the arm's workspace.
 
+    The reachable set of the wrist point in the arm plane is an annulus about joint 2: a point
+    can be beyond its outer radius ``a2 + a3`` (too far) or inside its inner void, the disc of
+    radius ``|a2 - a3|`` (too close to the shoulder). The advice depends on which.
+
     Args:
         distance_m: how far outside the reachable set the point lies [m].
         where: optional context, e.g. ``"arc length s = 0.412 m"`` or ``"knot row 7"``.
+        detail: optional extra explanation, shown in parentheses.
+        inner: the point lies in the inner void (too close), not beyond the outer reach.
     """
 
-    def __init__(self, distance_m: float, where: str = "", detail: str = "") -> None:
+    def __init__(self, distance_m: float, where: str = "", detail: str = "", *,
+                 inner: bool = False) -> None:
         self.distance_m = float(distance_m)
         self.where = where
+        self.inner = inner
         loc = f" at {where}" if where else ""
         extra = f" ({detail})" if detail else ""
+        if inner:
+            super().__init__(
+                f"pose unreachable{loc}: the wrist point is {self.distance_m * 1000:.1f} mm "
+                f"inside the inner void of the arm, nearer to joint 2 than |a2 - a3| "
+                f"allows{extra}; move the target farther from the robot's shoulder"
+            )
+            return
         super().__init__(
             f"pose unreachable{loc}: the wrist point is {self.distance_m * 1000:.1f} mm outside "
             f"the workspace{extra}; move the target closer to the robot or reduce the standoff"
@@ -94,8 +113,11 @@ class ShoulderSingularity(SprayBenchError):
         )
 
 
-class InputError(SprayBenchError):
-    """Bad user input other than a robot file: a CLI option, a knot file, a config value.
+class InputError(SprayBenchError, ValueError):
+    """Bad user input other than a robot file: an option, a knot file, an API array.
+
+    A config value too. A :class:`ValueError` as well, so that callers that caught
+    ``ValueError`` still work.
 
     Args:
         where: the option, file and row, or field name.
@@ -120,3 +142,18 @@ class SolveFailed(SprayBenchError):
     def __init__(self, message: str, result: object | None = None) -> None:
         self.result = result
         super().__init__(message)
+
+
+class SprayBenchWarning(UserWarning):
+    """Base class of every spraybench warning: input that is accepted but likely a mistake."""
+
+
+class UnitWarning(SprayBenchWarning, UserWarning):
+    """A value is plausible only in another unit (radians given as degrees, mm given as m).
+
+    The rules and their thresholds are stated in ``docs/robot-file.md``.
+    """
+
+
+class LimitWarning(SprayBenchWarning, UserWarning):
+    """A value lies outside a limit of the robot file (e.g. a joint value given to ``fk``)."""

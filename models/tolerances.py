@@ -10,3 +10,22 @@ from __future__ import annotations
 #: |‖v‖ − 1| accepted for a unit vector computed in double precision (a path's frame, a
 #: plate's normal) [-]: round-off, not a user's rounding.
 UNIT_VECTOR_TOL = 1e-9
+
+# ---- the API's input checks and the unit-mistake warnings (issue 12, items 8 and 11)
+
+#: Largest entry of ``|RᵀR − I|`` and of ``|T[3] − [0 0 0 1]|`` accepted for a pose [-]: a
+#: rotation typed with 7 significant digits passes, a scaled or sheared one does not (the
+#: CLI's ``ik --pose`` has always used this value).
+POSE_ROTATION_TOL = 1e-6
+#: A joint value at most this far beyond a joint limit counts as within it [rad]: round-off.
+JOINT_LIMIT_TOL = 1e-9
+#: An angle field in degrees within this of the radian value of ±45°, ±90°, ±135° or ±180°
+#: (e.g. ``alpha_deg = 1.5708``) warns that radians were given [deg]: 4 decimals, as people
+#: type π/2.
+RADIANS_AS_DEGREES_TOL = 1e-3
+#: A length field over this warns that millimetres were given [m]: no painting robot is
+#: 10 m long, and 10 m in mm is 1 cm.
+MAX_PLAUSIBLE_LENGTH_M = 10.0
+#: A mass field over this warns that grams were given [kg]: no link of a painting robot
+#: weighs 10 t.
+MAX_PLAUSIBLE_MASS_KG = 1e4

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from spraybench.models import ShoulderSingularity, UnreachablePose, WristSingularity
+from spraybench.models.exceptions import LimitWarning
 from spraybench.models.robot.ik import ALL_BRANCHES, wrap_angle
 from tests.conftest import random_states
 from tests.tolerances import FD_ATOL, FD_STEP, KIN_ATOL
@@ -32,6 +33,7 @@ def test_seed_fk_closed_forms(seed_robot, rng) -> None:
     np.testing.assert_allclose(T[:3, 3], P, atol=KIN_ATOL)
 
 
+@pytest.mark.filterwarnings("ignore::spraybench.models.exceptions.LimitWarning")
 def test_fk_matches_pinocchio(any_robot, rng) -> None:
     model, data, fid = build_pinocchio(any_robot.params)
     q, _, _ = random_states(rng, 50)
@@ -86,7 +88,7 @@ def test_batched_equals_single(seed_robot, rng) -> None:
 
 
 def test_bad_shapes_are_rejected(seed_robot) -> None:
-    with pytest.raises(ValueError, match=r"fk: input 'q' must have shape \(6,\) or \(N, 6\)"):
+    with pytest.raises(ValueError, match=r"Robot\.fk: q: must have shape \(6,\) or \(N, 6\)"):
         seed_robot.fk(np.zeros(5))
 
 
@@ -186,7 +188,8 @@ def test_shoulder_singularity(seed_robot) -> None:
 def test_limits_filter_solutions(heavy_wrist_robot) -> None:
     """heavy_wrist has q1 in [-170, 170] deg: a pose facing -x keeps no 'front' solution."""
     q = np.array([np.radians(175.0), 0.6, -0.9, 0.3, 1.1, -0.5])
-    T = heavy_wrist_robot.fk(q)
+    with pytest.warns(LimitWarning, match="joint 1 = 175 deg is outside its limits"):
+        T = heavy_wrist_robot.fk(q)
     free = heavy_wrist_robot.ik(T, respect_limits=False)
     limited = heavy_wrist_robot.ik(T)
     assert len(limited) < len(free)

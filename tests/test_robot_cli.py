@@ -78,7 +78,7 @@ def test_errors_are_one_line(capsys, argv, match) -> None:
 
 def test_argparse_errors_are_one_line(capsys) -> None:
     with pytest.raises(SystemExit) as exc:
-        main(["fk", "1", "2"])
+        main(["fk", "1", "2", "x", "4", "5", "6"])
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "see 'spraybench fk --help'" in err
@@ -95,3 +95,23 @@ def test_summary(capsys) -> None:
     rc, out, _ = run(capsys, "summary", "--json")
     assert rc == 0
     assert json.loads(out)["total_mass_kg"] == 69.0
+
+
+@pytest.mark.parametrize("n", [0, 5, 7])
+def test_fk_with_the_wrong_number_of_angles_says_what_it_expects(capsys, n) -> None:
+    rc, _, err = run(capsys, "fk", *map(str, np.linspace(0.1, 0.7, n)))
+    assert rc == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"expects 6 joint angles q1 ... q6, got {n}" in err
+    assert "radians" in err and "--deg" in err
+
+
+def test_ik_pose_checks_are_the_api_checks(capsys) -> None:
+    """The CLI's --pose check and the API's are one check: same rule, same tolerance."""
+    rc, _, err = run(capsys, "ik", "--pose", *["1"] * 16)
+    assert rc == 2 and err.count("\n") == 1
+    assert "ik --pose: the bottom row must be [0 0 0 1]" in err
+    scaled = np.diag([1.1, 1.1, 1.1, 1.0])
+    scaled[:3, 3] = [1.5, 0.2, 0.8]
+    rc, _, err = run(capsys, "ik", "--pose", *map(str, scaled.ravel()))
+    assert rc == 2 and "ik --pose: the rotation part must be orthonormal" in err

@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.evaluation.codegen import compile_function
+from spraybench.models.exceptions import InputError
 
 CHUNK = 512
 _CACHE = 16
@@ -33,8 +34,8 @@ def call_columns(fn: ca.Function, args: list[np.ndarray]) -> list[np.ndarray]:
     for k, a in enumerate(args):
         arr = np.ascontiguousarray(a, dtype=float)
         if arr.size != fn.nnz_in(k):
-            raise ValueError(f"{fn.name()}: input {k} needs {fn.nnz_in(k)} numbers, "
-                             f"got {arr.size}")
+            raise InputError(f"{fn.name()}: input {k}",
+                             f"needs {fn.nnz_in(k)} numbers, got {arr.size}")
         ins.append(arr)
     outs = [np.empty((fn.size2_out(k), fn.size1_out(k))) for k in range(fn.n_out())]
     run_buffers(fn, ins, outs)
@@ -75,7 +76,8 @@ class BatchEvaluator:
         self.out_shapes = [(f.size1_out(k), f.size2_out(k)) for k in range(f.n_out())]
         for k in range(f.n_in()):
             if not f.sparsity_in(k).is_dense():
-                raise ValueError(f"{f.name()}: input {k} is sparse; batching needs dense inputs")
+                raise InputError(f"{f.name()}: input {k}",
+                                 "is sparse; batching needs dense inputs")
 
     def _vm_map(self, n: int) -> ca.Function:
         fm = self._vm_maps.get(n)

@@ -159,6 +159,7 @@ class BranchCheck:
         sin_q3: ``|sin q3|``, (N,) (0 outside the workspace).
         outside_m: distance outside the reachable annulus [m] (<= 0 inside), (N,).
         radius_m: wrist point distance from the base axis [m], (N,).
+        inner: the wrist point lies in the annulus's inner void (too near), (N,) bool.
     """
 
     q: np.ndarray
@@ -166,6 +167,7 @@ class BranchCheck:
     sin_q3: np.ndarray
     outside_m: np.ndarray
     radius_m: np.ndarray
+    inner: np.ndarray | None = None
 
     def failures(self, sin_q5_tol: float, sin_q3_tol: float, axis_tol: float) -> np.ndarray:
         """Boolean (N,): the sample violates a margin."""
@@ -178,7 +180,7 @@ def check_branch(robot: Robot, T: np.ndarray, branch: Branch) -> BranchCheck:
     res = robot.ik_branch(T, branch)
     c3 = res["cos_q3"]
     s3 = np.sqrt(np.maximum(0.0, 1.0 - np.minimum(c3 * c3, 1.0)))
-    return BranchCheck(res["q"], res["sin_q5"], s3, res["outside_m"], res["radius_m"])
+    return BranchCheck(res["q"], res["sin_q5"], s3, res["outside_m"], res["radius_m"], c3 < -1.0)
 
 
 def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
@@ -192,7 +194,8 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
         far = float(chk.outside_m.max())
         raise UnreachablePose(float(chk.outside_m[k]), where,
                               f"the path leaves the workspace here; it goes up to "
-                              f"{far * 1000:.1f} mm outside")
+                              f"{far * 1000:.1f} mm outside",
+                              inner=chk.inner is not None and bool(chk.inner[k]))
     if chk.radius_m[k] < axis_tol:
         raise ShoulderSingularity(float(chk.radius_m[k]), where)
     if abs(chk.sin_q5[k]) < sin_q5_tol:

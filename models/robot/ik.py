@@ -23,6 +23,7 @@ import numpy as np
 
 from spraybench.models.exceptions import (
     IKUnsupported,
+    InputError,
     ShoulderSingularity,
     UnreachablePose,
     WristSingularity,
@@ -62,12 +63,16 @@ class Branch(NamedTuple):
         """Parse ``"front/elbow-/wrist+"`` (or ``"0,-1,1"``) into a :class:`Branch`."""
         t = text.strip().lower()
         if "," in t:
-            s, e, w = (int(x) for x in t.split(","))
+            try:
+                s, e, w = (int(x) for x in t.split(","))
+            except ValueError:
+                raise InputError("branch", f"must look like '0,-1,1' (shoulder, elbow, wrist), "
+                                           f"got {text!r}") from None
             return Branch(s, e, w)
         parts = t.split("/")
         if len(parts) != 3 or parts[0] not in ("front", "back") or parts[1] not in (
             "elbow+", "elbow-") or parts[2] not in ("wrist+", "wrist-"):
-            raise ValueError(f"branch must look like 'front/elbow-/wrist+', got {text!r}")
+            raise InputError("branch", f"must look like 'front/elbow-/wrist+', got {text!r}")
         return Branch(0 if parts[0] == "front" else 1, 1 if parts[1] == "elbow+" else -1,
                       1 if parts[2] == "wrist+" else -1)
 
@@ -171,9 +176,10 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
     """
     T = np.asarray(T, dtype=float)
     if T.shape != (4, 4):
-        raise ValueError(f"ik_all expects one (4, 4) pose, got shape {T.shape}")
+        raise InputError("ik_all: T", f"must be one (4, 4) pose, got shape {T.shape}")
     sols: list[np.ndarray] = []
     best_outside = np.inf
+    inner = False  # the nearest branch's wrist point lies in the inner void, not beyond reach
     for br in ALL_BRANCHES:
         res = branch_solution(params, T, br)
         if res["radius_m"][0] < DEFAULT_SHOULDER_TOL:
@@ -181,7 +187,8 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
         if abs(res["sin_q5"][0]) < sin_q5_tol:
             raise WristSingularity(float(res["sin_q5"][0]), sin_q5_tol, where)
         outside = float(res["outside_m"][0])
-        best_outside = min(best_outside, outside)
+        if outside < best_outside:
+            best_outside, inner = outside, bool(res["cos_q3"][0] < -1.0)
         if outside > REACH_TOL_M:
             continue
         q = res["q"][0]
@@ -192,7 +199,7 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
         if not any(np.max(np.abs(wrap_angle(q - s))) < 1e-9 for s in sols):
             sols.append(q)
     if best_outside > REACH_TOL_M:
-        raise UnreachablePose(best_outside, where)
+        raise UnreachablePose(best_outside, where, inner=inner)
     if not sols:
         raise UnreachablePose(0.0, where, "every solution violates the joint limits")
     return np.array(sols)

@@ -32,6 +32,13 @@ from spraybench.models.robot.ik import (
 from spraybench.models.robot.kinematics import build_kinematics
 from spraybench.models.robot.lagrange import build_lagrange
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
+from spraybench.models.validate import (
+    batch_size,
+    pose_matrix,
+    positive,
+    vector_batch,
+    within_joint_limits,
+)
 
 
 class Robot:
@@ -47,6 +54,7 @@ class Robot:
     def __init__(self, params: RobotParams, *, codegen: bool = False,
                  sin_q5_tol: float = DEFAULT_SIN_Q5_TOL) -> None:
         self.params = params
+        self._limits = params.limits  # (6, 2) [rad], for the limit warnings of fk
         self.codegen = codegen
         self.sin_q5_tol = sin_q5_tol
         self._symbolic: dict[str, ca.Function] | None = None
@@ -106,15 +114,16 @@ class Robot:
         return ev
 
     def _eval(self, name: str, *args: Any) -> Any:
+        """Evaluate model function ``name`` on one state or a batch, after checking the input.
+
+        This is the one place where the wrappers check their arrays: each must be one vector
+        (n,) or a batch (N, n) of finite numbers, and the batches must agree in N.
+        """
         f = self.function(name, compiled=False)
-        arrs = [np.asarray(a, dtype=float) for a in args]
-        for k, a in enumerate(arrs):
-            n_in = f.size1_in(k)
-            if a.ndim == 0 or a.shape[-1] != n_in or a.ndim > 2:
-                raise ValueError(
-                    f"{name}: input {f.name_in(k)!r} must have shape ({n_in},) or (N, {n_in}), "
-                    f"got {a.shape}"
-                )
+        where = f"Robot.{name}"
+        arrs = [vector_batch(a, f"{where}: {f.name_in(k)}", f.size1_in(k))
+                for k, a in enumerate(args)]
+        batch_size({f.name_in(k): a for k, a in enumerate(arrs)}, where)
         n_out = f.n_out()
         if not any(a.ndim == 2 for a in arrs):
             res = self.function(name)(*arrs)
@@ -124,17 +133,22 @@ class Robot:
                 arr = np.array(r)
                 outs.append(arr.ravel() if f.size2_out(k) == 1 else arr)
             return outs[0] if n_out == 1 else tuple(outs)
-        sizes = {a.shape[0] for a in arrs if a.ndim == 2}
-        if len(sizes) > 1:
-            raise ValueError(f"{name}: batch sizes differ ({sorted(sizes)})")
         outs = self.batch(name)(*arrs)
         outs = [o[:, 0] if o.ndim == 2 and o.shape[1] == 1 else o for o in outs]
         return outs[0] if n_out == 1 else tuple(outs)
 
     # ------------------------------------------------------------------ kinematics
     def fk(self, q: np.ndarray) -> np.ndarray:
-        """Frame-6 pose ``T = [t b n P]`` in the base frame (3.2): (4, 4) or (N, 4, 4)."""
-        return self._eval("fk", q)
+        """Frame-6 pose ``T = [t b n P]`` in the base frame (3.2): (4, 4) or (N, 4, 4).
+
+        Warns (:class:`models.exceptions.LimitWarning`) when a joint value lies outside the
+        robot file's limits, and (:class:`models.exceptions.UnitWarning`) when one exceeds 2π:
+        degrees given as radians.
+        """
+        T = self._eval("fk", q)
+        within_joint_limits(np.asarray(q, dtype=float), self._limits, "Robot.fk: q",
+                            stacklevel=2)
+        return T
 
     def fk_nozzle(self, q: np.ndarray) -> np.ndarray:
         """Nozzle pose (frame 6 moved ``tool.length`` along z6): (4, 4) or (N, 4, 4)."""
@@ -175,7 +189,10 @@ class Robot:
             IKUnsupported: the DH structure is not the seed's.
         """
         self._require_ik()
-        T = np.asarray(T, dtype=float)
+        return self._ik(pose_matrix(T, "Robot.ik: T"), respect_limits, where)
+
+    def _ik(self, T: np.ndarray, respect_limits: bool, where: str) -> np.ndarray:
+        """:meth:`ik` of checked poses."""
         if T.ndim == 2:
             return ik_all(self.params, T, sin_q5_tol=self.sin_q5_tol,
                           respect_limits=respect_limits, where=where)
@@ -198,7 +215,7 @@ class Robot:
         See :func:`models.robot.ik.branch_solution`.
         """
         self._require_ik()
-        return branch_solution(self.params, T, branch)
+        return branch_solution(self.params, pose_matrix(T, "Robot.ik_branch: T"), branch)
 
     def ik_paint(self, point: np.ndarray, tangent: np.ndarray, normal: np.ndarray, *,
                  standoff: float | None = None, tool_length: float | None = None,
@@ -208,9 +225,19 @@ class Robot:
         The wrist point is ``point - (standoff + tool length) * normal`` and the hand frame is
         ``[t, n × t, n]``. Returns what :meth:`ik` returns.
         """
-        T = wrist_pose_from_paint_point(self.params, point, tangent, normal, standoff,
-                                        tool_length)
-        return self.ik(T, respect_limits=respect_limits)
+        where = "Robot.ik_paint"
+        vecs = {k: vector_batch(v, f"{where}: {k}", 3)
+                for k, v in (("point", point), ("tangent", tangent), ("normal", normal))}
+        n = batch_size(vecs, where)
+        p, t, nrm = (v if n is None else np.broadcast_to(v, (n, 3)) for v in vecs.values())
+        if standoff is not None:
+            standoff = positive(standoff, f"{where}: standoff", unit="m")
+        if tool_length is not None:
+            tool_length = positive(tool_length, f"{where}: tool_length", unit="m",
+                                   allow_zero=True)
+        self._require_ik()
+        T = wrist_pose_from_paint_point(self.params, p, t, nrm, standoff, tool_length)
+        return self._ik(pose_matrix(T, f"{where}: tangent and normal"), respect_limits, "")
 
     # ------------------------------------------------------------------ dynamics
     def rnea(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,

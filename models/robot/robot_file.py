@@ -18,7 +18,10 @@ The schema is exact (see ``docs/robot-file.md``)::
     limits_deg = [-180.0, 180.0]
 
 Every problem is reported as :class:`models.exceptions.RobotFileError` naming the file, the
-field and the reason, with a hint on how to fix it.
+field and the reason, with a hint on how to fix it. A value plausible only in another unit
+(``alpha_deg = 1.5708``, ``a = 1000``) loads, with a
+:class:`models.exceptions.UnitWarning` (:func:`warn_units`; the rules are in
+``docs/robot-file.md``).
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import RobotFileError
+from spraybench.models.tolerances import MAX_PLAUSIBLE_LENGTH_M, MAX_PLAUSIBLE_MASS_KG
+from spraybench.models.validate import degrees_not_radians, plausible_magnitude
 
 N_JOINTS = 6
 
@@ -264,13 +269,47 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
         )
         _check_inertia(path, f"{where}.inertia", link.inertia_matrix())
         links.append(link)
-    return RobotParams(
+    params = RobotParams(
         name=name.strip(),
         gravity=gravity,  # type: ignore[arg-type]
         tool=tool,
         links=tuple(links),
         source=str(path) if path is not None else None,
     )
+    warn_units(params, path)
+    return params
+
+
+def warn_units(params: RobotParams, path: Path | None = None) -> None:
+    """Warn (:class:`models.exceptions.UnitWarning`) about values likely given in another unit.
+
+    The rules (``docs/robot-file.md``): an angle in degrees (``alpha_deg``, ``limits_deg``)
+    that is the radian value of ±45°, ±90°, ±135° or ±180°; a length (``a``, ``d``, ``com``,
+    ``tool.length``, ``tool.standoff``) over :data:`models.tolerances.MAX_PLAUSIBLE_LENGTH_M`
+    (millimetres); a mass over :data:`models.tolerances.MAX_PLAUSIBLE_MASS_KG` (grams).
+    """
+    pre = f"{path}: " if path is not None else ""
+
+    def length(value: float, field: str) -> None:
+        plausible_magnitude(value, pre + field, bound=MAX_PLAUSIBLE_LENGTH_M, unit="m",
+                            mistake="millimetres given as metres", factor=1000.0,
+                            small_unit="mm", stacklevel=3)
+
+    length(params.tool.length, "tool.length")
+    length(params.tool.standoff, "tool.standoff")
+    for i, lk in enumerate(params.links, start=1):
+        where = f"{pre}link[{i}]"
+        degrees_not_radians(round(math.degrees(lk.alpha), 12), f"{where}.alpha_deg",
+                            stacklevel=2)
+        degrees_not_radians([round(math.degrees(x), 12) for x in lk.limits],
+                            f"{where}.limits_deg", stacklevel=2)
+        length(lk.a, f"link[{i}].a")
+        length(lk.d, f"link[{i}].d")
+        for k, c in enumerate(lk.com):
+            length(c, f"link[{i}].com[{k}]")
+        plausible_magnitude(lk.mass, f"{where}.mass", bound=MAX_PLAUSIBLE_MASS_KG, unit="kg",
+                            mistake="grams given as kilograms", factor=1000.0,
+                            small_unit="g", stacklevel=2)
 
 
 def read_robot_file(path: str | Path | None = None) -> RobotParams:

@@ -1,7 +1,7 @@
 """Benchmark rows of the robot model and the closed loop (groups ``dynamics``, ``simulation``).
 
-Batched RNEA, mass matrix and forward dynamics against Pinocchio per state, and the
-closed-loop simulator's real-time factor.
+Batched RNEA, mass matrix and forward dynamics against Pinocchio per state, the cost of the
+API's input checks on a batched call, and the closed-loop simulator's real-time factor.
 """
 
 from __future__ import annotations
@@ -74,7 +74,37 @@ def bench_dynamics(n_states: int = 2000, quick: bool = False) -> list[BenchRow]:
                 note=(f"Python loop over {m} states" if impl.startswith("pinocchio")
                       else f"one call on {n_states} states"),
             ))
-    return rows
+    return rows + _input_check_rows(robot, (q, qd, qdd), rounds)
+
+
+def _input_check_rows(robot, states: tuple[np.ndarray, ...],  # type: ignore[no-untyped-def]
+                      rounds: int) -> list[BenchRow]:
+    """The input checks of ``Robot.rnea`` against the unchecked batched map they guard."""
+    from spraybench.models.validate import batch_size, vector_batch
+
+    f_tool = np.array([0.0, 0.0, -robot.params.tool.thrust])
+    args = (*states, f_tool)
+    names = ("q", "qd", "qdd", "f_tool")
+    raw = robot.batch("rnea")
+
+    def checks_alone() -> object:
+        arrs = {k: vector_batch(a, f"Robot.rnea: {k}", a.shape[-1])
+                for k, a in zip(names, args, strict=True)}
+        return batch_size(arrs, "Robot.rnea")
+
+    n = states[0].shape[0]
+    times = interleaved({"unchecked batched map": bound(raw, args),
+                         "Robot.rnea, checked": bound(robot.rnea, args),
+                         "the checks alone": checks_alone}, rounds=rounds)
+    ref = times["unchecked batched map"]
+    notes = {"unchecked batched map": f"BatchEvaluator, casadi VM, one call on {n} states",
+             "Robot.rnea, checked": "shapes, finite values and batch sizes, then the same map",
+             "the checks alone": f"{times['the checks alone'] * 1e6:.1f} us per call of {n} "
+                                 "states"}
+    return [BenchRow(group="dynamics", case="RNEA input checks", implementation=k,
+                     value=v / n * 1e6, unit="us/state",
+                     ratio=None if k == "unchecked batched map" else v / ref, note=notes[k])
+            for k, v in times.items()]
 
 
 def _reaching_motion(duration: float):  # type: ignore[no-untyped-def]

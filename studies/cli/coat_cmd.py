@@ -17,6 +17,7 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SEED_HALF_ANGLE, SprayGun
 from spraybench.models.paint.raster import RasterSpec, pass_spacing
+from spraybench.models.validate import degrees_not_radians
 from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
 
 #: Sources of gun-pose histories for ``coat plate``; only ``ideal`` is wired here.
@@ -31,6 +32,8 @@ GUN_OPTIONS = {"spray gun beta": "--beta", "spray gun half_angle": "--half-angle
 
 def _gun(args: argparse.Namespace) -> SprayGun:
     """The gun from the shared options (validated by :class:`SprayGun`)."""
+    degrees_not_radians(args.half_angle_deg, f"coat {args.coat_command} --half-angle-deg",
+                        radian_range=(0.0, math.pi / 2))
     try:
         return SprayGun(beta=args.beta, half_angle=math.radians(args.half_angle_deg),
                         standoff=args.standoff, flow_rate=args.flow_ml_min * ML_MIN)

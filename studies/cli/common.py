@@ -7,12 +7,13 @@ import json
 import math
 import sys
 import traceback
+import warnings
 from collections.abc import Callable
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TextIO
 
 import numpy as np
 
-from spraybench.models.exceptions import SprayBenchError
+from spraybench.models.exceptions import SprayBenchError, SprayBenchWarning
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -23,11 +24,29 @@ class OneLineArgumentParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
+def print_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: TextIO | None = None, line: str | None = None) -> None:
+    """Show a warning as one line ``spraybench: warning: …`` on stderr.
+
+    A :func:`warnings.showwarning` replacement; a warning from outside the family names its
+    category.
+    """
+    text = " ".join(str(message).split())
+    if not issubclass(category, SprayBenchWarning):
+        text = f"{category.__name__}: {text}"
+    print(f"spraybench: warning: {text}", file=sys.stderr if file is None else file)
+
+
 def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse.Namespace,
                 *, debug: bool) -> int:
-    """Run a subcommand, turning expected errors into one line and a non-zero exit code."""
+    """Run a subcommand: expected errors become one line and a non-zero exit code.
+
+    Warnings become one line each (:func:`print_warning`).
+    """
     try:
-        rc = func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = print_warning
+            rc = func(args)
     except SprayBenchError as err:
         if debug:
             traceback.print_exc()

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 import numpy as np
 
-from spraybench.models.exceptions import InputError
+from spraybench.models.exceptions import InputError, LimitWarning
 from spraybench.models.robot.ik import ALL_BRANCHES
 from spraybench.models.robot.model import Robot, load_robot
+from spraybench.models.validate import pose_matrix
 from spraybench.studies.cli.common import add_common, print_json
 
 
@@ -19,7 +21,8 @@ def _robot(args: argparse.Namespace) -> Robot:
 
 def _angles(values: list[float], deg: bool, where: str) -> np.ndarray:
     if len(values) != 6:
-        raise InputError(where, f"needs 6 joint values, got {len(values)}")
+        raise InputError(where, f"expects 6 joint angles q1 ... q6, got {len(values)} (radians, "
+                                "or degrees with --deg)")
     q = np.array(values, dtype=float)
     if not np.all(np.isfinite(q)):
         raise InputError(where, "joint values must be finite numbers")
@@ -54,7 +57,7 @@ def cmd_summary(args: argparse.Namespace) -> int:
 def cmd_fk(args: argparse.Namespace) -> int:
     """Forward kinematics of one joint vector."""
     robot = _robot(args)
-    q = _angles(args.q, args.deg, "fk: joint angles")
+    q = _angles(args.q, args.deg, "fk")
     T6, Tn = robot.fk(q), robot.fk_nozzle(q)
     if args.json:
         print_json({"q_rad": q, "T_frame6": T6, "T_nozzle": Tn,
@@ -70,13 +73,7 @@ def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
     if args.pose is not None:
         if len(args.pose) != 16:
             raise InputError("ik --pose", f"needs 16 numbers (row-major 4x4), got {len(args.pose)}")
-        T = np.array(args.pose, dtype=float).reshape(4, 4)
-        if not np.allclose(T[3], [0, 0, 0, 1]):
-            raise InputError("ik --pose", "last row must be 0 0 0 1")
-        R = T[:3, :3]
-        if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
-            raise InputError("ik --pose", "rotation part is not a proper rotation matrix")
-        return T
+        return pose_matrix(np.array(args.pose, dtype=float).reshape(4, 4), "ik --pose")
     if args.point is None or args.tangent is None or args.normal is None:
         raise InputError("ik", "give either --pose, or all of --point, --tangent and --normal")
     t, n = np.array(args.tangent, float), np.array(args.normal, float)
@@ -100,7 +97,9 @@ def cmd_ik(args: argparse.Namespace) -> int:
         res = [br for br in ALL_BRANCHES
                if np.allclose(np.cos(robot.ik_branch(T, br)["q"][0] - q), 1.0, atol=1e-9)]
         branches.append(res[0].label if res else "?")
-    errs = [float(np.abs(robot.fk(q) - T).max()) for q in sols]
+    with warnings.catch_warnings():  # --ignore-limits lists solutions outside them
+        warnings.simplefilter("ignore", LimitWarning)
+        errs = [float(np.abs(robot.fk(q) - T).max()) for q in sols]
     if args.json:
         print_json({"T_frame6": T, "solutions_rad": sols,
                     "solutions_deg": np.degrees(sols), "branches": branches,
@@ -142,7 +141,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("fk", help="forward kinematics of a joint vector",
                        description="Frame-6 pose T = [t b n P] and nozzle position of six "
                                    "joint angles (radians unless --deg).")
-    p.add_argument("q", nargs=6, type=float, metavar="Q", help="six joint angles")
+    p.add_argument("q", nargs="*", type=float, metavar="Q",
+                   help="six joint angles q1 ... q6 (radians, or degrees with --deg)")
     p.add_argument("--deg", action="store_true", help="angles are in degrees")
     add_common(p)
     p.set_defaults(func=cmd_fk)
