@@ -1,7 +1,8 @@
 """The :class:`Robot`: CasADi model functions with NumPy wrappers that batch.
 
 Every wrapper takes one state (arrays of shape (6,)) or a batch (arrays of shape (N, 6)) and
-returns (…) or (N, …). A batch is one call of a CasADi ``map`` of the function through the
+returns (…) or (N, …); it checks its input first (:mod:`models.validate`: shapes, finite
+values, rigid poses) and raises :class:`models.exceptions.InputError` in one line. A batch is one call of a CasADi ``map`` of the function through the
 buffer interface (:mod:`models.evaluation.batch`), never a Python loop. The underlying
 ``casadi.Function`` objects, with named inputs and outputs, are
 in :attr:`Robot.functions` for OCP work.
@@ -185,6 +186,7 @@ class Robot:
             singular or outside the limits (a batch never raises for one bad pose).
 
         Raises:
+            InputError: ``T`` is not finite rigid transforms of shape (4, 4) or (N, 4, 4).
             UnreachablePose, WristSingularity, ShoulderSingularity: single pose only.
             IKUnsupported: the DH structure is not the seed's.
         """
