@@ -145,5 +145,5 @@ def test_reference_trajectory_options(seed_robot) -> None:
     assert c.duration == pytest.approx(7.2)
     with pytest.raises(InputError, match="unknown option\\(s\\) sped"):
         reference_trajectory("helix", seed_robot, sped=1.0)
-    with pytest.raises(InputError, match="branch must look like"):
+    with pytest.raises(InputError, match="branch: must look like"):
         reference_trajectory("helix", seed_robot, branch="upside-down")

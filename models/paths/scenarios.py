@@ -223,10 +223,7 @@ def _options(cls: type, given: dict[str, Any], scenario: Scenario) -> Any:
                          f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(valid)}")
     opts = dict(given)
     if isinstance(opts.get("branch"), str):
-        try:
-            opts["branch"] = Branch.parse(opts["branch"])
-        except ValueError as e:
-            raise InputError("branch", str(e)) from e
+        opts["branch"] = Branch.parse(opts["branch"])  # InputError naming "branch"
     if opts.get("branch") is None:
         opts["branch"] = scenario.branch
     if scenario.kind == "teach" and opts.get("speed") is None and opts.get("total_time") is None:

@@ -2,10 +2,10 @@
 
 Every wrapper takes one state (arrays of shape (6,)) or a batch (arrays of shape (N, 6)) and
 returns (…) or (N, …); it checks its input first (:mod:`models.validate`: shapes, finite
-values, rigid poses) and raises :class:`models.exceptions.InputError` in one line. A batch is one call of a CasADi ``map`` of the function through the
-buffer interface (:mod:`models.evaluation.batch`), never a Python loop. The underlying
-``casadi.Function`` objects, with named inputs and outputs, are
-in :attr:`Robot.functions` for OCP work.
+values, rigid poses) and raises :class:`models.exceptions.InputError` in one line.
+A batch is one call of a CasADi ``map`` of the function through the buffer interface
+(:mod:`models.evaluation.batch`), never a Python loop. The underlying ``casadi.Function``
+objects, with named inputs and outputs, are in :attr:`Robot.functions` for OCP work.
 """
 
 from __future__ import annotations

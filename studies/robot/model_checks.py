@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from spraybench.models import load_robot
+from spraybench.models.exceptions import LimitWarning
 from spraybench.models.robot.model import Robot
 from spraybench.models.robot.opcount import count_ops
 from spraybench.models.robot.robot_file import data_file
@@ -50,7 +52,10 @@ def pinocchio_residuals(robot: Robot, n: int) -> dict[str, float] | None:
     model, data, fid = build_pinocchio(robot.params)
     q, qd, qdd = _states(n, seed=12)
     f_tool = np.array([0.0, 0.0, -robot.params.tool.thrust])
-    T, J = robot.fk(q), robot.jacobian(q)
+    with warnings.catch_warnings():  # random states span ±180°, beyond some files' limits
+        warnings.simplefilter("ignore", LimitWarning)
+        T = robot.fk(q)
+    J = robot.jacobian(q)
     M, tau, g = robot.mass_matrix(q), robot.rnea(q, qd, qdd), robot.gravity(q)
     acc = robot.forward_dynamics(q, qd, tau)
     res = {k: 0.0 for k in ("fk", "jacobian", "M", "rnea", "g", "aba")}
