@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
+
+from tests.tolerances import REL_ROUNDOFF
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +37,9 @@ def test_study_tables_figures_and_key_numbers(two_runs):
     md = (a / "law.md").read_text()
     assert "0.82" in md and "0.8164965809" in md
     # the residuals of the symbolic checks are reported as decade bounds at round-off level
-    assert "reproduces (kp, kd) to a relative < 1e-1" in md
+    # (read the whole exponent: "< 1e-1" would also match "< 1e-14")
+    m = re.search(r"reproduces \(kp, kd\) to a relative (0|< 1e(-?\d+)) ", md)
+    assert m is not None, "the LQR residual sentence is missing from law.md"
+    assert m.group(1) == "0" or 10.0 ** int(m.group(2)) <= REL_ROUNDOFF, m.group(0)
 
 

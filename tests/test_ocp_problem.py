@@ -100,8 +100,8 @@ def test_stage_model_layouts(seed_robot, dynamics, hold, nx, state0, control):
     assert names == ["torque limit", "joint limit", "rate limit"]
     torque = m.path[0]
     # a torque that is the held control (forward, zoh) is not imposed at the last node
-    assert torque.uses_control == (dynamics == "forward" and hold == "zoh") or (
-        dynamics == "inverse" and hold == "zoh")
+    # (under inverse dynamics and zoh the torque depends on the held control too)
+    assert torque.uses_control == (hold == "zoh")
 
 
 def test_motor_model_weights():

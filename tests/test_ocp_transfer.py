@@ -141,9 +141,14 @@ def test_tau_transfer_multistart_is_below_the_law(seed_robot):
     # the law is a feasible point, not the τ-optimum: every start ends strictly below it
     assert all(s.solution.objective < res.energy_law_nlp for s in res.starts)
     assert res.best.objective == min(s.solution.objective for s in res.starts)
-    assert res.spread_pct >= 0.0
+    # the spread is (max − min)/min of the objectives, recomputed here; the three starts reach
+    # the same optimum, so it is positive but at the level of the solver's tolerance
+    vals = [s.solution.objective for s in res.starts]
+    assert res.spread_pct == pytest.approx(100 * (max(vals) - min(vals)) / min(vals),
+                                           rel=1e-12)
+    assert 0.0 < res.spread_pct < 100 * OCP_SOLVER_AGREEMENT
     summary = res.summary()
-    assert len(summary["starts"]) == 3 and "spread_pct" in summary
+    assert len(summary["starts"]) == 3 and summary["spread_pct"] == res.spread_pct
 
 
 def test_invariant_violation_is_detected(limited_ipopt, seed_robot):
