@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -16,11 +17,14 @@ def run_json(capsys, argv, rc=0):
     return json.loads(captured.out), captured.err
 
 
-def test_ocp_group_is_registered_with_transfer():
-    sub = build_parser()._subparsers
-    assert sub is not None
-    choices = dict(sub._group_actions[0].choices or {})  # type: ignore[call-overload]
-    assert "ocp" in choices
+def test_ocp_group_is_registered_with_transfer(capsys):
+    args = build_parser().parse_args(["ocp", "transfer", "--objective", "tau"])
+    assert (args.command, args.ocp_command, args.objective) == ("ocp", "transfer", "tau")
+    assert args.func.__name__ == "cmd_transfer"
+    # 'spraybench ocp' alone lists its problems
+    assert main(["ocp"]) == 0
+    listed = re.findall(r"^    (\w+)  ", capsys.readouterr().out, flags=re.M)
+    assert listed[:1] == ["transfer"] and {"paint", "mpc"} <= set(listed)
 
 
 def test_transfer_json_default_objective_u(capsys):

@@ -16,8 +16,10 @@ REPORTS = Path(__file__).resolve().parent.parent / "reports"
 def test_every_study_writes_markdown_csv_and_figures(quick_report) -> None:
     out, by_name = quick_report
     results = list(by_name.values())
-    assert [r.name for r in results]
     assert len(results) == len(STUDIES)
+    # one page per study, the same pages as the committed report
+    committed = {p.stem for p in REPORTS.glob("*.md")} - {"README", "performance"}
+    assert sorted(r.name for r in results) == sorted(committed)
     index = (out / "README.md").read_text()
     for r in results:
         assert (out / f"{r.name}.md").is_file()

@@ -5,8 +5,10 @@ from __future__ import annotations
 import csv
 import json
 
+import numpy as np
 import pytest
 
+from spraybench.ocp.control.strata import shoulder
 from spraybench.studies.cli import main
 
 KEYS = ("max_position_error_rad", "final_position_error_rad", "max_speed_error_rad_s",
@@ -41,13 +43,24 @@ def test_strata_policy_updates_less(capsys) -> None:
     assert 0 < data["model_updates"] < data["steps"] / 20
 
 
-def test_strata_boundaries_option(capsys) -> None:
+def test_strata_boundaries_option(capsys, tmp_path, seed_robot) -> None:
     rc, out, _ = run(capsys, "simulate", "helix", "--policy", "strata",
-                     "--strata-boundaries", "1.2,1.6", "--json")
+                     "--strata-boundaries", "1.2,1.6", "--json", "--out", str(tmp_path))
     assert rc == 0
     few = json.loads(out)["model_updates"]
+    # independently: the model is updated at the first step and wherever the wrist point
+    # (frame-6 origin) crosses a shell around the shoulder, recomputed from the logged q
+    with open(tmp_path / "timeseries.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    q = np.array([[float(r[f"q{i}"]) for i in range(1, 7)] for r in rows])
+    radius = np.linalg.norm(seed_robot.fk(q)[:, :3, 3] - shoulder(seed_robot), axis=1)
+    crossings = np.flatnonzero(np.diff(np.searchsorted([1.2, 1.6], radius, side="right"))) + 1
+    updated = np.flatnonzero([float(r["updated"]) for r in rows])
+    assert len(crossings) >= 1
+    assert updated.tolist() == [0, *crossings.tolist()] and few == len(updated)
+    # two shells give fewer updates than the default strata of the trace rule
     rc, out, _ = run(capsys, "simulate", "helix", "--policy", "strata", "--json")
-    assert few <= json.loads(out)["model_updates"]
+    assert few < json.loads(out)["model_updates"]
 
 
 @pytest.mark.parametrize(("argv", "match"), [
