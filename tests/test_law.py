@@ -188,6 +188,48 @@ def test_open_loop_reaches_origin(T, e0, edot0):
     assert float(law.control(e0, edot0)) == pytest.approx(float(u0[0]), rel=REL_ROUNDOFF)
 
 
+def _two_point_solution(T: float, e0: float, edot0: float) -> tuple[float, float]:
+    """The minimum-energy control u = a + b t of ë = −u from (e0, ė0) to (0, 0) at T.
+
+    Independent of the module: Pontryagin's costate of the double integrator is affine in t,
+    so u is; the terminal conditions ė(T) = ė0 − aT − bT²/2 = 0 and
+    e(T) = e0 + ė0T − aT²/2 − bT³/6 = 0 are a 2×2 linear system, solved here with NumPy.
+    """
+    a, b = np.linalg.solve([[T, T**2 / 2], [T**2 / 2, T**3 / 6]], [edot0, e0 + edot0 * T])
+    return float(a), float(b)
+
+
+@pytest.mark.parametrize("T,e0,edot0,rho", [(0.5, 1.0, 0.5, 1.0), (2.0, -0.3, 1.2, 7.0),
+                                            (0.01, 0.2, -3.0, 0.1)])
+def test_law_is_the_closed_form_two_point_solution(T, e0, edot0, rho):
+    """The open loop, the feedback gains and the optimality condition against the 2×2 solve."""
+    law = MinEnergyLaw(T, rho)
+    a, b = _two_point_solution(T, e0, edot0)
+    ts = np.linspace(0.0, T, 13)
+    u, x = law.open_loop(ts, e0, edot0)
+    u_scale = abs(a) + abs(b) * T
+    np.testing.assert_allclose(u, a + b * ts, rtol=0, atol=REL_ROUNDOFF * u_scale)
+    e_ref = e0 + edot0 * ts - a * ts**2 / 2 - b * ts**3 / 6
+    edot_ref = edot0 - a * ts - b * ts**2 / 2
+    np.testing.assert_allclose(x[0], e_ref, rtol=0, atol=REL_ROUNDOFF * (abs(e0) + abs(edot0) * T))
+    np.testing.assert_allclose(x[1], edot_ref, rtol=0, atol=REL_ROUNDOFF * u_scale * T)
+    # the receding-horizon feedback is u*(0) = a, so (kp, kd) are the a of unit initial errors
+    assert float(law.control(e0, edot0)) == pytest.approx(a, rel=REL_ROUNDOFF)
+    assert law.kp == pytest.approx(_two_point_solution(T, 1.0, 0.0)[0], rel=REL_ROUNDOFF)
+    assert law.kd == pytest.approx(_two_point_solution(T, 0.0, 1.0)[0], rel=REL_ROUNDOFF)
+    # optimality without the closed form: a change v of u keeps x(T) iff v ⟂ {1, t} on [0, T]
+    # (x(T) depends on ∫v and ∫(T − t)v), and ∫u² is minimal iff u ⟂ every such v; shifted
+    # Legendre P2, P3 are such v. 8-point Gauss–Legendre is exact for these polynomials.
+    nodes, weights = np.polynomial.legendre.leggauss(8)
+    u_gl, _ = law.open_loop(T * (nodes + 1) / 2, e0, edot0)
+    for degree in (2, 3):
+        v = np.polynomial.legendre.Legendre.basis(degree)(nodes)
+        assert abs(weights @ (u_gl * v)) * T / 2 < REL_ROUNDOFF * u_scale * T
+    # and the optimal cost ½ρ∫u² against the quadrature of the closed form
+    assert 0.5 * rho * T / 2 * weights @ u_gl**2 == pytest.approx(
+        0.5 * rho * (a**2 * T + a * b * T**2 + b**2 * T**3 / 3), rel=REL_ROUNDOFF)
+
+
 @pytest.mark.parametrize("T", [0.02, 0.5, 1.0, 4.0])
 def test_inverse_optimality_with_python_control_lqr(T):
     law = MinEnergyLaw(T)

@@ -127,6 +127,35 @@ def test_solution_reports_its_residuals():
     # the violation of the returned point is recomputed from the primal values
     _, g = nlp.evaluate(Guess("sol", sol.x, sol.w))
     assert nlp.violations(g)[0].relative == pytest.approx(sol.max_violation.relative, abs=1e-15)
+    # ... and independently of the transcription, with NumPy on the exact flow
+    reference = _violations_by_numpy(model, sol.x, sol.w)
+    for name, amount in reference.items():
+        assert sol.violations[name].amount == pytest.approx(amount, rel=1e-6, abs=1e-14), name
+    assert max(reference.values()) < 1e-6
+    # at a point far from feasible the two still agree, to round-off
+    rng = np.random.default_rng(7)
+    x, w = sol.x + rng.normal(0, 1e-2, sol.x.shape), sol.w + rng.normal(0, 1e-1, sol.w.shape)
+    _, worst = nlp.violations(nlp.evaluate(Guess("perturbed", x, w))[1])
+    reference = _violations_by_numpy(model, x, w)
+    assert min(reference.values()) > 1e-3
+    for name, amount in reference.items():
+        assert worst[name].amount == pytest.approx(amount, rel=1e-12), name
+
+
+def _violations_by_numpy(model: StageModel, x: np.ndarray, w: np.ndarray) -> dict[str, float]:
+    """The largest |row| of each constraint family of the first-order-hold double integrator.
+
+    Within an interval u̇ = w_k is constant, so the flow is the cubic
+    e(h) = e + ė h − u h²/2 − w h³/6, ė(h) = ė − u h − w h²/2, u(h) = u + w h (RK4 is exact
+    for it, so the multiple-shooting defects equal these to round-off).
+    """
+    h = model.step
+    e, edot, u, wk = x[:-1, 0], x[:-1, 1], x[:-1, 2], w[:, 0]
+    flow = np.column_stack([e + edot * h - u * h**2 / 2 - wk * h**3 / 6,
+                            edot - u * h - wk * h**2 / 2, u + wk * h])
+    return {"dynamics": float(np.abs(x[1:] - flow).max()),
+            "initial state": float(np.abs(x[0, :2] - [E0, EDOT0]).max()),
+            "terminal state": float(np.abs(x[-1, :2]).max())}
 
 
 @pytest.mark.parametrize("degree", [1, 2, 3, 4])
