@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -28,6 +29,23 @@ def heavy_wrist_robot() -> Robot:
 def any_robot(request: pytest.FixtureRequest, seed_robot: Robot,
               heavy_wrist_robot: Robot) -> Robot:
     return seed_robot if request.param == "seed" else heavy_wrist_robot
+
+
+@pytest.fixture(scope="session")
+def pin() -> ModuleType:
+    """Pinocchio, the independent reference. Only the tests that take this fixture skip (with
+    the reason) when it is missing; a module-level importorskip would drop every test of the
+    module, the Lagrange, finite-difference and energy checks among them."""
+    return pytest.importorskip("pinocchio", reason="Pinocchio (pip 'pin') is the independent "
+                                                   "reference")
+
+
+@pytest.fixture(scope="session")
+def pin_reference(pin: ModuleType) -> ModuleType:
+    """:mod:`studies.robot.pin_reference` (it imports Pinocchio), skipped with ``pin``."""
+    from spraybench.studies.robot import pin_reference
+
+    return pin_reference
 
 
 @pytest.fixture()

@@ -14,23 +14,20 @@ from spraybench.models.robot.opcount import count_ops
 from tests.conftest import random_states
 from tests.tolerances import DYN_ATOL, FD_STEP, NE_VS_LAGRANGE_ATOL
 
-pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip 'pin') is the independent reference")
-from spraybench.studies.robot.pin_reference import build_pinocchio, tool_fext  # noqa: E402
-
 
 def _pin_sym(M: np.ndarray) -> np.ndarray:
     return np.triu(M) + np.triu(M, 1).T
 
 
-def test_against_pinocchio(any_robot, rng) -> None:
+def test_against_pinocchio(any_robot, rng, pin, pin_reference) -> None:
     """Mass matrix, RNEA (with the paint thrust), gravity and ABA at random states."""
-    model, data, _ = build_pinocchio(any_robot.params)
+    model, data, _ = pin_reference.build_pinocchio(any_robot.params)
     q, qd, qdd = random_states(rng, 40)
     f_tool = np.array([0.0, 0.0, -any_robot.params.tool.thrust])
     M, tau, g = any_robot.mass_matrix(q), any_robot.rnea(q, qd, qdd), any_robot.gravity(q)
     qdd_fd = any_robot.forward_dynamics(q, qd, tau)
     for k in range(len(q)):
-        fext = tool_fext(model, data, any_robot.params, q[k], f_tool)
+        fext = pin_reference.tool_fext(model, data, any_robot.params, q[k], f_tool)
         np.testing.assert_allclose(M[k], _pin_sym(pin.crba(model, data, q[k])), atol=DYN_ATOL)
         np.testing.assert_allclose(tau[k], pin.rnea(model, data, q[k], qd[k], qdd[k], fext),
                                    atol=DYN_ATOL)

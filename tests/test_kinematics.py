@@ -14,9 +14,6 @@ from spraybench.models.robot.ik import ALL_BRANCHES, wrap_angle
 from tests.conftest import random_states
 from tests.tolerances import FD_ATOL, FD_STEP, KIN_ATOL
 
-pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip 'pin') is the independent reference")
-from spraybench.studies.robot.pin_reference import build_pinocchio  # noqa: E402
-
 
 def test_seed_fk_closed_forms(seed_robot, rng) -> None:
     """n and P of the seed notes (checked symbolically there), at random q."""
@@ -32,8 +29,8 @@ def test_seed_fk_closed_forms(seed_robot, rng) -> None:
     np.testing.assert_allclose(T[:3, 3], P, atol=KIN_ATOL)
 
 
-def test_fk_matches_pinocchio(any_robot, rng) -> None:
-    model, data, fid = build_pinocchio(any_robot.params)
+def test_fk_matches_pinocchio(any_robot, rng, pin, pin_reference) -> None:
+    model, data, fid = pin_reference.build_pinocchio(any_robot.params)
     q, _, _ = random_states(rng, 50)
     T = any_robot.fk(q)
     for k in range(len(q)):
@@ -41,8 +38,8 @@ def test_fk_matches_pinocchio(any_robot, rng) -> None:
         np.testing.assert_allclose(T[k], data.oMf[fid].homogeneous, atol=KIN_ATOL)
 
 
-def test_jacobian_matches_pinocchio_and_ad(any_robot, rng) -> None:
-    model, data, fid = build_pinocchio(any_robot.params)
+def test_jacobian_matches_pinocchio_and_ad(any_robot, rng, pin, pin_reference) -> None:
+    model, data, fid = pin_reference.build_pinocchio(any_robot.params)
     q, _, _ = random_states(rng, 20)
     J = any_robot.jacobian(q)
     qs = ca.SX.sym("q", 6)

@@ -8,8 +8,6 @@ import pytest
 from tests.conftest import random_states
 from tests.tolerances import DYN_ATOL, KIN_ATOL
 
-pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip 'pin') loads the URDF")
-
 
 def test_urdf_structure(seed_robot) -> None:
     text = seed_robot.to_urdf()
@@ -17,7 +15,7 @@ def test_urdf_structure(seed_robot) -> None:
         assert f'<link name="{name}"' in text
 
 
-def test_urdf_loads_and_agrees(any_robot, rng) -> None:
+def test_urdf_loads_and_agrees(any_robot, rng, pin) -> None:
     model = pin.buildModelFromXML(any_robot.to_urdf())
     data = model.createData()
     assert model.nq == 6
@@ -36,7 +34,7 @@ def test_urdf_loads_and_agrees(any_robot, rng) -> None:
                                    atol=DYN_ATOL)
 
 
-def test_urdf_inertias(any_robot) -> None:
+def test_urdf_inertias(any_robot, pin) -> None:
     """Each link's mass, com and rotational inertia survive the export unchanged."""
     model = pin.buildModelFromXML(any_robot.to_urdf())
     total = sum(model.inertias[j].mass for j in range(1, model.njoints))
