@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.paint.gun import SprayGun, pass_profile
 from spraybench.models.paint.overlap import optimal_overlap
 from spraybench.models.paint.surface import RectangularPlate
 from spraybench.studies.coating.overlap import cv_from_2d, optimum_from_2d, overlap_summary
@@ -19,6 +20,10 @@ TOL = {
     "opt_2d": 0.01,  # 2-D optimum (parabola through 3 CVs 0.05 apart) vs the closed form
     "cv_2d": 2e-4,  # CV of the 2-D integral vs the closed form on the same cells, 8 mm/3 mm
     "speed": 1e-9,
+    # the plate's 2-D integral (time step R/100) against the summed closed-form passes:
+    # measured 1.7e-4 (CVs) and 6e-6 (mean) relative
+    "plate_cv": 1e-3,
+    "plate_mean": 1e-4,
 }
 
 
@@ -65,3 +70,22 @@ def test_pattern_filter_is_normalised_and_decays() -> None:
     assert slice_transfer(1.5, 0.0) == 1.0
     assert slice_transfer(1.5, 1e-4) == pytest.approx(1.0, abs=1e-8)
     assert abs(slice_transfer(1.5, 20.0)) < 0.05
+
+
+def test_plate_cvs_of_the_ideal_raster_against_the_closed_form_film(quick_report) -> None:
+    """The plate study's ideal-raster numbers against a second method: with the trigger off
+    between passes and a run-out of R, every point of the part sees each straight pass whole,
+    so the film is the sum of the closed-form cross profiles (models/paint/gun.py::pass_profile)
+    of the three passes, independent of u; the study integrates the 2-D rate along the
+    sampled gun history instead."""
+    keys = quick_report[1]["coating_plate"].key_numbers
+    gun = SprayGun()
+    spacing = (1.0 - 0.5) * gun.width  # the seed's 50 % overlap
+    cell, size_v, band = 0.002, 0.30, 0.05  # the seed's 30 cm plate side, 2 mm grid, 5 cm band
+    v = (np.arange(round(size_v / cell)) + 0.5) * cell
+    film = sum(pass_profile(gun, v - (size_v / 2 + k * spacing), 0.5) for k in (-1, 0, 1))
+    interior = film[(v > band) & (v < size_v - band)]
+    assert keys["ideal_part_mean_um"] == pytest.approx(film.mean() * 1e6, rel=TOL["plate_mean"])
+    assert keys["ideal_part_cv"] == pytest.approx(film.std() / film.mean(), rel=TOL["plate_cv"])
+    assert keys["ideal_interior_cv"] == pytest.approx(interior.std() / interior.mean(),
+                                                      rel=TOL["plate_cv"])

@@ -38,3 +38,9 @@ OCP_SOLVER_AGREEMENT = 1e-6
 #: inequality with a small multiplier, which scales like √μ: with the RK4-stage cost quadrature
 #: the two solvers ended 1e-3 apart at tol = 1e-8 while their objectives agreed to 2e-9.
 OCP_STATE_AGREEMENT = 1e-6
+
+# ---- independent re-computations of report numbers (tests/test_*_study.py)
+#: The same closed loop simulated twice, by the simulator's compiled C step and by NumPy calls
+#: of the robot's functions: measured 1e-17 rad apart on the line; the stable loop damps the
+#: round-off, so 1e-12 rad leaves margin without hiding a changed update or gain.
+SIMULATION_AGREEMENT = 1e-12
