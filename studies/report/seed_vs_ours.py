@@ -50,6 +50,7 @@ SEED_HAND_40DEG = ((-1.0, 0.0, 0.0), (0.0, 0.76604, 0.64279), (0.0, 0.64279, -0.
 SEED_HELIX_Z = 0.577  # (7.3): the cone's z = 0.577 eᵗ
 SEED_HELIX_CONSTANT = 2.33  # (7.13), κ = √2 / (2.33 eᵗ)
 SEED_HELIX_LENGTH_M = 1.363  # (7.18)
+SEED_PARABOLA = (2.0, 0.7)  # (7.19): y = 2(t − 0.7)² + 1, the a and t0 of a(t − t0)² + c
 SEED_ZETA = 0.82  # (4.11)
 SEED_GAINS = (6.0, 4.0)  # (4.9): kp·T², kd·T; (4.10) is ë + (4/T)ė + (6/T²)e = 0
 SEED_HELIX_KNOTS = 16  # (7.5)
@@ -180,22 +181,28 @@ def _n_knots(name: str) -> int:
 
 
 def _parabola_closed_form() -> float:
-    """Arc length of the seed's parabola (7.19), |r'| = √(16(t − 0.7)² + 1), in closed form."""
+    """Arc length of the seed's parabola [m] in closed form.
+
+    With y = a(t − t0)² + c: |r'| = √(1 + x²), x = 2a(t − t0), and
+    ∫√(1 + x²) dx = (x√(1 + x²) + asinh x)/2.
+    """
     from spraybench.models.paths.curves import seed_parabola
 
     c = seed_parabola().curve
-    x0, x1 = 4.0 * (c.u_min - 0.7), 4.0 * (c.u_max - 0.7)
+    a, t0 = SEED_PARABOLA
+    x0, x1 = 2.0 * a * (c.u_min - t0), 2.0 * a * (c.u_max - t0)
 
     def primitive(x: float) -> float:
-        return 0.5 * (x * math.sqrt(1.0 + x * x) + math.asinh(x)) / 4.0
+        return 0.5 * (x * math.sqrt(1.0 + x * x) + math.asinh(x)) / (2.0 * a)
 
     return primitive(x1) - primitive(x0)
 
 
 def _law_gains(s: Studies) -> tuple[str, Verdict]:
     kp, kd = _k(s, "law", "kp_times_T2"), _k(s, "law", "kd_times_T")
-    # the error equation with sign σ (ë = σu) under u = kp e + kd ė: ë − σ kd ė − σ kp e = 0,
-    # against the seed's own (4.10), ë + 4 ė + 6 e = 0 (per T): σ = +1 as printed in (4.6)
+    # the error equation with sign σ (ë = σu) under u = kp e + kd ė gives
+    # ë − σ kd ė − σ kp e = 0; the seed's own (4.10) is ë + kd ė + kp e = 0 with its gains.
+    # σ = +1 as printed in (4.6), σ = −1 by erratum 4.
     def miss(sign: float) -> float:
         return float(np.abs(np.array([-sign * kp, -sign * kd]) - SEED_GAINS).max())
 
