@@ -14,11 +14,23 @@ from __future__ import annotations
 
 from pathlib import Path
 
+#: Exit status of the ``spraybench`` command: success.
+EXIT_OK = 0
+#: Exit status: bad input (a usage error, a malformed file, a value out of range). The
+#: message says what, where and how to fix it.
+EXIT_INPUT = 2
+#: Exit status: a numerical solve (an NLP, an integrator) did not succeed.
+EXIT_SOLVE = 3
+#: Exit status: an internal error (a bug: an unexpected exception or a broken invariant).
+EXIT_INTERNAL = 4
+#: Exit status: interrupted (Ctrl-C), as a shell reports SIGINT.
+EXIT_INTERRUPTED = 130
+
 
 class SprayBenchError(Exception):
     """Base class of every user-facing spraybench error."""
 
-    exit_code: int = 2
+    exit_code: int = EXIT_INPUT
 
 
 class RobotFileError(SprayBenchError):
@@ -130,6 +142,15 @@ class InputError(SprayBenchError, ValueError):
         super().__init__(f"{where}: {reason}")
 
 
+class UnknownName(InputError, KeyError):
+    """A name that is not one of the choices (a model function, a solver output).
+
+    Also a :class:`KeyError`, so that a mapping-style lookup can be caught as one.
+    """
+
+    __str__ = Exception.__str__  # KeyError would quote the message
+
+
 class SolveFailed(SprayBenchError):
     """A numerical solve (NLP, integrator) did not succeed.
 
@@ -137,7 +158,7 @@ class SolveFailed(SprayBenchError):
     largest violation) so callers can inspect it.
     """
 
-    exit_code = 3
+    exit_code = EXIT_SOLVE
 
     def __init__(self, message: str, result: object | None = None) -> None:
         self.result = result

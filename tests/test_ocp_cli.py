@@ -21,8 +21,10 @@ def test_ocp_group_is_registered_with_transfer(capsys):
     args = build_parser().parse_args(["ocp", "transfer", "--objective", "tau"])
     assert (args.command, args.ocp_command, args.objective) == ("ocp", "transfer", "tau")
     assert args.func.__name__ == "cmd_transfer"
-    # 'spraybench ocp' alone lists its problems
-    assert main(["ocp"]) == 0
+    # 'spraybench ocp --help' lists its problems
+    with pytest.raises(SystemExit) as exc:
+        main(["ocp", "--help"])
+    assert exc.value.code == 0
     listed = re.findall(r"^    (\w+)  ", capsys.readouterr().out, flags=re.M)
     assert listed[:1] == ["transfer"] and {"paint", "mpc"} <= set(listed)
 

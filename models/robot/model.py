@@ -19,7 +19,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.evaluation.codegen import compile_function
-from spraybench.models.exceptions import IKUnsupported
+from spraybench.models.exceptions import IKUnsupported, UnknownName
 from spraybench.models.robot.dynamics import build_dynamics
 from spraybench.models.robot.ik import (
     ALL_BRANCHES,
@@ -97,7 +97,8 @@ class Robot:
         if f is None:
             f = self.lagrange.get(name)
         if f is None:
-            raise KeyError(f"no model function {name!r}; have {sorted(self.functions)}")
+            raise UnknownName(f"Robot.function({name!r})",
+                              f"no such model function; choose one of {sorted(self.functions)}")
         if not use_c:
             return f
         if name not in self._compiled:

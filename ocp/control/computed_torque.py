@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from spraybench.models.exceptions import InputError
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.strata import Strata
 
@@ -155,7 +156,7 @@ def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
                           opts.period_s, {"abstol": opts.cvodes_tol, "reltol": opts.cvodes_tol})
         x_next = F(x0=acc_mx[:N_X], u=tau_mx)["xf"]
     else:
-        raise ValueError(f"integrator must be 'rk4' or 'cvodes', got {opts.integrator!r}")
+        raise InputError("integrator", f"must be 'rk4' or 'cvodes', got {opts.integrator!r}")
     acc_next = ca.vertcat(x_next, ca.vec(M), k, st, acc_mx[N_X + 43] + upd)
     return ca.Function("ct_step", [acc_mx, p_mx], [acc_next, tau_mx, upd, st],
                        ["acc", "p"], ["acc_next", "tau", "updated", "stratum"])
@@ -164,7 +165,8 @@ def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
 def _continuous_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
     """The ideal continuous computed torque: the law at every RK4 stage (one RK4 step)."""
     if opts.integrator != "rk4" or opts.n_sub != 1:
-        raise ValueError("the continuous controller needs integrator='rk4' and n_sub=1")
+        raise InputError("integrator", "the continuous controller needs integrator='rk4' and "
+                         f"n_sub=1, got {opts.integrator!r} and {opts.n_sub}")
     acc = ca.SX.sym("acc", N_ACC)
     p = ca.SX.sym("p", N_P)
     x = acc[:N_X]

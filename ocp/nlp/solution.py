@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from spraybench.models.exceptions import SprayBenchError
+from spraybench.models.exceptions import EXIT_INTERNAL, SprayBenchError
 
 
 @dataclass(frozen=True)
@@ -129,4 +129,4 @@ class InvariantViolated(SprayBenchError):
     Example: the OCP's optimum above the cost of a feasible point of the same NLP.
     """
 
-    exit_code = 4
+    exit_code = EXIT_INTERNAL

@@ -227,8 +227,7 @@ def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
     """
     cfg = config or PaintConfig()
     if solver in UNSUPPORTED_SOLVERS:
-        raise InputError("ocp paint --solver", f"{solver} {UNSUPPORTED_SOLVERS[solver]}; use "
-                         "ipopt")
+        raise InputError("solver", f"{solver} {UNSUPPORTED_SOLVERS[solver]}; use ipopt")
     problem, ref = paint_problem(name, robot, cfg, reference)
     windows = reference_windows(problem.path, ref, problem.speed)
     start = guess if guess is not None else reference_guess(problem, ref, windows)

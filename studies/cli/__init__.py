@@ -7,10 +7,12 @@ print as one line and exit non-zero; ``--debug`` shows the traceback instead.
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 from collections.abc import Sequence
 
+from spraybench.models.exceptions import EXIT_INPUT
 from spraybench.studies.cli.common import OneLineArgumentParser, run_guarded
 
 #: Subcommand modules, in the order ``--help`` lists them.
@@ -45,6 +47,17 @@ def build_parser() -> OneLineArgumentParser:
     return parser
 
 
+def _missing_subcommand(parser: argparse.ArgumentParser, command: str) -> int:
+    """A command group given without its subcommand: one usage line, exit status 2."""
+    group = next(a for a in parser._subparsers._group_actions  # type: ignore[union-attr]
+                 if isinstance(a, argparse._SubParsersAction)).choices[command]
+    sub = next(a for a in group._subparsers._group_actions  # type: ignore[union-attr]
+               if isinstance(a, argparse._SubParsersAction))
+    print(f"{group.prog}: error: missing {sub.metavar or 'subcommand'}: choose one of "
+          f"{', '.join(sub.choices)} (see '{group.prog} --help')", file=sys.stderr)
+    return EXIT_INPUT
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``spraybench`` console script."""
     args_list = list(sys.argv[1:] if argv is None else argv)
@@ -52,8 +65,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(args_list)
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+        if args.command is None:  # 'spraybench' alone: the help, not an error
+            parser.print_help()
+            return 0
+        return _missing_subcommand(parser, args.command)
     return run_guarded(args.func, args, debug=debug or bool(getattr(args, "debug", False)))
 
 

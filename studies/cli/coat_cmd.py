@@ -18,7 +18,13 @@ from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SEED_HALF_ANGLE, SprayGun
 from spraybench.models.paint.raster import RasterSpec, pass_spacing
 from spraybench.models.validate import degrees_not_radians
-from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import (
+    add_common,
+    options_for,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 #: Sources of gun-pose histories for ``coat plate``; only ``ideal`` is wired here.
 PLATE_SOURCES: tuple[str, ...] = ("ideal", "reference", "closed-loop", "ocp")
@@ -83,8 +89,9 @@ def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
         from spraybench.models.robot.model import load_robot
         from spraybench.studies.coating.executed import coat_source
 
-        return coat_source(args.source, load_robot(args.robot), gun,
-                           resolution=args.resolution_mm / 1000.0, trigger=args.trigger)
+        with options_for({"source": "coat plate --source", "trigger": "coat plate --trigger"}):
+            return coat_source(args.source, load_robot(args.robot), gun,
+                               resolution=args.resolution_mm / 1000.0, trigger=args.trigger)
     from spraybench.studies.coating.plate import coat_ideal, seed_plate
 
     plate = seed_plate(args.resolution_mm / 1000.0)
@@ -137,7 +144,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                           description="Paint deposition model: film thickness, uniformity "
                                       "and overspray of spray-gun motions.")
     coat_sub = coat.add_subparsers(dest="coat_command", metavar="WHAT")
-    coat.set_defaults(func=lambda args: coat.print_help() or 0)
 
     p = coat_sub.add_parser(
         "overlap", help="optimal pass overlap of an infinite raster",

@@ -8,12 +8,19 @@ import math
 import sys
 import traceback
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from typing import Any, NoReturn, TextIO
 
 import numpy as np
 
-from spraybench.models.exceptions import SprayBenchError, SprayBenchWarning
+from spraybench.models.exceptions import (
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    InputError,
+    SprayBenchError,
+    SprayBenchWarning,
+)
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -54,7 +61,7 @@ def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse
         return err.exit_code
     except KeyboardInterrupt:
         print("spraybench: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except Exception as err:
         if debug:
             traceback.print_exc()
@@ -63,8 +70,26 @@ def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse
             "(rerun with --debug for the traceback and report it)",
             file=sys.stderr,
         )
-        return 3
+        return EXIT_INTERNAL
     return int(rc or 0)
+
+
+@contextmanager
+def options_for(fields: Mapping[str, str]) -> Iterator[None]:
+    """Name the CLI option in the library's input errors: ``field`` becomes ``--option``.
+
+    The library names its fields (``InputError("solver", ...)``), never CLI flags; a command
+    maps each field it passes on to its option, so the user reads the option they typed.
+
+    Args:
+        fields: library field name → what the user typed it as (``"ocp paint --solver"``).
+    """
+    try:
+        yield
+    except InputError as err:
+        if err.where not in fields:
+            raise
+        raise InputError(fields[err.where], err.reason) from err
 
 
 def add_common(parser: argparse.ArgumentParser, *, robot: bool = True, json_flag: bool = True

@@ -40,7 +40,13 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
     transfer_problem,
 )
-from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import (
+    add_common,
+    options_for,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 
 def _limits(text: str, option: str, unit: str) -> np.ndarray | str | None:
@@ -218,8 +224,9 @@ def cmd_paint(args: argparse.Namespace) -> int:
                       torque_limits=args.torque_limits,
                       solver_options=SolverOptions(max_iter=args.max_iter))
     try:
-        cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
-                            closed_loop=not args.no_compare)
+        with options_for({"solver": "ocp paint --solver"}):
+            cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
+                                closed_loop=not args.no_compare)
     except SolveFailed as err:
         return _report_failure(err, args.json)
     rep = cmp.summary()
@@ -283,12 +290,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Optimal-control problems on the complete robot dynamics, compared with "
                     "the seed's control law.")
     ocp_sub = group.add_subparsers(dest="ocp_command", metavar="PROBLEM")
-
-    def show_help(_: argparse.Namespace) -> int:
-        group.print_help()
-        return 0
-
-    group.set_defaults(func=show_help)
 
     p = ocp_sub.add_parser(
         "transfer", help="problem 1: from rest at q_d(0) onto the reference at time T",

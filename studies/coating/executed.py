@@ -75,7 +75,7 @@ def history_from_joints(robot: Robot, t: np.ndarray, q: np.ndarray, plate: Recta
             is off elsewhere in both trigger modes (the OCP's ramp-up and turnarounds).
     """
     if trigger not in ("passes", "always"):
-        raise InputError("coat plate --trigger", f"must be 'passes' or 'always', got {trigger!r}")
+        raise InputError("trigger", f"must be 'passes' or 'always', got {trigger!r}")
     frames = robot.fk_nozzle(q)
     h = robot.params.tool.standoff if standoff is None else standoff
     spots = frames[:, :3, 3] + h * frames[:, :3, 2]
@@ -123,7 +123,7 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray, np
     from spraybench.models.paths.scenarios import reference_trajectory
 
     if source not in SOURCES or source == "ideal":
-        raise InputError("coat plate --source",
+        raise InputError("source",
                          f"{source!r} has no joint history; choose reference, closed-loop or "
                          "ocp")
     traj = reference_trajectory("teach-plate", robot)
@@ -137,9 +137,9 @@ def joint_history(source: str, robot: Robot) -> tuple[np.ndarray, np.ndarray, np
         res = simulate(robot, traj, SimConfig(rate_hz=1.0 / HISTORY_DT_S))
         return res.t, res.q, np.ones(res.t.size, dtype=bool)
     if "ocp" not in available_sources():
-        raise InputError("coat plate --source ocp",
-                         "the painting OCP (spraybench.ocp.paint.solve) is not available in "
-                         "this installation; use --source reference or closed-loop")
+        raise InputError("source",
+                         "'ocp': the painting OCP (spraybench.ocp.paint.solve) is not available "
+                         "in this installation; choose reference or closed-loop")
     from spraybench.ocp.paint.solve import paint_joint_history
 
     return paint_joint_history("teach-plate", robot)
