@@ -15,9 +15,15 @@ from pathlib import Path
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.coating import CoatingResult
-from spraybench.models.paint.gun import SEED_HALF_ANGLE, SprayGun
+from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import RasterSpec, pass_spacing
-from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import (
+    add_common,
+    keyword_default,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 #: Sources of gun-pose histories for ``coat plate``; only ``ideal`` is wired here.
 PLATE_SOURCES: tuple[str, ...] = ("ideal", "reference", "closed-loop", "ocp")
@@ -41,17 +47,27 @@ def _gun(args: argparse.Namespace) -> SprayGun:
         raise InputError(f"coat {args.coat_command} {option}", err.reason) from err
 
 
+#: The default gun and ideal raster of the options (:class:`SprayGun`, :class:`RasterSpec`).
+GUN = SprayGun()
+RASTER = RasterSpec()
+#: The gun's default solids flow in mL/min (rounded: the exact 120, not 119.99999999999999).
+FLOW_ML_MIN = round(GUN.flow_rate / ML_MIN, 9)
+
+
 def _add_gun_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--beta", type=positive_float("--beta"), default=1.5,
+    p.add_argument("--beta", type=positive_float("--beta"), default=GUN.beta,
                    help="beta-pattern exponent β > 0 (1 = uniform disc, 1.5 = parabolic "
-                        "cross profile; default 1.5)")
-    p.add_argument("--standoff", type=positive_float("--standoff"), default=0.20,
-                   help="nominal standoff [m] (default 0.20)")
-    p.add_argument("--half-angle-deg", type=float, default=math.degrees(SEED_HALF_ANGLE),
-                   help="cone half-angle in (0, 90) [deg] (default 36.87: a 30 cm pattern "
-                        "at 0.20 m, the seed's spray width)")
-    p.add_argument("--flow-ml-min", type=positive_float("--flow-ml-min"), default=120.0,
-                   help="solids volume flow [mL/min] (default 120 = 2e-6 m^3/s)")
+                        f"cross profile; default {GUN.beta:g})")
+    p.add_argument("--standoff", type=positive_float("--standoff"), default=GUN.standoff,
+                   help=f"nominal standoff [m] (default {GUN.standoff:.2f})")
+    p.add_argument("--half-angle-deg", type=float, default=math.degrees(GUN.half_angle),
+                   help=f"cone half-angle in (0, 90) [deg] (default "
+                        f"{math.degrees(GUN.half_angle):.2f}: a "
+                        f"{GUN.width * 100:.0f} cm pattern at {GUN.standoff:.2f} m, the seed's "
+                        "spray width)")
+    p.add_argument("--flow-ml-min", type=positive_float("--flow-ml-min"), default=FLOW_ML_MIN,
+                   help=f"solids volume flow [mL/min] (default {FLOW_ML_MIN:g} = "
+                        f"{GUN.flow_rate:g} m^3/s)".replace("e-0", "e-"))
 
 
 def cmd_overlap(args: argparse.Namespace) -> int:
@@ -130,6 +146,9 @@ def cmd_plate(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``coat`` subcommand group."""
+    from spraybench.studies.coating.overlap import overlap_summary
+    from spraybench.studies.coating.plate import seed_plate
+
     coat = sub.add_parser("coat", help="paint deposition: overlap and plate coating",
                           description="Paint deposition model: film thickness, uniformity "
                                       "and overspray of spray-gun motions.")
@@ -143,8 +162,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "standoff). Overlap is defined on the full pattern width W = 2R: pass "
                     "spacing d = (1 - overlap) W.")
     _add_gun_options(p)
-    p.add_argument("--samples", type=positive_int("--samples"), default=512,
-                   help="quadrature nodes per raster period (default 512)")
+    samples = keyword_default(overlap_summary, "samples")
+    p.add_argument("--samples", type=positive_int("--samples"), default=samples,
+                   help=f"quadrature nodes per raster period (default {samples})")
     add_common(p, robot=False)
     p.set_defaults(func=cmd_overlap)
 
@@ -158,18 +178,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--source", choices=PLATE_SOURCES, default="ideal",
                    help="gun-pose history to coat (default ideal)")
     _add_gun_options(p)
-    p.add_argument("--passes", type=positive_int("--passes"), default=3,
-                   help="passes of the ideal raster (default 3, the seed's)")
-    p.add_argument("--overlap", type=float, default=0.5,
-                   help="overlap fraction of W of the ideal raster (default 0.5)")
-    p.add_argument("--speed", type=positive_float("--speed"), default=0.5,
-                   help="gun speed [m/s] (default 0.5, the seed's)")
+    p.add_argument("--passes", type=positive_int("--passes"), default=RASTER.n_passes,
+                   help=f"passes of the ideal raster (default {RASTER.n_passes}, the seed's)")
+    p.add_argument("--overlap", type=float, default=RASTER.overlap,
+                   help=f"overlap fraction of W of the ideal raster (default {RASTER.overlap:g})")
+    p.add_argument("--speed", type=positive_float("--speed"), default=RASTER.speed,
+                   help=f"gun speed [m/s] (default {RASTER.speed:g}, the seed's)")
     p.add_argument("--trigger", choices=("passes", "always"), default="passes",
                    help="robot sources: spray on the passes only (default) or all the time")
     p.add_argument("--robot", metavar="FILE", default=None,
                    help="robot TOML file for the robot sources (default: the seed robot)")
-    p.add_argument("--resolution-mm", type=float, default=2.0,
-                   help="plate grid cell [mm] (default 2)")
+    resolution_mm = keyword_default(seed_plate, "resolution") * 1000.0
+    p.add_argument("--resolution-mm", type=float, default=resolution_mm,
+                   help=f"plate grid cell [mm] (default {resolution_mm:g})")
     p.add_argument("--out", metavar="DIR", default=".",
                    help="directory of the heat map coat_plate_<source>.png (default .)")
     add_common(p, robot=False)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import inspect
 import json
 import math
 import sys
@@ -46,6 +48,37 @@ def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse
         )
         return 3
     return int(rc or 0)
+
+
+def field_default(cls: type, name: str) -> Any:
+    """The default of the dataclass field ``cls.name`` (its ``default_factory`` called).
+
+    The CLI takes its option defaults from here, so that ``--help`` shows the library's values.
+
+    Raises:
+        LookupError: ``cls`` has no such field, or the field has no default.
+    """
+    for f in dataclasses.fields(cls):
+        if f.name != name:
+            continue
+        if f.default is not dataclasses.MISSING:
+            return f.default
+        if f.default_factory is not dataclasses.MISSING:
+            return f.default_factory()
+        break
+    raise LookupError(f"{cls.__name__}.{name} is no dataclass field with a default")
+
+
+def keyword_default(func: Callable[..., Any], name: str) -> Any:
+    """The default of the keyword argument ``name`` of ``func``.
+
+    Raises:
+        LookupError: ``func`` has no such argument, or it has no default.
+    """
+    param = inspect.signature(func).parameters.get(name)
+    if param is None or param.default is inspect.Parameter.empty:
+        raise LookupError(f"{func.__name__}() has no argument {name!r} with a default")
+    return param.default
 
 
 def add_common(parser: argparse.ArgumentParser, *, robot: bool = True, json_flag: bool = True

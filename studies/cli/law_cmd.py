@@ -11,7 +11,7 @@ from typing import Any
 
 from spraybench.models.exceptions import InputError
 from spraybench.ocp.control.law import MinEnergyLaw, verify_gain_constants
-from spraybench.ocp.control.law_numeric import DEFAULT_INTERVALS, convergence_study
+from spraybench.ocp.control.law_numeric import DEFAULT_INTERVALS, MinEnergyOCP, convergence_study
 from spraybench.ocp.control.tuning import (
     LoopMetrics,
     choose_horizon_for_bandwidth,
@@ -22,6 +22,7 @@ from spraybench.ocp.control.tuning import (
 )
 from spraybench.studies.cli.common import (
     add_common,
+    field_default,
     finite_float,
     positive_float,
     positive_int,
@@ -32,8 +33,14 @@ QUICK_INTERVALS: tuple[int, ...] = (5, 10, 20, 40, 80)
 DEFAULT_HORIZONS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0)
 
 
-def law_report(horizon: float, intervals: tuple[int, ...], *, e0: float = 1.0,
-               edot0: float = 0.5, rho: float = 1.0) -> dict[str, Any]:
+#: Default initial errors and control weight: those of :class:`MinEnergyOCP`.
+E0: float = field_default(MinEnergyOCP, "e0")
+EDOT0: float = field_default(MinEnergyOCP, "edot0")
+RHO: float = field_default(MinEnergyOCP, "rho")
+
+
+def law_report(horizon: float, intervals: tuple[int, ...], *, e0: float = E0,
+               edot0: float = EDOT0, rho: float = RHO) -> dict[str, Any]:
     """Everything ``spraybench law`` prints, as a JSON-ready dict.
 
     Args:
@@ -214,12 +221,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"numbers of intervals (default {' '.join(map(str, DEFAULT_INTERVALS))})")
     p.add_argument("--quick", action="store_true",
                    help=f"use N = {' '.join(map(str, QUICK_INTERVALS))}")
-    p.add_argument("--e0", type=finite_float("--e0"), default=1.0,
-                   help="initial position error [rad] (default 1)")
-    p.add_argument("--edot0", type=finite_float("--edot0"), default=0.5,
-                   help="initial velocity error [rad/s] (default 0.5)")
-    p.add_argument("--rho", type=positive_float("--rho"), default=1.0,
-                   help="control weight rho (drops out of the law; default 1)")
+    p.add_argument("--e0", type=finite_float("--e0"), default=E0,
+                   help=f"initial position error [rad] (default {E0:g})")
+    p.add_argument("--edot0", type=finite_float("--edot0"), default=EDOT0,
+                   help=f"initial velocity error [rad/s] (default {EDOT0:g})")
+    p.add_argument("--rho", type=positive_float("--rho"), default=RHO,
+                   help=f"control weight rho (drops out of the law; default {RHO:g})")
     add_common(p, robot=False)
     p.set_defaults(func=cmd_law)
 

@@ -22,16 +22,19 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import SolveFailed
+from spraybench.models.paths.scenarios import SCENARIO_SPEED
 from spraybench.models.robot.model import load_robot
+from spraybench.ocp.nlp.problem import FORMS, HOLDS, OBJECTIVES
 from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
-from spraybench.ocp.paint.solve import PAINT_SCENARIOS
+from spraybench.ocp.paint.model import ROLL_MODES
+from spraybench.ocp.paint.solve import PAINT_SCENARIOS, PaintConfig, compare_paint
+from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import (
-    DEFAULT_HORIZON_S,
-    DEFAULT_INTERVALS,
+    HOLD_MARGIN,
+    LIMIT_FRACTION,
     TAU_STARTS,
-    TRANSFER_RATE_LIMIT,
     TransferConfig,
     binding_torque_limits,
     default_reference,
@@ -40,7 +43,14 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
     transfer_problem,
 )
-from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import (
+    add_common,
+    field_default,
+    keyword_default,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 
 def _limits(text: str, option: str, unit: str) -> np.ndarray | str | None:
@@ -88,6 +98,11 @@ def _ramp_arg(text: str) -> str:
         raise argparse.ArgumentTypeError(f"--ramp-up must be 'free' or a duration > 0 [s], got "
                                          f"{text!r}")
     return text
+
+
+def _ramp_text(ramp_up_s: float | None) -> str:
+    """The ``--ramp-up`` text of a ramp-up duration: ``free`` for ``None``."""
+    return "free" if ramp_up_s is None else f"{ramp_up_s:g}"
 
 
 def _axis_tol_arg(text: str) -> float:
@@ -207,7 +222,6 @@ def cmd_transfer(args: argparse.Namespace) -> int:
 def cmd_paint(args: argparse.Namespace) -> int:
     """Solve a painting OCP and compare it with the reference through the closed loop."""
     from spraybench.ocp.paint.phases import PhaseOptions
-    from spraybench.ocp.paint.solve import PaintConfig, compare_paint
 
     robot = load_robot(args.robot)
     ramp = None if args.ramp_up == "free" else float(args.ramp_up)
@@ -244,7 +258,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
 
 def cmd_mpc(args: argparse.Namespace) -> int:
     """Run the receding-horizon NMPC and the law with the same fixed time-to-go."""
-    from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
+    from spraybench.ocp.robot.mpc import binding_limits_for_run, receding_law, run_mpc
 
     robot = load_robot(args.robot)
     ref = default_reference()
@@ -275,20 +289,30 @@ def cmd_mpc(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Register the ``ocp`` command group."""
-    group = sub.add_parser(
-        "ocp", help="full nonlinear optimal control of the robot (CasADi, IPOPT, fatrop)",
-        description="Optimal-control problems on the complete robot dynamics, compared with "
-                    "the seed's control law.")
-    ocp_sub = group.add_subparsers(dest="ocp_command", metavar="PROBLEM")
+#: Defaults of the options, from the dataclasses and functions that own them.
+TRANSFER_DEFAULTS = TransferConfig()
+MPC_DEFAULTS = MPCConfig()
+PAINT_DEFAULTS = PaintConfig()
+MAX_ITER: int = field_default(SolverOptions, "max_iter")
+#: The transfer objectives without a motor model (``electrical`` needs one).
+CLI_OBJECTIVES: tuple[str, ...] = tuple(o for o in OBJECTIVES if o != "electrical")
 
-    def show_help(_: argparse.Namespace) -> int:
-        group.print_help()
-        return 0
 
-    group.set_defaults(func=show_help)
+def _add_solver_options(p: argparse.ArgumentParser, solver: str) -> None:
+    p.add_argument("--solver", choices=tuple(SOLVERS), default=solver,
+                   help=f"default {solver}")
 
+
+def _add_max_iter(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--max-iter", type=positive_int("--max-iter"), default=MAX_ITER,
+                   help=f"solver iteration limit (default {MAX_ITER})")
+
+
+def _register_transfer(ocp_sub: argparse._SubParsersAction) -> None:
+    """The ``ocp transfer`` parser."""
+    cfg = TRANSFER_DEFAULTS
+    method = field_default(TranscriptionOptions, "method")
+    rate = float(field_default(TransferConfig, "rate_limits")[0])
     p = ocp_sub.add_parser(
         "transfer", help="problem 1: from rest at q_d(0) onto the reference at time T",
         description="The seed's start-up: the robot rests at q_d(0) while the reference moves. "
@@ -296,32 +320,32 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "robot, warm-started from the law's closed loop (shrinking horizon), and "
                     "compare energy, peak torques and final error with the law on the same "
                     "index. The OCP's cost is never above the law's when the law is feasible.")
-    p.add_argument("--objective", choices=("u", "tau"), default="u",
+    p.add_argument("--objective", choices=CLI_OBJECTIVES, default=cfg.objective,
                    help="u: the seed's index (4.8), ∫uᵀu with u = qdd − qdd_d; tau: ∫τᵀτ "
-                        "(multi-start, non-convex). Default u")
-    p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
+                        f"(multi-start, non-convex). Default {cfg.objective}")
+    _add_solver_options(p, keyword_default(solve_transfer, "solver"))
     p.add_argument("--reference", choices=reference_names(), default="quintic",
                    help="joint reference: the default quintic (painting-like speeds) or a "
                         "scenario's (IK of its path or teach-in)")
-    p.add_argument("--N", type=positive_int("--N"), default=DEFAULT_INTERVALS,
-                   help=f"number of intervals (default {DEFAULT_INTERVALS})")
-    p.add_argument("--horizon", type=positive_float("--horizon"), default=DEFAULT_HORIZON_S,
-                   metavar="T", help=f"transfer time T [s] (default {DEFAULT_HORIZON_S:g})")
+    p.add_argument("--N", type=positive_int("--N"), default=cfg.intervals,
+                   help=f"number of intervals (default {cfg.intervals})")
+    p.add_argument("--horizon", type=positive_float("--horizon"), default=cfg.horizon_s,
+                   metavar="T", help=f"transfer time T [s] (default {cfg.horizon_s:g})")
     p.add_argument("--transcription", choices=tuple(TRANSCRIPTIONS),
-                   default="multiple-shooting", help="default multiple-shooting (RK4)")
-    p.add_argument("--dynamics", choices=("inverse", "forward"), default="inverse",
+                   default=method, help=f"default {method} (RK4)")
+    p.add_argument("--dynamics", choices=FORMS, default=cfg.dynamics,
                    help="inverse: u the control, τ = RNEA (default); forward: τ the control, "
                         "qdd = ABA")
-    p.add_argument("--hold", choices=("foh", "zoh"), default="foh",
+    p.add_argument("--hold", choices=tuple(sorted(HOLDS)), default=cfg.hold,
                    help="control piecewise linear (foh, default) or constant (zoh)")
-    p.add_argument("--torque-limits", type=torque_limits_arg, default=None,
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=cfg.torque_limits,
                    metavar="LIMITS",
-                   help="|τ| limits: 'none' (default), 'binding' (0.8 of the law's peaks, never "
-                        "below 1.1x the holding torque), one number or six [N m]")
+                   help=f"|τ| limits: 'none' (default), 'binding' ({LIMIT_FRACTION:g} of the "
+                        f"law's peaks, never below {HOLD_MARGIN:g}x the holding torque), one "
+                        "number or six [N m]")
     p.add_argument("--rate-limits", type=rate_limits_arg,
-                   default=np.full(6, TRANSFER_RATE_LIMIT), metavar="LIMITS",
-                   help=f"|qd| limits: 'none', one number or six [rad/s] (default "
-                        f"{TRANSFER_RATE_LIMIT:g})")
+                   default=field_default(TransferConfig, "rate_limits"), metavar="LIMITS",
+                   help=f"|qd| limits: 'none', one number or six [rad/s] (default {rate:g})")
     p.add_argument("--starts", nargs="+", choices=TAU_STARTS, default=None,
                    help="initial guesses (default: law for u; all for tau)")
     p.add_argument("--inside", choices=("auto", "on", "off"), default="auto",
@@ -329,11 +353,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "points); auto: for tau only (default)")
     p.add_argument("--codegen", action="store_true",
                    help="compile the stage functions to C (slow build, faster solve)")
-    p.add_argument("--max-iter", type=positive_int("--max-iter"), default=500,
-                   help="solver iteration limit (default 500)")
+    _add_max_iter(p)
     add_common(p)
     p.set_defaults(func=cmd_transfer)
 
+
+def _register_paint(ocp_sub: argparse._SubParsersAction) -> None:
+    """The ``ocp paint`` parser."""
+    cfg = PAINT_DEFAULTS
+    low, high = cfg.phases.ramp_bounds_s
     p = ocp_sub.add_parser(
         "paint", help="problem 2: a painting path as an OCP (path constraints, free roll, free "
                       "ramp-up)",
@@ -347,49 +375,73 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "robot's own FK on a 1 ms reconstruction.")
     p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
                    help="one of " + ", ".join(PAINT_SCENARIOS))
-    p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
-    p.add_argument("--speed", type=positive_float("--speed"), default=None,
-                   help="spot speed S [m/s] (default: the scenario's, 0.5)")
-    p.add_argument("--roll", choices=("free", "path"), default="free",
+    _add_solver_options(p, keyword_default(compare_paint, "solver"))
+    p.add_argument("--speed", type=positive_float("--speed"), default=cfg.speed,
+                   help=f"spot speed S [m/s] (default: the scenario's, {SCENARIO_SPEED:g})")
+    p.add_argument("--roll", choices=ROLL_MODES, default=cfg.roll,
                    help="free: the roll about the gun axis is the optimiser's (default); path: "
                         "the path frame's roll, as the reference")
-    p.add_argument("--ramp-up", default="free", metavar="SECONDS",
+    p.add_argument("--ramp-up", default=_ramp_text(cfg.phases.ramp_up_s), metavar="SECONDS",
                    type=_ramp_arg,
-                   help="ramp-up duration [s], or 'free' (default, bounds 0.05-2 s)")
+                   help=f"ramp-up duration [s], or 'free' (default, bounds {low:g}-{high:g} s)")
     p.add_argument("--on-path", action="store_true",
                    help="start on the path at speed (the reference's state) instead of from "
                         "rest with a ramp-up")
-    p.add_argument("--axis-tol", type=_axis_tol_arg, default=1.0, metavar="DEG",
-                   help="gun-axis tolerance about the surface normal [deg] (default 1)")
-    p.add_argument("--step", type=positive_float("--step"), default=0.05,
-                   help="target interval length on the painting segments [s] (default 0.05)")
-    p.add_argument("--torque-limits", type=torque_limits_arg, default=None, metavar="LIMITS",
-                   help="|τ| limits: 'none' (default), one number or six [N m]")
+    p.add_argument("--axis-tol", type=_axis_tol_arg, default=cfg.axis_tol_deg, metavar="DEG",
+                   help=f"gun-axis tolerance about the surface normal [deg] (default "
+                        f"{cfg.axis_tol_deg:g})")
+    p.add_argument("--step", type=positive_float("--step"), default=cfg.phases.step_s,
+                   help=f"target interval length on the painting segments [s] (default "
+                        f"{cfg.phases.step_s:g})")
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=cfg.torque_limits,
+                   metavar="LIMITS", help="|τ| limits: 'none' (default), one number or six [N m]")
     p.add_argument("--no-compare", action="store_true",
                    help="skip the closed-loop comparison")
-    p.add_argument("--max-iter", type=positive_int("--max-iter"), default=500,
-                   help="solver iteration limit (default 500)")
+    _add_max_iter(p)
     add_common(p)
     p.set_defaults(func=cmd_paint)
 
+
+def _register_mpc(ocp_sub: argparse._SubParsersAction) -> None:
+    """The ``ocp mpc`` parser."""
+    cfg = MPC_DEFAULTS
     p = ocp_sub.add_parser(
         "mpc", help="problem 3: the law's fixed time-to-go against a nonlinear MPC (offline)",
         description="Run the seed's start-up under a receding-horizon nonlinear MPC (the "
                     "terminal OCP over [t, t + T] on the full robot, re-solved every T/N) and "
                     "under the law with the same fixed time-to-go T; report tracking, energy, "
                     "torques and the time per solve.")
-    p.add_argument("--solver", choices=tuple(SOLVERS), default="ipopt", help="default ipopt")
-    p.add_argument("--horizon", type=positive_float("--horizon"), default=0.3, metavar="T",
-                   help="time-to-go T [s] (default 0.3)")
-    p.add_argument("--N", type=positive_int("--N"), default=15,
-                   help="intervals per OCP; the period is T/N (default 15)")
-    p.add_argument("--duration", type=positive_float("--duration"), default=1.5,
-                   help="run length [s] (default 1.5)")
-    p.add_argument("--torque-limits", type=torque_limits_arg, default=None, metavar="LIMITS",
+    _add_solver_options(p, cfg.solver)
+    p.add_argument("--horizon", type=positive_float("--horizon"), default=cfg.horizon_s,
+                   metavar="T", help=f"time-to-go T [s] (default {cfg.horizon_s:g})")
+    p.add_argument("--N", type=positive_int("--N"), default=cfg.intervals,
+                   help=f"intervals per OCP; the period is T/N (default {cfg.intervals})")
+    p.add_argument("--duration", type=positive_float("--duration"), default=cfg.duration_s,
+                   help=f"run length [s] (default {cfg.duration_s:g})")
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=cfg.torque_limits,
+                   metavar="LIMITS",
                    help="'none' (default), 'binding' (the transfer's binding set, raised to "
                         "1.1x the reference's own torque over the run), one or six [N m]")
     add_common(p)
     p.set_defaults(func=cmd_mpc)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Register the ``ocp`` command group."""
+    group = sub.add_parser(
+        "ocp", help="full nonlinear optimal control of the robot (CasADi, IPOPT, fatrop)",
+        description="Optimal-control problems on the complete robot dynamics, compared with "
+                    "the seed's control law.")
+    ocp_sub = group.add_subparsers(dest="ocp_command", metavar="PROBLEM")
+
+    def show_help(_: argparse.Namespace) -> int:
+        group.print_help()
+        return 0
+
+    group.set_defaults(func=show_help)
+    _register_transfer(ocp_sub)
+    _register_paint(ocp_sub)
+    _register_mpc(ocp_sub)
 
 
 __all__ = ["cmd_mpc", "cmd_paint", "cmd_transfer", "register", "transfer_config"]

@@ -8,7 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.ocp.control.simulate import POLICIES, SimConfig
 from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+
+#: The defaults of the options: those of :class:`ocp.control.simulate.SimConfig`.
+SIM = SimConfig()
 
 
 def _limits(text: str) -> tuple[float, ...]:
@@ -120,35 +124,36 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "teach-plate.")
     p.add_argument("scenario", metavar="SCENARIO",
                    help="line | helix | parabola | teach-helix | teach-plate")
-    p.add_argument("--horizon", type=positive_float("--horizon"), default=0.05, metavar="T",
-                   help="time-to-go T of the law [s] (default 0.05)")
-    p.add_argument("--horizon-mode", choices=("receding", "shrinking"), default="receding",
-                   help="constant T, or T shrinking to the next knot (default receding)")
-    p.add_argument("--policy", choices=("every-step", "strata", "period"), default="every-step",
-                   help="when J and k are recomputed (default every-step)")
-    p.add_argument("--period", type=positive_float("--period"), default=0.05, metavar="S",
-                   help="update period of the 'period' policy [s]")
-    p.add_argument("--strata-boundaries", type=_radii, default=None, metavar="R1,R2,…",
+    p.add_argument("--horizon", type=positive_float("--horizon"), default=SIM.horizon_s,
+                   metavar="T", help=f"time-to-go T of the law [s] (default {SIM.horizon_s:g})")
+    p.add_argument("--horizon-mode", choices=("receding", "shrinking"), default=SIM.horizon_mode,
+                   help="constant T, or T shrinking to the next knot (default "
+                        f"{SIM.horizon_mode})")
+    p.add_argument("--policy", choices=POLICIES, default=SIM.policy,
+                   help=f"when J and k are recomputed (default {SIM.policy})")
+    p.add_argument("--period", type=positive_float("--period"), default=SIM.period_s,
+                   metavar="S", help="update period of the 'period' policy [s]")
+    p.add_argument("--strata-boundaries", type=_radii, default=SIM.strata, metavar="R1,R2,…",
                    help="shell radii of the 'strata' policy [m], measured from the shoulder "
                         "(default: derived from trace J, see the chapter-4 study)")
-    p.add_argument("--rate", type=positive_float("--rate"), default=1000.0, metavar="HZ",
-                   help="controller rate [Hz] (default 1000)")
-    p.add_argument("--substeps", type=positive_int("--substeps"), default=1, metavar="N",
-                   help="RK4 sub-steps per controller period")
-    p.add_argument("--integrator", choices=("rk4", "cvodes"), default="rk4")
+    p.add_argument("--rate", type=positive_float("--rate"), default=SIM.rate_hz, metavar="HZ",
+                   help=f"controller rate [Hz] (default {SIM.rate_hz:g})")
+    p.add_argument("--substeps", type=positive_int("--substeps"), default=SIM.n_sub,
+                   metavar="N", help="RK4 sub-steps per controller period")
+    p.add_argument("--integrator", choices=("rk4", "cvodes"), default=SIM.integrator)
     p.add_argument("--continuous", action="store_true",
                    help="ideal continuous controller instead of sample and hold")
-    p.add_argument("--torque-limits", type=_limits, default=None, metavar="T1,…,T6",
-                   help="symmetric actuator limits [N m]")
+    p.add_argument("--torque-limits", type=_limits, default=SIM.torque_limits,
+                   metavar="T1,…,T6", help="symmetric actuator limits [N m]")
     p.add_argument("--payload", type=float, default=0.0, metavar="KG",
                    help="model mismatch: extra mass at the nozzle of the true robot [kg]")
     p.add_argument("--mass-scale", type=positive_float("--mass-scale"), default=1.0,
                    metavar="F", help="model mismatch: true masses = F × nominal")
-    p.add_argument("--noise-q", type=float, default=0.0, metavar="RAD",
+    p.add_argument("--noise-q", type=float, default=SIM.noise_q_rad, metavar="RAD",
                    help="std of the joint-position measurement noise [rad]")
-    p.add_argument("--noise-qd", type=float, default=0.0, metavar="RAD_S",
+    p.add_argument("--noise-qd", type=float, default=SIM.noise_qd_rad_s, metavar="RAD_S",
                    help="std of the joint-rate measurement noise [rad/s]")
-    p.add_argument("--seed", type=int, default=0, help="noise seed")
+    p.add_argument("--seed", type=int, default=SIM.seed, help="noise seed")
     p.add_argument("--start-on-path", action="store_true",
                    help="start on the reference instead of at rest")
     p.add_argument("--out", metavar="DIR", help="write timeseries.csv and PNG plots to DIR")
