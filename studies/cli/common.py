@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import inspect
 import json
 import math
 import sys
@@ -15,6 +13,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from spraybench.models.exceptions import SprayBenchError
+from spraybench.studies.defaults import field_default, keyword_default
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -48,37 +47,6 @@ def run_guarded(func: Callable[[argparse.Namespace], int | None], args: argparse
         )
         return 3
     return int(rc or 0)
-
-
-def field_default(cls: type, name: str) -> Any:
-    """The default of the dataclass field ``cls.name`` (its ``default_factory`` called).
-
-    The CLI takes its option defaults from here, so that ``--help`` shows the library's values.
-
-    Raises:
-        LookupError: ``cls`` has no such field, or the field has no default.
-    """
-    for f in dataclasses.fields(cls):
-        if f.name != name:
-            continue
-        if f.default is not dataclasses.MISSING:
-            return f.default
-        if f.default_factory is not dataclasses.MISSING:
-            return f.default_factory()
-        break
-    raise LookupError(f"{cls.__name__}.{name} is no dataclass field with a default")
-
-
-def keyword_default(func: Callable[..., Any], name: str) -> Any:
-    """The default of the keyword argument ``name`` of ``func``.
-
-    Raises:
-        LookupError: ``func`` has no such argument, or it has no default.
-    """
-    param = inspect.signature(func).parameters.get(name)
-    if param is None or param.default is inspect.Parameter.empty:
-        raise LookupError(f"{func.__name__}() has no argument {name!r} with a default")
-    return param.default
 
 
 def add_common(parser: argparse.ArgumentParser, *, robot: bool = True, json_flag: bool = True
@@ -157,3 +125,8 @@ def to_jsonable(obj: Any) -> Any:
 def print_json(obj: Any) -> None:
     """Print one JSON object on stdout."""
     print(json.dumps(to_jsonable(obj), indent=2))
+
+
+__all__ = ["OneLineArgumentParser", "add_common", "field_default", "finite_float",
+           "keyword_default", "positive_float", "positive_int", "print_json", "run_guarded",
+           "to_jsonable"]

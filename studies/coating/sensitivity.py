@@ -23,7 +23,9 @@ compares the 2-D integral with this estimate.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy import special
@@ -39,10 +41,16 @@ from spraybench.studies.coating.plots import plot_curves
 
 NAME = "coating_sensitivity"
 MODES = ("constant", "ripple")
+#: Wavelength of the ripples along the passes [m] (the raster's default).
+RIPPLE_WAVELENGTH_M: float = RasterSpec().ripple_wavelength
+#: Cell of the plate grid [m], in both modes.
+RESOLUTION_M = 0.004
+#: The standoff error whose CVs are key numbers [mm] (present in both modes).
+KEY_STANDOFF_ERROR_MM = 25.0
 
 
 def coating_sensitivity(standoff_error: float = 0.0, speed_error: float = 0.0, *,
-                        mode: str = "constant", wavelength: float = 0.10,
+                        mode: str = "constant", wavelength: float = RIPPLE_WAVELENGTH_M,
                         gun: SprayGun | None = None, plate: RectangularPlate | None = None,
                         raster: RasterSpec | None = None,
                         max_step: float | None = None) -> CoatingResult:
@@ -69,7 +77,7 @@ def coating_sensitivity(standoff_error: float = 0.0, speed_error: float = 0.0, *
     if mode not in MODES:
         raise InputError("coating sensitivity mode", f"must be one of {MODES}, got {mode!r}")
     gun = SprayGun() if gun is None else gun
-    plate = RectangularPlate(resolution=0.004) if plate is None else plate
+    plate = RectangularPlate(resolution=RESOLUTION_M) if plate is None else plate
     base = RasterSpec() if raster is None else raster
     errors = ({"standoff_offset": standoff_error, "speed_offset": speed_error}
               if mode == "constant" else
@@ -118,6 +126,180 @@ def slice_transfer(beta: float, k: float) -> float:
     return float(special.gamma(nu + 1.0) * (2.0 / k) ** nu * special.jv(nu, k))
 
 
+@dataclass(frozen=True)
+class Setup:
+    """The gun, the plate, the nominal coating and the two planned rasters of the study.
+
+    Attributes:
+        gun: the gun.
+        plate: the plate.
+        nominal: the coating without errors (the seed's raster).
+        spacing: pass spacing of the seed's raster [m].
+        best: the raster at the optimal overlap.
+        best_spacing: its pass spacing [m].
+        quick: the quick variant (fewer cases).
+    """
+
+    gun: SprayGun
+    plate: RectangularPlate
+    nominal: CoatingResult
+    spacing: float
+    best: RasterSpec
+    best_spacing: float
+    quick: bool
+
+    def pick(self, full: tuple[float, ...], fast: tuple[float, ...]) -> tuple[float, ...]:
+        """The cases of this mode."""
+        return fast if self.quick else full
+
+    @property
+    def best_label(self) -> str:
+        """The optimal overlap as a column label, e.g. ``"31.6%"``."""
+        return f"{self.best.overlap:.1%}"
+
+
+def setup(*, quick: bool) -> Setup:
+    """The study's gun, plate, nominal coating and planned rasters."""
+    gun = SprayGun()
+    plate = RectangularPlate(resolution=RESOLUTION_M)
+    best = RasterSpec(overlap=round(optimal_overlap(gun.beta).overlap, 3))
+    return Setup(gun=gun, plate=plate, nominal=coating_sensitivity(plate=plate, gun=gun),
+                 spacing=pass_spacing(gun, RasterSpec()), best=best,
+                 best_spacing=pass_spacing(gun, best), quick=quick)
+
+
+def _seed_plan() -> str:
+    """``"50 %"``: the seed's planned overlap."""
+    return f"{RasterSpec().overlap * 100:.0f} %"
+
+
+def standoff_table(st: Setup) -> tuple[Table, list[list[Any]]]:
+    """A constant standoff error, on the seed's and the optimal plan."""
+    gun, d, d_best, plan = st.gun, st.spacing, st.best_spacing, _seed_plan()
+    rows = []
+    for dh_mm in st.pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0),
+                         (KEY_STANDOFF_ERROR_MM,)):
+        m = coating_sensitivity(dh_mm / 1000, plate=st.plate, gun=gun).metrics
+        mb = coating_sensitivity(dh_mm / 1000, plate=st.plate, gun=gun, raster=st.best).metrics
+        w_eff = 2.0 * (gun.standoff + dh_mm / 1000) * math.tan(gun.half_angle)
+        o_eff, ob_eff = 1.0 - d / w_eff, 1.0 - d_best / w_eff
+        rows.append([dh_mm, m.part.mean * 1e6, o_eff, m.part.cv,
+                     raster_cv(gun.beta, o_eff) if o_eff >= 0.0 else float("nan"),
+                     m.transfer_efficiency, ob_eff, mb.part.cv,
+                     raster_cv(gun.beta, ob_eff) if ob_eff >= 0.0 else float("nan")])
+    spec, best = RasterSpec(), st.best_label
+    table = Table(
+        "standoff_offset", "Constant standoff error",
+        ["standoff error [mm]", f"part mean, {plan} [µm]", f"effective overlap, {plan} plan [-]",
+         f"part CV, {plan} plan [-]", f"infinite-raster CV, {plan} plan [-]",
+         f"transfer efficiency, {plan} plan [-]", f"effective overlap, {best} plan [-]",
+         f"part CV, {best} plan [-]", f"infinite-raster CV, {best} "
+         "plan [-]"], rows, digits=4,
+        note=(f"Planned rasters: {spec.n_passes} passes at {spec.speed:g} m/s with {plan} "
+              f"overlap (the seed's, spacing "
+              f"{d * 100:.1f} cm) or the optimal {best} (spacing "
+              f"{d_best * 100:.1f} cm), both planned at the nominal {gun.standoff:.2f} m. "
+              f"Effective overlap = 1 − d/W(h + Δh). The {plan} plan sits on the flank between "
+              "two minima of the CV against overlap (see the overlap study), so a farther gun "
+              "(more effective overlap) can *lower* its CV; around the optimal plan both "
+              "signs raise the CV."))
+    return table, rows
+
+
+def ripple_table(st: Setup) -> Table:
+    """A standoff ripple along the passes, on both plans."""
+    rows = []
+    for amp_mm in st.pick((0.0, 5.0, 10.0, 20.0, 30.0), (20.0,)):
+        m = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=st.plate,
+                                gun=st.gun).metrics
+        mb = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=st.plate, gun=st.gun,
+                                 raster=st.best).metrics
+        rows.append([amp_mm, m.part.mean * 1e6, m.part.cv, m.interior.cv, mb.part.cv,
+                     mb.interior.cv])
+    plan, best = _seed_plan(), st.best_label
+    return Table(
+        "standoff_ripple", f"Standoff ripple along the passes (λ = {RIPPLE_WAVELENGTH_M:.2f} m)",
+        ["ripple amplitude [mm]", f"part mean, {plan} [µm]", f"part CV, {plan} [-]",
+         f"interior CV, {plan} [-]", f"part CV, {best} [-]",
+         f"interior CV, {best} [-]"], rows, digits=4,
+        note=("A ripple shorter than the pattern is filtered along the stroke; what remains "
+              "is the pattern rim moving in and out, which blurs the edges of each pass's "
+              "cross profile. In this model that blur lowers the CV slightly for both plans; "
+              "the mean is nearly unchanged."))
+
+
+def speed_table(st: Setup) -> Table:
+    """A constant speed error: the film scales as 1/speed."""
+    m0 = st.nominal.metrics
+    rows = []
+    for dv in st.pick((-0.2, -0.1, 0.0, 0.1, 0.2), (0.2,)):
+        m = coating_sensitivity(speed_error=dv, plate=st.plate, gun=st.gun).metrics
+        rows.append([dv, m.part.mean * 1e6, m.part.mean * (1.0 + dv) / m0.part.mean,
+                     m.part.cv, m.interior.cv])
+    return Table(
+        "speed_offset", "Constant speed error",
+        ["relative speed error [-]", "part mean [µm]", "mean × (1 + error) / nominal [-]",
+         "part CV [-]", "interior CV [-]"], rows, digits=6,
+        note="The film scales as 1/speed: the third column is 1 and the CV does not move.")
+
+
+def speed_ripple_table(st: Setup) -> tuple[Table, list[list[Any]], tuple[float, ...]]:
+    """A speed ripple along the passes against the first-order pattern-filter estimate.
+
+    Returns:
+        The table, its rows and the wavelengths [m].
+    """
+    gun, m0 = st.gun, st.nominal.metrics
+    rows = []
+    lam_list = st.pick((0.05, 0.10, 0.20, 0.40), (0.40,))
+    for lam in lam_list:
+        for eps in st.pick((0.05, 0.10, 0.20), (0.10,)):
+            r = coating_sensitivity(speed_error=eps, mode="ripple", wavelength=lam,
+                                    plate=st.plate, gun=gun)
+            m = r.metrics
+            g = slice_transfer(gun.beta, 2.0 * math.pi * gun.radius / lam)
+            rows.append([lam, eps, m.part.cv, m.interior.cv, centreline_cv(r),
+                         eps * abs(g) / math.sqrt(2.0)])
+    table = Table(
+        "speed_ripple", "Speed ripple along the passes",
+        ["wavelength [m]", "relative ripple amplitude [-]", "part CV [-]", "interior CV [-]",
+         "centreline CV [-]", "first-order estimate ε·G/√2 [-]"], rows, digits=4,
+        note=(f"Nominal: part CV {m0.part.cv:.4f}, interior CV {m0.interior.cv:.4f}, "
+              f"centreline CV {centreline_cv(st.nominal):.2e}. The estimate uses the pattern "
+              "filter G of the module docstring; the interior columns span a whole number "
+              "of wavelengths for every λ listed."))
+    return table, rows, lam_list
+
+
+def figures(fig_dir: Path, st: Setup, rows_h: list[list[Any]], rows_s: list[list[Any]],
+            lam_list: tuple[float, ...]) -> list[Figure]:
+    """The centreline CV against the speed ripple, and the CV against the standoff error."""
+    out = []
+    curves = []
+    for lam in lam_list:
+        sel = [rr for rr in rows_s if rr[0] == lam]
+        curves.append((f"λ = {lam:.2f} m", np.array([0.0] + [rr[1] for rr in sel]),
+                       np.array([centreline_cv(st.nominal)] + [rr[4] for rr in sel])))
+    plot_curves(fig_dir / f"{NAME}_speed_ripple.png", curves,
+                xlabel="relative speed ripple amplitude [-]",
+                ylabel="centreline film CV [-]",
+                title="Speed ripple: the pattern filters short wavelengths")
+    out.append(Figure(f"{NAME}_speed_ripple.png", "Centreline film CV against the "
+                      "amplitude of a sinusoidal speed ripple, for several wavelengths."))
+    dh = np.array([rr[0] for rr in rows_h])
+    plan, best = _seed_plan(), st.best_label
+    plot_curves(fig_dir / f"{NAME}_standoff.png",
+                [(f"part CV, {plan} plan", dh, np.array([rr[3] for rr in rows_h])),
+                 (f"infinite raster, {plan} plan", dh, np.array([rr[4] for rr in rows_h])),
+                 (f"part CV, {best} plan", dh, np.array([rr[7] for rr in rows_h])),
+                 (f"infinite raster, {best} plan", dh, np.array([rr[8] for rr in rows_h]))],
+                xlabel="constant standoff error [mm]", ylabel="film CV [-]",
+                title="Constant standoff error on the seed raster")
+    out.append(Figure(f"{NAME}_standoff.png", "Film CV against a constant standoff error "
+                      "(the pass spacing stays as planned)."))
+    return out
+
+
 def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     """Run the sensitivity study; figures go to ``out_dir/figures/``.
 
@@ -129,128 +311,23 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     Returns:
         The study result.
     """
-    fig_dir = Path(out_dir) / "figures"
-    gun = SprayGun()
-    plate = RectangularPlate(resolution=0.004)
-    step = None
-    nominal = coating_sensitivity(plate=plate, gun=gun, max_step=step)
-    m0 = nominal.metrics
-    d = pass_spacing(gun, RasterSpec())
-
-    def pick(full: tuple[float, ...], fast: tuple[float, ...]) -> tuple[float, ...]:
-        return fast if quick else full
-
-    opt = optimal_overlap(gun.beta)
-    best = RasterSpec(overlap=round(opt.overlap, 3))
-    d_best = pass_spacing(gun, best)
-    rows_h = []
-    for dh_mm in pick((-50.0, -25.0, -10.0, 0.0, 10.0, 25.0, 50.0), (25.0,)):
-        m = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, max_step=step).metrics
-        mb = coating_sensitivity(dh_mm / 1000, plate=plate, gun=gun, raster=best,
-                                 max_step=step).metrics
-        w_eff = 2.0 * (gun.standoff + dh_mm / 1000) * math.tan(gun.half_angle)
-        o_eff, ob_eff = 1.0 - d / w_eff, 1.0 - d_best / w_eff
-        rows_h.append([dh_mm, m.part.mean * 1e6, o_eff, m.part.cv,
-                       raster_cv(gun.beta, o_eff) if o_eff >= 0.0 else float("nan"),
-                       m.transfer_efficiency, ob_eff, mb.part.cv,
-                       raster_cv(gun.beta, ob_eff) if ob_eff >= 0.0 else float("nan")])
-    t_h = Table(
-        "standoff_offset", "Constant standoff error",
-        ["standoff error [mm]", "part mean, 50 % [µm]", "effective overlap, 50 % plan [-]",
-         "part CV, 50 % plan [-]", "infinite-raster CV, 50 % plan [-]",
-         "transfer efficiency, 50 % plan [-]", f"effective overlap, {best.overlap:.1%} plan [-]",
-         f"part CV, {best.overlap:.1%} plan [-]", f"infinite-raster CV, {best.overlap:.1%} "
-         "plan [-]"], rows_h, digits=4,
-        note=(f"Planned rasters: 3 passes at 0.5 m/s with 50 % overlap (the seed's, spacing "
-              f"{d * 100:.1f} cm) or the optimal {best.overlap:.1%} (spacing "
-              f"{d_best * 100:.1f} cm), both planned at the nominal {gun.standoff:.2f} m. "
-              "Effective overlap = 1 − d/W(h + Δh). The 50 % plan sits on the flank between "
-              "two minima of the CV against overlap (see the overlap study), so a farther gun "
-              "(more effective overlap) can *lower* its CV; around the optimal plan both "
-              "signs raise the CV."))
-
-    rows_r = []
-    for amp_mm in pick((0.0, 5.0, 10.0, 20.0, 30.0), (20.0,)):
-        m = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun,
-                                max_step=step).metrics
-        mb = coating_sensitivity(amp_mm / 1000, mode="ripple", plate=plate, gun=gun,
-                                 raster=best, max_step=step).metrics
-        rows_r.append([amp_mm, m.part.mean * 1e6, m.part.cv, m.interior.cv, mb.part.cv,
-                       mb.interior.cv])
-    t_r = Table(
-        "standoff_ripple", "Standoff ripple along the passes (λ = 0.10 m)",
-        ["ripple amplitude [mm]", "part mean, 50 % [µm]", "part CV, 50 % [-]",
-         "interior CV, 50 % [-]", f"part CV, {best.overlap:.1%} [-]",
-         f"interior CV, {best.overlap:.1%} [-]"], rows_r, digits=4,
-        note=("A ripple shorter than the pattern is filtered along the stroke; what remains "
-              "is the pattern rim moving in and out, which blurs the edges of each pass's "
-              "cross profile. In this model that blur lowers the CV slightly for both plans; "
-              "the mean is nearly unchanged."))
-
-    rows_v = []
-    for dv in pick((-0.2, -0.1, 0.0, 0.1, 0.2), (0.2,)):
-        r = coating_sensitivity(speed_error=dv, plate=plate, gun=gun, max_step=step)
-        m = r.metrics
-        rows_v.append([dv, m.part.mean * 1e6, m.part.mean * (1.0 + dv) / m0.part.mean,
-                       m.part.cv, m.interior.cv])
-    t_v = Table(
-        "speed_offset", "Constant speed error",
-        ["relative speed error [-]", "part mean [µm]", "mean × (1 + error) / nominal [-]",
-         "part CV [-]", "interior CV [-]"], rows_v, digits=6,
-        note="The film scales as 1/speed: the third column is 1 and the CV does not move.")
-
-    rows_s = []
-    lam_list = pick((0.05, 0.10, 0.20, 0.40), (0.40,))
-    for lam in lam_list:
-        for eps in pick((0.05, 0.10, 0.20), (0.10,)):
-            r = coating_sensitivity(speed_error=eps, mode="ripple", wavelength=lam,
-                                    plate=plate, gun=gun, max_step=step)
-            m = r.metrics
-            g = slice_transfer(gun.beta, 2.0 * math.pi * gun.radius / lam)
-            rows_s.append([lam, eps, m.part.cv, m.interior.cv, centreline_cv(r),
-                           eps * abs(g) / math.sqrt(2.0)])
-    t_s = Table(
-        "speed_ripple", "Speed ripple along the passes",
-        ["wavelength [m]", "relative ripple amplitude [-]", "part CV [-]", "interior CV [-]",
-         "centreline CV [-]", "first-order estimate ε·G/√2 [-]"], rows_s, digits=4,
-        note=(f"Nominal: part CV {m0.part.cv:.4f}, interior CV {m0.interior.cv:.4f}, "
-              f"centreline CV {centreline_cv(nominal):.2e}. The estimate uses the pattern "
-              "filter G of the module docstring; the interior columns span a whole number "
-              "of wavelengths for every λ listed."))
-
-    figures = []
-    curves = []
-    for lam in lam_list:
-        sel = [rr for rr in rows_s if rr[0] == lam]
-        curves.append((f"λ = {lam:.2f} m", np.array([0.0] + [rr[1] for rr in sel]),
-                       np.array([centreline_cv(nominal)] + [rr[4] for rr in sel])))
-    plot_curves(fig_dir / f"{NAME}_speed_ripple.png", curves,
-                xlabel="relative speed ripple amplitude [-]",
-                ylabel="centreline film CV [-]",
-                title="Speed ripple: the pattern filters short wavelengths")
-    figures.append(Figure(f"{NAME}_speed_ripple.png", "Centreline film CV against the "
-                          "amplitude of a sinusoidal speed ripple, for several wavelengths."))
-    dh = np.array([rr[0] for rr in rows_h])
-    plot_curves(fig_dir / f"{NAME}_standoff.png",
-                [("part CV, 50 % plan", dh, np.array([rr[3] for rr in rows_h])),
-                 ("infinite raster, 50 % plan", dh, np.array([rr[4] for rr in rows_h])),
-                 (f"part CV, {best.overlap:.1%} plan", dh, np.array([rr[7] for rr in rows_h])),
-                 (f"infinite raster, {best.overlap:.1%} plan", dh,
-                  np.array([rr[8] for rr in rows_h]))],
-                xlabel="constant standoff error [mm]", ylabel="film CV [-]",
-                title="Constant standoff error on the seed raster")
-    figures.append(Figure(f"{NAME}_standoff.png", "Film CV against a constant standoff error "
-                          "(the pass spacing stays as planned)."))
-
-    plus25 = next(rr for rr in rows_h if rr[0] == 25.0)
+    st = setup(quick=quick)
+    m0 = st.nominal.metrics
+    t_h, rows_h = standoff_table(st)
+    t_r, t_v = ripple_table(st), speed_table(st)
+    t_s, rows_s, lam_list = speed_ripple_table(st)
+    figs = figures(Path(out_dir) / "figures", st, rows_h, rows_s, lam_list)
+    plus = next(rr for rr in rows_h if rr[0] == KEY_STANDOFF_ERROR_MM)
     key = {"part_cv_nominal": m0.part.cv, "part_mean_um_nominal": m0.part.mean * 1e6,
-           "part_cv_standoff_plus25mm": plus25[3],
-           "part_cv_standoff_plus25mm_optimal_overlap": plus25[7]}
+           "part_cv_standoff_plus25mm": plus[3],
+           "part_cv_standoff_plus25mm_optimal_overlap": plus[7]}
+    spec = RasterSpec()
     intro = (
         "Standoff and speed errors of the executed motion, on the seed's plate painted with "
-        f"its 3-pass, 50 % raster (nominal part mean {m0.part.mean * 1e6:.2f} µm, part CV "
+        f"its {spec.n_passes}-pass, {_seed_plan()} raster (nominal part mean "
+        f"{m0.part.mean * 1e6:.2f} µm, part CV "
         f"{m0.part.cv:.4f}). Use `coating_sensitivity(standoff_error, speed_error, "
         "mode=...)` to evaluate the tracking errors of a controller on the same metrics.")
     return StudyResult(name=NAME, title="Coating: sensitivity to standoff and speed errors",
-                       intro=intro, tables=[t_h, t_r, t_v, t_s], figures=figures,
+                       intro=intro, tables=[t_h, t_r, t_v, t_s], figures=figs,
                        key_numbers=key)
