@@ -42,8 +42,11 @@ from spraybench.ocp.control.tuning import (
     tuning_table,
 )
 from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.defaults import keyword_default
 from spraybench.studies.io import save_figure
 
+#: The control weights over which the gains are checked to be independent of ρ [-].
+RHOS: tuple[float, ...] = keyword_default(verify_gain_constants, "rhos")
 #: The horizon of the convergence and comparison runs [s].
 STUDY_HORIZON = 1.0
 #: Initial error of the convergence run: e [rad], ė [rad/s] (the issue's case).
@@ -102,14 +105,15 @@ def _gains_table() -> tuple[Table, dict[str, float], float]:
                                      / max(law.kp, law.kd)))
     note = (f"Derived in CasADi SX (Gramian by Van Loan's block exponential, symbolic inverse), "
             f"checked over {len(c.horizons)} horizons in [{min(c.horizons):g}, "
-            f"{max(c.horizons):g}] s and ρ ∈ {{0.01, 1, 100}}: the largest "
+            f"{max(c.horizons):g}] s and ρ ∈ {{{', '.join(f'{r:g}' for r in RHOS)}}}: the largest "
             f"|∂ln(·)/∂ln T| of the four constants is {_bound(c.max_log_sensitivity_T)}, the "
             f"largest |∂ln(kp, kd)/∂ln ρ| is {_bound(c.max_log_sensitivity_rho)} (ρ drops out), "
             "and the Van Loan and Gauss–Legendre Gramians agree to "
             f"{_bound(c.max_gramian_mismatch)} "
             "(relative). The closed-loop polynomial is s² + (kd·T/T)s + kp·T²/T² = "
-            f"s² + ({c.kd_T:.10g}/T)s + {c.kp_T2:.10g}/T². The seed prints ζ = 0.82; the "
-            "exact value is 2/√6 = 0.816497. Inverse optimality: python-control's lqr with "
+            f"s² + ({c.kd_T:.10g}/T)s + {c.kp_T2:.10g}/T². The seed prints ζ = "
+            f"{SEED_PRINTED['ζ']:g}; the exact value is 2/√6 = {CLOSED_FORM['ζ']:.6f}. Inverse "
+            "optimality: python-control's lqr with "
             "Q = diag(36/T⁴, 4/T²), R = 1 reproduces (kp, kd) to a relative "
             f"{_bound(lqr_err)} over the same horizons.")
     table = Table(name="gains", title="Symbolic gains against the closed forms (4.9)–(4.12)",
@@ -149,7 +153,8 @@ def _discretisation(sigmas: list[float], criterion: DampingCriterion
             f"{wd_max:.6g}. Past σ = 1/3 one pole turns negative real (ringing at the Nyquist "
             "frequency); its weight in the response is small at first, so the sampled "
             "overshoot stays low until σ approaches the limit. The last column is the largest "
-            "gap between the sampled and the continuous error responses from e0 = 1, ė0 = 0 "
+            "gap between the sampled and the continuous error responses from "
+            f"e0 = {keyword_default(compare_responses, 'e0'):g}, ė0 = 0 "
             "(relative to e0), inter-sample values included.")
     table = Table(name="discretisation", title="Sampled loop (DISCR3): stability and damping",
                   columns=["h/T", "spectral radius", "equivalent ζ", "stable", "well damped",

@@ -10,12 +10,19 @@ position and speed errors; first three joints and wrist joints) and add a 3-D vi
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from spraybench.models import load_robot
-from spraybench.models.paths.scenarios import reference_trajectory, scenario_names, teach_plate
+from spraybench.models.paths.curves import PARABOLA_TILT_DEG
+from spraybench.models.paths.scenarios import (
+    SCENARIO_SPEED,
+    reference_trajectory,
+    scenario_names,
+    teach_plate,
+)
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.simulate import SimConfig, SimResult, Simulator
 from spraybench.studies.base import Figure, StudyResult, Table
@@ -26,6 +33,9 @@ HORIZON_S = 0.05
 RATE_HZ = 1000.0
 #: After this time the start-up transient (≈ 6 T) is over [s].
 TRANSIENT_S = 0.5
+#: A largest torque in the transient counts as a start-up peak above this ratio of the
+#: largest torque when started on the path [-].
+STARTUP_PEAK_RATIO = 1.5
 
 #: The seed's figures for each scenario and quantity.
 SEED_FIGS: dict[str, dict[str, str]] = {
@@ -63,70 +73,114 @@ def _three_d(robot: Robot, name: str, traj: object, out_dir: Path) -> Figure:
                          + (", and the plate" if plate is not None else "") + ".")
 
 
-def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
-    """Run every scenario: trajectory, closed loop, figures, the seed's claims."""
-    out_dir = Path(out_dir)
-    robot = load_robot()
-    from_rest = Simulator(robot, SimConfig(horizon_s=HORIZON_S, rate_hz=RATE_HZ))
-    on_path = Simulator(robot, SimConfig(horizon_s=HORIZON_S, rate_hz=RATE_HZ,
-                                         start_at_rest=False))
-    geo_rows, loop_rows, claim_rows = [], [], []
-    figures: list[Figure] = []
-    key: dict[str, float] = {}
-    worst_after, worst_noz_after, peak_ratio = 0.0, 0.0, []
-    for name in progress(scenario_names(), desc="scenarios", enabled=sys.stderr.isatty()):
-        traj = reference_trajectory(name, robot)
-        meta = traj.meta
-        res = from_rest.run(traj)
-        res_on = on_path.run(traj)
-        m, m_on = res.metrics(), res_on.metrics()
-        after = res.t >= TRANSIENT_S
-        e_after = float(np.abs(res.position_error[after]).max())
-        ed_after = float(np.abs(res.speed_error[after]).max())
-        noz = nozzle_error_mm(robot, res)
-        noz_after = float(noz[after].max())
-        peaks, peaks_on = np.array(m["peak_torque_Nm"]), np.array(m_on["peak_torque_Nm"])
-        ratio = float(peaks.max() / peaks_on.max())
-        t_peak = float(res.t[int(np.argmax(np.abs(res.tau).max(axis=1)))])
-        startup_peak = t_peak < TRANSIENT_S and ratio > 1.5
-        worst_after = max(worst_after, e_after)
-        worst_noz_after = max(worst_noz_after, noz_after)
-        peak_ratio.append((name, ratio, t_peak, startup_peak))
-        length = meta.get("arc_length_m", meta.get("path_length_m"))
-        geo_rows.append([name, f"{length:.5f}", f"{traj.duration:.3f}",
-                         meta.get("branch", ""), f"{meta['min_abs_sin_q5']:.3f}",
-                         f"{meta['max_cond_jacobian']:.2f}"])
-        loop_rows.append([name, f"{m['max_position_error_rad']:.3e}", f"{e_after:.3e}",
-                          f"{noz.max():.2f}", f"{noz_after:.4f}",
-                          f"{m['max_speed_error_rad_s']:.3f}", f"{ed_after:.2e}",
-                          ", ".join(f"{x:.0f}" for x in peaks[:4]),
-                          ", ".join(f"{x:.0f}" for x in peaks_on[:4]), f"{ratio:.2f}",
-                          f"{t_peak:.3f}", f"{m['energy_J']:.1f}"])
-        slug = name.replace("-", "_")
-        key[f"{slug}_max_position_error_rad"] = float(m["max_position_error_rad"])
-        key[f"{slug}_position_error_after_transient_rad"] = e_after
-        key[f"{slug}_nozzle_error_after_transient_mm"] = noz_after
-        key[f"{slug}_peak_torque_ratio_rest_over_on_path"] = ratio
-        key[f"{slug}_peak_torque_time_s"] = t_peak
-        key[f"{slug}_energy_J"] = float(m["energy_J"])
-        if not quick or name == "helix":
-            for fname, caption in simulation_figures(res, out_dir / "figures",
-                                                     f"scenario_{name}", SEED_FIGS.get(name)):
-                figures.append(Figure(fname, caption))
-            figures.append(_three_d(robot, name, traj, out_dir))
-    key["worst_position_error_after_transient_rad"] = worst_after
-    key["worst_nozzle_error_after_transient_mm"] = worst_noz_after
-    at_start = [n for n, _, _, s in peak_ratio if s]
-    elsewhere = [f"{n} (at t = {tp:.2f} s, ratio {r:.2f})" for n, r, tp, s in peak_ratio
-                 if not s]
-    ratios = [r for n, r, _, s in peak_ratio if s]
-    key["scenarios_with_startup_torque_peak"] = float(len(at_start))
+@dataclass(frozen=True)
+class Measured:
+    """One scenario in closed loop, from rest and on the path.
+
+    Attributes:
+        name: the scenario.
+        geometry_row: its row of the geometry table.
+        loop_row: its row of the closed-loop table.
+        key: its key numbers.
+        position_error_after: max |e| after the transient [rad].
+        nozzle_error_after: max nozzle error after the transient [mm].
+        ratio: largest torque from rest over on the path [-].
+        t_peak: time of the largest torque from rest [s].
+        startup_peak: the largest torque is a start-up peak.
+    """
+
+    name: str
+    geometry_row: list[object]
+    loop_row: list[str]
+    key: dict[str, float]
+    position_error_after: float
+    nozzle_error_after: float
+    ratio: float
+    t_peak: float
+    startup_peak: bool
+
+
+def measure(robot: Robot, name: str, from_rest: SimResult, on_path: SimResult,
+            meta: dict[str, object], duration: float) -> Measured:
+    """The closed-loop numbers of one scenario, from its two runs."""
+    res = from_rest
+    m, m_on = res.metrics(), on_path.metrics()
+    after = res.t >= TRANSIENT_S
+    e_after = float(np.abs(res.position_error[after]).max())
+    ed_after = float(np.abs(res.speed_error[after]).max())
+    noz = nozzle_error_mm(robot, res)
+    noz_after = float(noz[after].max())
+    peaks, peaks_on = np.array(m["peak_torque_Nm"]), np.array(m_on["peak_torque_Nm"])
+    ratio = float(peaks.max() / peaks_on.max())
+    t_peak = float(res.t[int(np.argmax(np.abs(res.tau).max(axis=1)))])
+    length = meta.get("arc_length_m", meta.get("path_length_m"))
+    geometry_row = [name, f"{length:.5f}", f"{duration:.3f}", meta.get("branch", ""),
+                    f"{meta['min_abs_sin_q5']:.3f}", f"{meta['max_cond_jacobian']:.2f}"]
+    loop_row = [name, f"{m['max_position_error_rad']:.3e}", f"{e_after:.3e}",
+                f"{noz.max():.2f}", f"{noz_after:.4f}",
+                f"{m['max_speed_error_rad_s']:.3f}", f"{ed_after:.2e}",
+                ", ".join(f"{x:.0f}" for x in peaks[:4]),
+                ", ".join(f"{x:.0f}" for x in peaks_on[:4]), f"{ratio:.2f}",
+                f"{t_peak:.3f}", f"{m['energy_J']:.1f}"]
+    slug = name.replace("-", "_")
+    key = {f"{slug}_max_position_error_rad": float(m["max_position_error_rad"]),
+           f"{slug}_position_error_after_transient_rad": e_after,
+           f"{slug}_nozzle_error_after_transient_mm": noz_after,
+           f"{slug}_peak_torque_ratio_rest_over_on_path": ratio,
+           f"{slug}_peak_torque_time_s": t_peak,
+           f"{slug}_energy_J": float(m["energy_J"])}
+    return Measured(name=name, geometry_row=geometry_row, loop_row=loop_row, key=key,
+                    position_error_after=e_after, nozzle_error_after=noz_after, ratio=ratio,
+                    t_peak=t_peak,
+                    startup_peak=t_peak < TRANSIENT_S and ratio > STARTUP_PEAK_RATIO)
+
+
+def geometry_table(measured: list[Measured]) -> Table:
+    """Trajectory generation of every scenario."""
+    return Table("geometry", f"Scenarios: trajectory generation (spot speed {SCENARIO_SPEED:g} "
+                 "m/s)",
+                 ["scenario", "arc length [m]", "duration [s]", "IK branch", "min |sin q5|",
+                  "max cond J"], [r.geometry_row for r in measured],
+                 note=f"The parabola's gun axis is tilted {PARABOLA_TILT_DEG:g}° about the "
+                      "tangent: the seed's "
+                      "horizontal gun axis meets the wrist singularity at s = 1.19 m "
+                      "(see the paths study). Teach-in arc lengths are chord lengths.")
+
+
+def closed_loop_table(measured: list[Measured]) -> Table:
+    """The closed loop of every scenario, from rest and on the path."""
+    return Table(
+        "closed_loop", f"Closed loop from rest (T = {HORIZON_S * 1e3:.0f} ms, "
+        f"{RATE_HZ:.0f} Hz sample and hold, RK4, exact model)",
+        ["scenario", "max |e| [rad]", f"max |e|, t ≥ {TRANSIENT_S} s [rad]",
+         "max nozzle error [mm]", f"nozzle error, t ≥ {TRANSIENT_S} s [mm]",
+         "max |ė| [rad/s]", f"max |ė|, t ≥ {TRANSIENT_S} s [rad/s]",
+         "peak |τ| j1–4 from rest [N m]", "peak |τ| j1–4 on path [N m]",
+         "max-torque ratio rest/on path", "time of max torque [s]", "energy [J]"],
+        [r.loop_row for r in measured],
+        note="e = q_d − q. The nozzle error is the distance between executed and "
+             "reference nozzle positions. 'On path' starts on the reference with its "
+             "velocity instead of at rest. Energy is the positive mechanical work of the "
+             "actuators.")
+
+
+def claims_table(measured: list[Measured]) -> tuple[Table, dict[str, float]]:
+    """The seed's qualitative claims against the measured closed loops, with key numbers."""
+    worst_after = max(0.0, *(r.position_error_after for r in measured))
+    worst_noz_after = max(0.0, *(r.nozzle_error_after for r in measured))
+    at_start = [r.name for r in measured if r.startup_peak]
+    elsewhere = [f"{r.name} (at t = {r.t_peak:.2f} s, ratio {r.ratio:.2f})" for r in measured
+                 if not r.startup_peak]
+    ratios = [r.ratio for r in measured if r.startup_peak]
+    key = {"worst_position_error_after_transient_rad": worst_after,
+           "worst_nozzle_error_after_transient_mm": worst_noz_after,
+           "scenarios_with_startup_torque_peak": float(len(at_start))}
     torque_text = (f"{', '.join(at_start)}: the largest torque comes in the start-up "
                    f"transient and is {min(ratios):.1f}–{max(ratios):.1f}× the largest torque "
                    "when started on the path" if at_start else "no scenario")
     if elsewhere:
         torque_text += "; " + ", ".join(elsewhere) + ": the largest torque is elsewhere"
-    claim_rows = [
+    rows = [
         ["Position and speed errors are negligibly small",
          f"after the start-up transient (t ≥ {TRANSIENT_S} s): max |e| {worst_after:.1e} rad, "
          f"nozzle within {worst_noz_after:.3f} mm of the reference",
@@ -134,31 +188,36 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         ["The torque overshoots are because the robot starts at rest and must move at the "
          "desired speed", torque_text,
          "confirmed" if not elsewhere else
-         f"confirmed for {len(at_start)} of {len(peak_ratio)} scenarios"],
+         f"confirmed for {len(at_start)} of {len(measured)} scenarios"],
     ]
-    tables = [
-        Table("geometry", "Scenarios: trajectory generation (spot speed 0.5 m/s)",
-              ["scenario", "arc length [m]", "duration [s]", "IK branch", "min |sin q5|",
-               "max cond J"], geo_rows,
-              note="The parabola's gun axis is tilted 20° about the tangent: the seed's "
-                   "horizontal gun axis meets the wrist singularity at s = 1.19 m "
-                   "(see the paths study). Teach-in arc lengths are chord lengths."),
-        Table("closed_loop", f"Closed loop from rest (T = {HORIZON_S * 1e3:.0f} ms, "
-              f"{RATE_HZ:.0f} Hz sample and hold, RK4, exact model)",
-              ["scenario", "max |e| [rad]", f"max |e|, t ≥ {TRANSIENT_S} s [rad]",
-               "max nozzle error [mm]", f"nozzle error, t ≥ {TRANSIENT_S} s [mm]",
-               "max |ė| [rad/s]", f"max |ė|, t ≥ {TRANSIENT_S} s [rad/s]",
-               "peak |τ| j1–4 from rest [N m]", "peak |τ| j1–4 on path [N m]",
-               "max-torque ratio rest/on path", "time of max torque [s]", "energy [J]"],
-              loop_rows,
-              note="e = q_d − q. The nozzle error is the distance between executed and "
-                   "reference nozzle positions. 'On path' starts on the reference with its "
-                   "velocity instead of at rest. Energy is the positive mechanical work of the "
-                   "actuators."),
-        Table("claims", "The seed's qualitative claims about its simulations",
-              ["seed's claim", "measured", "verdict"], claim_rows),
-    ]
+    return Table("claims", "The seed's qualitative claims about its simulations",
+                 ["seed's claim", "measured", "verdict"], rows), key
+
+
+def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
+    """Run every scenario: trajectory, closed loop, figures, the seed's claims."""
+    out_dir = Path(out_dir)
+    robot = load_robot()
+    from_rest = Simulator(robot, SimConfig(horizon_s=HORIZON_S, rate_hz=RATE_HZ))
+    on_path = Simulator(robot, SimConfig(horizon_s=HORIZON_S, rate_hz=RATE_HZ,
+                                         start_at_rest=False))
+    measured: list[Measured] = []
+    figures: list[Figure] = []
+    key: dict[str, float] = {}
+    for name in progress(scenario_names(), desc="scenarios", enabled=sys.stderr.isatty()):
+        traj = reference_trajectory(name, robot)
+        res = from_rest.run(traj)
+        measured.append(measure(robot, name, res, on_path.run(traj), traj.meta, traj.duration))
+        key.update(measured[-1].key)
+        if not quick or name == "helix":
+            for fname, caption in simulation_figures(res, out_dir / "figures",
+                                                     f"scenario_{name}", SEED_FIGS.get(name)):
+                figures.append(Figure(fname, caption))
+            figures.append(_three_d(robot, name, traj, out_dir))
+    claims, claims_key = claims_table(measured)
+    key.update(claims_key)
     return StudyResult(
         name="scenarios_study", title="Chapter 7: the scenarios in closed loop",
-        intro=__doc__.split("\n\n", 1)[1].strip() if __doc__ else "", tables=tables,
+        intro=__doc__.split("\n\n", 1)[1].strip() if __doc__ else "",
+        tables=[geometry_table(measured), closed_loop_table(measured), claims],
         figures=figures, key_numbers=key)

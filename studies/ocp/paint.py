@@ -24,12 +24,15 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 
-from spraybench.models.robot.model import load_robot
+from spraybench.models.paths.scenarios import HELIX_KNOTS, SCENARIO_SPEED
+from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.ocp.paint.evaluate import DenseMotion, spot_kinematics
+from spraybench.ocp.paint.evaluate import DENSE_DT_S, DenseMotion, spot_kinematics
 from spraybench.ocp.paint.model import PaintProblem
 from spraybench.ocp.paint.phases import PhaseOptions
 from spraybench.ocp.paint.solve import (
+    CLOSED_LOOP_HORIZON_S,
+    CLOSED_LOOP_RATE_HZ,
     PaintComparison,
     PaintConfig,
     PaintResult,
@@ -40,6 +43,7 @@ from spraybench.ocp.paint.solve import (
     solve_paint,
 )
 from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.defaults import field_default
 from spraybench.studies.io import save_figure
 from spraybench.studies.progress import progress
 
@@ -178,76 +182,78 @@ def _levers(robot: Any, base: dict[str, PaintResult]) -> Table:
               "baseline is another local optimum (∫τᵀτ is non-convex)."))
 
 
-def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
-    """Run the painting-OCP study; figures go to ``out_dir/figures/``.
+def _line_key(o: dict[str, Any], cl: dict[str, Any]) -> dict[str, float]:
+    """The key numbers of the line: the OCP's measures and the closed loop's effort."""
+    return {
+        "paint_line_ocp_energy_J": _sig(o["energy_J"]),
+        "paint_line_ocp_effort_N2m2s": _sig(o["effort_N2m2s"]),
+        "paint_line_ocp_max_path_error_mm": _sig(1e3 * o["max_path_error_m"], 3),
+        "paint_line_ocp_speed_error_pct": _sig(100 * o["speed_error_rel"], 3),
+        "paint_line_ocp_axis_error_deg": _sig(o["max_orientation_error_deg"], 4),
+        "paint_line_closed_loop_effort_N2m2s": _sig(cl["effort_N2m2s"]),
+        "paint_line_peak_torque_ratio_closed_loop_over_ocp": _sig(
+            max(cl["peak_torque_Nm"]) / max(o["peak_torque_Nm"]), 4),
+    }
 
-    Args:
-        out_dir: report directory.
-        quick: ``line`` only, no levers table (the key numbers do not change).
+
+def scenario_rows(name: str, robot: Robot, fig_dir: Path
+                  ) -> tuple[list[list[Any]], PaintResult, Figure, dict[str, float]]:
+    """Solve one scenario's painting OCP and measure it against the reference.
 
     Returns:
-        The :class:`studies.base.StudyResult`.
+        Its rows of the comparison table, the OCP result, its figure and, for ``line``, the
+        key numbers (else none).
     """
-    out = Path(out_dir)
-    robot = load_robot()
-    names = QUICK_SCENARIOS if quick else SCENARIOS
-    rows: list[list[Any]] = []
-    figures: list[Figure] = []
-    base: dict[str, PaintResult] = {}
-    key: dict[str, float] = {}
-    for name in progress(names, desc="paint OCPs"):
-        cmp = compare_paint(name, robot)
-        res = cmp.ocp
-        assert cmp.closed_loop is not None and cmp.closed_loop_motion is not None
-        cl, cl_motion = cmp.closed_loop, cmp.closed_loop_motion
-        base[name] = res
-        o = motion_row(res.problem, res.motion, (res.energy, res.energy_painting))
-        rows.append(_row(name, f"OCP ({res.solution.iterations} it, "
-                               f"{res.problem.intervals} intervals)", o, res.ramp_up_s, None))
-        rows.append(_row(name, "reference as planned (no controller)", cmp.reference, 0.0,
-                         None))
-        rows.append(_row(name, "reference + computed torque from rest", cl, 0.0,
-                         _speed_after_transient(res.problem, cl_motion)))
-        if name == "helix":
-            th, th_after = _closed_loop(res.problem, paint_problem("teach-helix", robot)[1])
-            rows.append(_row(name, "cubic teach-in (16 knots) + computed torque", th, 0.0,
-                             th_after))
-        fname = f"{NAME}_{name}.png"
-        _figure(cmp, cl_motion, out / "figures" / fname)
-        figures.append(Figure(fname, f"'{name}': spray-spot speed and joint 1–3 torques of the "
-                                     "painting OCP (solid) and of the reference in closed loop "
-                                     "from rest (dashed)."))
-        if name == "line":
-            key = {
-                "paint_line_ocp_energy_J": _sig(o["energy_J"]),
-                "paint_line_ocp_effort_N2m2s": _sig(o["effort_N2m2s"]),
-                "paint_line_ocp_max_path_error_mm": _sig(1e3 * o["max_path_error_m"], 3),
-                "paint_line_ocp_speed_error_pct": _sig(100 * o["speed_error_rel"], 3),
-                "paint_line_ocp_axis_error_deg": _sig(o["max_orientation_error_deg"], 4),
-                "paint_line_closed_loop_effort_N2m2s": _sig(cl["effort_N2m2s"]),
-                "paint_line_peak_torque_ratio_closed_loop_over_ocp": _sig(
-                    max(cl["peak_torque_Nm"]) / max(o["peak_torque_Nm"]), 4),
-            }
-    tables = [Table(
+    cmp = compare_paint(name, robot)
+    res = cmp.ocp
+    assert cmp.closed_loop is not None and cmp.closed_loop_motion is not None
+    cl, cl_motion = cmp.closed_loop, cmp.closed_loop_motion
+    o = motion_row(res.problem, res.motion, (res.energy, res.energy_painting))
+    rows = [_row(name, f"OCP ({res.solution.iterations} it, "
+                       f"{res.problem.intervals} intervals)", o, res.ramp_up_s, None),
+            _row(name, "reference as planned (no controller)", cmp.reference, 0.0, None),
+            _row(name, "reference + computed torque from rest", cl, 0.0,
+                 _speed_after_transient(res.problem, cl_motion))]
+    if name == "helix":
+        th, th_after = _closed_loop(res.problem, paint_problem("teach-helix", robot)[1])
+        rows.append(_row(name, f"cubic teach-in ({HELIX_KNOTS} knots) + computed torque", th,
+                         0.0, th_after))
+    fname = f"{NAME}_{name}.png"
+    _figure(cmp, cl_motion, fig_dir / fname)
+    figure = Figure(fname, f"'{name}': spray-spot speed and joint 1–3 torques of the "
+                           "painting OCP (solid) and of the reference in closed loop "
+                           "from rest (dashed).")
+    return rows, res, figure, (_line_key(o, cl) if name == "line" else {})
+
+
+def comparison_table(rows: list[list[Any]]) -> Table:
+    """The painting OCPs against the reference through computed torque."""
+    cfg = PaintConfig()
+    low, high = cfg.phases.ramp_bounds_s
+    tol_mm = field_default(PaintProblem, "position_tol_m") * 1e3
+    return Table(
         "comparison", "Painting OCPs against the reference through computed torque",
         COLUMNS, rows, digits=5,
-        note=("OCP: from rest at q_d(0), free ramp-up (gun off, 0.05–2 s), then the spot on the "
-              "path within 0.01 mm at the nodes and interval midpoints, the gun axis within 1° "
-              "of the normal, the roll free, the spot speed S = 0.5 m/s at the segment ends and "
+        note=(f"OCP: from rest at q_d(0), free ramp-up (gun off, {low:g}–{high:g} s), then the "
+              f"spot on the path within {tol_mm:g} mm at the nodes and interval midpoints, the "
+              f"gun axis within {cfg.axis_tol_deg:g}° of the normal, the roll free, the spot "
+              f"speed S = {SCENARIO_SPEED:g} m/s at the segment ends and "
               "pinned between them by the node positions; on the plate the turnarounds between "
               "passes are free (gun off). Minimises ∫(τᵀτ + q̈ᵀq̈) over the whole motion. "
-              "Reference + computed torque: the scenario study's closed loop (T = 50 ms, 1 kHz "
+              "Reference + computed torque: the scenario study's closed loop "
+              f"(T = {CLOSED_LOOP_HORIZON_S * 1e3:g} ms, {CLOSED_LOOP_RATE_HZ / 1e3:g} kHz "
               "sample and hold) from rest, painting from t = 0 as the seed's robot does, so its "
               "largest speed error (100 %) is the start-up at rest. Energy is the positive "
               "mechanical work Σ∫max(τᵢq̇ᵢ, 0) dt; the errors are over the painting windows, "
-              "by FK on 1 ms samples: path error is the spot's distance to the path, speed "
+              f"by FK on {DENSE_DT_S * 1e3:g} ms samples: path error is the spot's distance to "
+              "the path, speed "
               "error |v_spot|/S − 1, gun-axis error the angle to the normal (the roll is not "
-              "an error)."))]
-    if not quick:
-        tables.append(_levers(robot, base))
-    line = base["line"]
+              "an error)."))
+
+
+def _intro(line: PaintResult, rows: list[list[Any]]) -> str:
     lc = [r for r in rows if r[0] == "line"]
-    intro = (
+    return (
         "Issue 7, problem 2. The seed paints by planning a joint reference (IK of the curve, or "
         "cubics through taught knots) and tracking it with computed torque, starting from rest "
         "on the path. As an optimal-control problem on the full robot, the same painting task "
@@ -261,8 +267,35 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         f"{max(line.motion.peak_torque()):.4g} N m, against {max(lc[2][11:]):.4g} N m for the "
         "closed loop's start-up from rest. Solver statistics: reports/performance.md and "
         "`spraybench ocp paint SCENARIO`.")
+
+
+def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
+    """Run the painting-OCP study; figures go to ``out_dir/figures/``.
+
+    Args:
+        out_dir: report directory.
+        quick: ``line`` only, no levers table (the key numbers do not change).
+
+    Returns:
+        The :class:`studies.base.StudyResult`.
+    """
+    robot = load_robot()
+    rows: list[list[Any]] = []
+    figures: list[Figure] = []
+    base: dict[str, PaintResult] = {}
+    key: dict[str, float] = {}
+    for name in progress(QUICK_SCENARIOS if quick else SCENARIOS, desc="paint OCPs"):
+        scenario, base[name], figure, numbers = scenario_rows(name, robot,
+                                                              Path(out_dir) / "figures")
+        rows += scenario
+        figures.append(figure)
+        key.update(numbers)
+    tables = [comparison_table(rows)]
+    if not quick:
+        tables.append(_levers(robot, base))
     return StudyResult(name=NAME, title="Painting OCPs on the full robot (problem 2)",
-                       intro=intro, tables=tables, figures=figures, key_numbers=key)
+                       intro=_intro(base["line"], rows), tables=tables, figures=figures,
+                       key_numbers=key)
 
 
 __all__ = ["run"]

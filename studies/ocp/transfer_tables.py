@@ -44,6 +44,17 @@ TAU_SPREAD_FLOOR_PCT = 1e-4
 MPC = MPCConfig()
 
 
+def _word(n: int) -> str:
+    """A small count in words (``three``), else in digits."""
+    words = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
+    return words[n] if 0 <= n < len(words) else str(n)
+
+
+def _exp(x: float) -> str:
+    """A number in ``g`` form with a short exponent (``1e-8``, not ``1e-08``)."""
+    return f"{x:g}".replace("e-0", "e-")
+
+
 def _bound(x: float) -> str:
     """A round-off-level value as a decade bound (``< 1e-14``), stable across machines."""
     if x == 0.0:
@@ -246,7 +257,7 @@ def multistart_table(tau: TransferResult) -> tuple[Table, dict[str, float]]:
     saving = 100 * (1 - tau.energy_ocp / tau.energy_law)
     note = (f"∫τᵀτ, N = {tau.problem.intervals}, one NLP solved from every start (law's closed "
             "loop; linear interpolation of the boundary states; gravity compensation at rest "
-            f"at q(0); {RANDOM_STARTS} seeded random perturbations a·sin²(πt/T) of the law, "
+            f"at q(0); {_word(RANDOM_STARTS)} seeded random perturbations a·sin²(πt/T) of the law, "
             f"a ~ N(0, {RANDOM_AMPLITUDE_RAD:g}² rad²)). {len(ok)} of {len(tau.starts)} starts "
             "converge; spread of their "
             f"optima (max − min)/min = {shown} %. The law is a feasible point and "
@@ -290,7 +301,7 @@ def solvers_table(pairs: list[tuple[str, TransferResult, OCPSolution]]
                      f"N = {st['N']}, nx = {st['nx_first']}, nu = {st['nu_first']}"])
     note = ("The same NLP (same variables, rows and scaling, SX graph) solved by IPOPT "
             "(MUMPS) and by fatrop (Riccati-based), both from the law and at tol = "
-            f"{SolverOptions().tol:g}. "
+            f"{_exp(SolverOptions().tol)}. "
             "fatrop's structure_detection 'auto' read N stages of nx states and nu controls "
             "from the Jacobian's sparsity (last column): the transcription's stage structure. "
             "The objectives agree to the tolerance; the states to about √tol where an "
