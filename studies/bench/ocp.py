@@ -22,6 +22,25 @@ from __future__ import annotations
 from collections.abc import Callable
 from statistics import median
 
+import numpy as np
+
+from spraybench.models import load_robot
+from spraybench.models.evaluation.codegen import compiler
+from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointTrajectory
+from spraybench.ocp.nlp.solution import OCPSolution
+from spraybench.ocp.nlp.solvers import solve
+from spraybench.ocp.nlp.transcription import TranscriptionOptions
+from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, run_mpc
+from spraybench.ocp.robot.transfer import (
+    TransferConfig,
+    binding_torque_limits,
+    default_reference,
+    law_motion,
+    motion_trajectory,
+    solve_transfer,
+    transfer_problem,
+)
 from spraybench.studies.bench.timing import BenchRow, interleaved
 
 #: Intervals of the benchmark transfer (the issue's N = 100).
@@ -32,34 +51,15 @@ GOAL_WALL_S = 0.5
 GOAL_ITERATIONS = 40
 
 
-def bench_ocp(quick: bool = False) -> list[BenchRow]:
-    """The ``ocp`` benchmark rows (see the module docstring)."""
-    from spraybench.models import load_robot
-    from spraybench.models.evaluation.codegen import compiler
-    from spraybench.ocp.nlp.solvers import solve
-    from spraybench.ocp.nlp.transcription import TranscriptionOptions
-    from spraybench.ocp.robot.transfer import (
-        TransferConfig,
-        binding_torque_limits,
-        default_reference,
-        law_motion,
-        motion_trajectory,
-        solve_transfer,
-        transfer_problem,
-    )
+def _bench_limited(robot: Robot, ref: JointTrajectory, limits: np.ndarray, case: str,
+                   rounds: int) -> tuple[list[BenchRow], float, OCPSolution]:
+    """∫uᵀu with binding torque limits: IPOPT against fatrop on the same NLP.
 
-    robot = load_robot()
-    ref = default_reference()
-    p = transfer_problem(robot, ref, TransferConfig(intervals=BENCH_N))
-    limits = binding_torque_limits(p, motion_trajectory(p, law_motion(p), "law"))
-    rows: list[BenchRow] = []
-    rounds = 3 if quick else 7
-
-    # ---- ∫uᵀu with binding torque limits: IPOPT vs fatrop on the same NLP
+    Returns:
+        The rows, IPOPT's median wall time [s] and its solution.
+    """
     group = "ocp transfer u, limits"
-    case = f"N = {BENCH_N}, inverse form, RK4 shooting, from the law"
-    cfg = TransferConfig(intervals=BENCH_N, torque_limits=limits)
-    base = solve_transfer(robot, ref, cfg)
+    base = solve_transfer(robot, ref, TransferConfig(intervals=BENCH_N, torque_limits=limits))
     nlp, guess = base.nlp, base.law_guess
     sols = {"ipopt": base.best,
             "fatrop": solve(nlp, guess, "fatrop")}
@@ -73,6 +73,7 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
     interleaved({"ipopt": lambda: timed("ipopt"), "fatrop": lambda: timed("fatrop")},
                 rounds=rounds, min_time=0.0)
     ref_wall = median(walls["ipopt"])
+    rows: list[BenchRow] = []
     for name in ("ipopt", "fatrop"):
         w = median(walls[name])
         it = sols[name].iterations
@@ -87,43 +88,50 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
         rows.append(BenchRow(group, case, f"{name}, SX VM", build[name], "s build", None,
                              "transcription, expansion, exact Hessian: once per problem"
                              if name == "ipopt" else "solver construction on the same NLP"))
+    return rows, ref_wall, sols["ipopt"]
 
-    # ---- compiled (JIT of the stage functions) against the VM, same problem
-    if not quick and compiler() is not None:
-        group = "ocp compiled vs VM"
-        variants = {"MX VM": TranscriptionOptions(expand=False),
-                    "generated C (JIT -O2)": TranscriptionOptions(codegen=True)}
-        results = {}
-        for name, to in variants.items():
-            r = solve_transfer(robot, ref, TransferConfig(intervals=BENCH_N, torque_limits=limits,
-                                                          transcription=to))
-            results[name] = r
-        cwalls: dict[str, list[float]] = {name: [] for name in results}
 
-        def ctimed(name: str) -> Callable[[], None]:
-            def call() -> None:
-                r = results[name]
-                cwalls[name].append(solve(r.nlp, r.law_guess, "ipopt").wall_s)
-            return call
+def _bench_compiled(robot: Robot, ref: JointTrajectory, limits: np.ndarray, case: str,
+                    rounds: int, sx_wall: float, sx: OCPSolution) -> list[BenchRow]:
+    """The same NLP with JIT-compiled stage functions against the MX and SX graphs in the VM."""
+    group = "ocp compiled vs VM"
+    variants = {"MX VM": TranscriptionOptions(expand=False),
+                "generated C (JIT -O2)": TranscriptionOptions(codegen=True)}
+    results = {}
+    for name, to in variants.items():
+        r = solve_transfer(robot, ref, TransferConfig(intervals=BENCH_N, torque_limits=limits,
+                                                      transcription=to))
+        results[name] = r
+    cwalls: dict[str, list[float]] = {name: [] for name in results}
 
-        interleaved({name: ctimed(name) for name in results}, rounds=rounds, min_time=0.0)
-        vm = median(cwalls["MX VM"])
-        for name, r in results.items():
-            w = median(cwalls[name])
-            rows.append(BenchRow(group, case, f"ipopt, {name}", w, "s",
-                                 None if name == "MX VM" else w / vm,
-                                 f"{r.best.iterations} it, build {r.best.build_s:.1f} s"))
-        rows.append(BenchRow(group, case, "ipopt, SX VM (expand=True)", ref_wall, "s",
-                             ref_wall / vm, f"{sols['ipopt'].iterations} it (other graph)"))
+    def ctimed(name: str) -> Callable[[], None]:
+        def call() -> None:
+            r = results[name]
+            cwalls[name].append(solve(r.nlp, r.law_guess, "ipopt").wall_s)
+        return call
 
-    # ---- ∫τᵀτ multi-start: iterations and time per start
+    interleaved({name: ctimed(name) for name in results}, rounds=rounds, min_time=0.0)
+    vm = median(cwalls["MX VM"])
+    rows: list[BenchRow] = []
+    for name, r in results.items():
+        w = median(cwalls[name])
+        rows.append(BenchRow(group, case, f"ipopt, {name}", w, "s",
+                             None if name == "MX VM" else w / vm,
+                             f"{r.best.iterations} it, build {r.best.build_s:.1f} s"))
+    rows.append(BenchRow(group, case, "ipopt, SX VM (expand=True)", sx_wall, "s",
+                         sx_wall / vm, f"{sx.iterations} it (other graph)"))
+    return rows
+
+
+def _bench_tau(robot: Robot, ref: JointTrajectory, quick: bool) -> list[BenchRow]:
+    """∫τᵀτ multi-start: iterations and time per start."""
     n_tau = QUICK_TAU_N if quick else BENCH_N
     group = "ocp transfer tau"
     case = f"N = {n_tau}, inverse form, limits inside the intervals"
     tau = solve_transfer(robot, ref, TransferConfig(intervals=n_tau, objective="tau"))
     first = tau.starts[0].solution
-    rows.append(BenchRow(group, case, "ipopt build", first.build_s, "s build", None,
-                         "once for all starts"))
+    rows = [BenchRow(group, case, "ipopt build", first.build_s, "s build", None,
+                     "once for all starts")]
     for s in tau.starts:
         sol = s.solution
         status = "ok" if sol.success else sol.status
@@ -131,23 +139,35 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
                              f"{sol.iterations} it, {status}, objective {sol.objective:.8g}"))
     rows.append(BenchRow(group, case, "ipopt, spread of the starts", tau.spread_pct, "%",
                          None, f"best/law = {tau.energy_ocp / tau.energy_law:.6f}"))
+    return rows
+
+
+def bench_ocp(quick: bool = False) -> list[BenchRow]:
+    """The ``ocp`` benchmark rows (see the module docstring)."""
+    robot = load_robot()
+    ref = default_reference()
+    p = transfer_problem(robot, ref, TransferConfig(intervals=BENCH_N))
+    limits = binding_torque_limits(p, motion_trajectory(p, law_motion(p), "law"))
+    rounds = 3 if quick else 7
+    case = f"N = {BENCH_N}, inverse form, RK4 shooting, from the law"
+    rows, sx_wall, sx = _bench_limited(robot, ref, limits, case, rounds)
+    if not quick and compiler() is not None:
+        rows += _bench_compiled(robot, ref, limits, case, rounds, sx_wall, sx)
+    rows += _bench_tau(robot, ref, quick)
     rows += bench_mpc(quick=quick)
     return rows
 
 
 def bench_mpc(quick: bool = False) -> list[BenchRow]:
     """Time per solve of the receding-horizon NMPC (problem 3), IPOPT against fatrop."""
-    from spraybench.models import load_robot
-    from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, run_mpc
-    from spraybench.ocp.robot.transfer import default_reference
-
     robot = load_robot()
     ref = default_reference()
-    duration = 0.6 if quick else 1.5
-    lim = binding_limits_for_run(robot, ref, 0.3, duration)
+    cfg = MPCConfig()
+    duration = 0.6 if quick else cfg.duration_s
+    lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
     group = "ocp receding horizon"
-    case = (f"NMPC, T = 0.3 s, N = 15 (every 20 ms), binding torque limits, {duration:g} s of "
-            "the start-up")
+    case = (f"NMPC, T = {cfg.horizon_s:g} s, N = {cfg.intervals} (every "
+            f"{cfg.period_s * 1e3:g} ms), binding torque limits, {duration:g} s of the start-up")
     rows: list[BenchRow] = []
     ref_mean = None
     for solver in ("ipopt", "fatrop"):

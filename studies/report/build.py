@@ -20,6 +20,7 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from spraybench.studies.base import StudyResult, write_study
 from spraybench.studies.io import atomic_write_text
@@ -71,6 +72,92 @@ def _run_study(mod_name: str, out_dir: str, quick: bool, quiet: bool) -> StudyRe
     return result
 
 
+Mods = list[tuple[str, str]]
+
+
+class _Progress:
+    """Progress of the report on stderr: a tqdm bar on a terminal, else one line per study."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.t_start = time.perf_counter()
+        self.bar: Any = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc="report", unit="study", leave=True)
+
+    def started(self, k: int, mod_name: str, desc: str) -> None:
+        """Study ``k`` starts (serial runs)."""
+        short = mod_name.rsplit(".", 1)[1]
+        if self.bar is not None:
+            self.bar.set_description(f"report: {short}")
+        else:
+            print(f"[{k}/{self.total}] {short}: {desc} ...", file=sys.stderr, flush=True)
+
+    def finished(self, mod_name: str, t0: float) -> None:
+        """A study started at ``t0`` is done (serial runs)."""
+        if self.bar is not None:
+            self.bar.update(1)
+        else:
+            print(f"      {mod_name.rsplit('.', 1)[1]} done in {time.perf_counter() - t0:.1f} s",
+                  file=sys.stderr, flush=True)
+
+    def parallel(self, jobs: int) -> None:
+        """The studies run in ``jobs`` processes."""
+        if self.bar is None:
+            print(f"running {self.total} studies in {jobs} processes ...", file=sys.stderr,
+                  flush=True)
+
+    def done(self, k: int, mod_name: str, desc: str) -> None:
+        """The ``k``-th study to finish (parallel runs)."""
+        short = mod_name.rsplit(".", 1)[1]
+        if self.bar is not None:
+            self.bar.set_description(f"report: {short} done")
+            self.bar.update(1)
+        else:
+            print(f"[{k}/{self.total}] {short}: {desc}: done at "
+                  f"{time.perf_counter() - self.t_start:.1f} s", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """Close the bar."""
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run_serial(mods: Mods, out: Path, quick: bool, prog: _Progress
+                ) -> dict[str, StudyResult]:
+    by_name: dict[str, StudyResult] = {}
+    for k, (mod_name, desc) in enumerate(mods, start=1):
+        t0 = time.perf_counter()
+        prog.started(k, mod_name, desc)
+        by_name[mod_name] = _run_study(mod_name, str(out), quick, False)
+        prog.finished(mod_name, t0)
+    return by_name
+
+
+def _run_parallel(mods: Mods, out: Path, quick: bool, jobs: int, prog: _Progress
+                  ) -> dict[str, StudyResult]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    weight = {s.import_name: s.weight for s in STUDIES}
+    # the longest studies first, so that two workers finish together
+    order = sorted(mods, key=lambda md: -weight[md[0]])
+    ctx = multiprocessing.get_context("spawn")
+    descs = dict(mods)
+    prog.parallel(jobs)
+    by_name: dict[str, StudyResult] = {}
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        futures = {pool.submit(_run_study, mod_name, str(out), quick, True): mod_name
+                   for mod_name, _ in order}
+        for k, fut in enumerate(as_completed(futures), start=1):
+            mod_name = futures[fut]
+            by_name[mod_name] = fut.result()
+            prog.done(k, mod_name, descs[mod_name])
+    return by_name
+
+
 def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
                only: list[str] | None = None, bench: bool | None = None,
                jobs: int = 1) -> list[StudyResult]:
@@ -92,62 +179,11 @@ def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     mods = [(s.import_name, s.description) for s in STUDIES if only is None or s.key in only]
-    weight = {s.import_name: s.weight for s in STUDIES}
-    bar = None
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(mods), desc="report", unit="study", leave=True)
-    t_start = time.perf_counter()
-
-    def started(k: int, mod_name: str, desc: str) -> None:
-        short = mod_name.rsplit(".", 1)[1]
-        if bar is not None:
-            bar.set_description(f"report: {short}")
-        else:
-            print(f"[{k}/{len(mods)}] {short}: {desc} ...", file=sys.stderr, flush=True)
-
-    def finished(mod_name: str, t0: float) -> None:
-        if bar is not None:
-            bar.update(1)
-        else:
-            print(f"      {mod_name.rsplit('.', 1)[1]} done in {time.perf_counter() - t0:.1f} s",
-                  file=sys.stderr, flush=True)
-
-    by_name: dict[str, StudyResult] = {}
-    if jobs <= 1 or len(mods) <= 1:
-        for k, (mod_name, desc) in enumerate(mods, start=1):
-            t0 = time.perf_counter()
-            started(k, mod_name, desc)
-            by_name[mod_name] = _run_study(mod_name, str(out), quick, False)
-            finished(mod_name, t0)
-    else:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        # the longest studies first, so that two workers finish together
-        order = sorted(mods, key=lambda md: -weight[md[0]])
-        ctx = multiprocessing.get_context("spawn")
-        descs = dict(mods)
-        if bar is None:
-            print(f"running {len(mods)} studies in {jobs} processes ...", file=sys.stderr,
-                  flush=True)
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-            futures = {pool.submit(_run_study, mod_name, str(out), quick, True): mod_name
-                       for mod_name, _ in order}
-            for k, fut in enumerate(as_completed(futures), start=1):
-                mod_name = futures[fut]
-                by_name[mod_name] = fut.result()
-                short = mod_name.rsplit(".", 1)[1]
-                if bar is not None:
-                    bar.set_description(f"report: {short} done")
-                    bar.update(1)
-                else:
-                    print(f"[{k}/{len(mods)}] {short}: {descs[mod_name]}: done at "
-                          f"{time.perf_counter() - t_start:.1f} s", file=sys.stderr, flush=True)
+    prog = _Progress(len(mods))
+    by_name = (_run_serial(mods, out, quick, prog) if jobs <= 1 or len(mods) <= 1 else
+               _run_parallel(mods, out, quick, jobs, prog))
     results = [by_name[m] for m, _ in mods]
-    if bar is not None:
-        bar.close()
+    prog.close()
     atomic_write_text(out / "key_numbers.json", key_numbers_text(results))
     atomic_write_text(out / "README.md", index_text(results, quick))
     if bench if bench is not None else not quick:
