@@ -1,29 +1,13 @@
 """Exact zero-order-hold discretisation of the error model and the sampled loop (seed DISCR3).
 
-The seed's DISCR3 subroutine discretises "the continuous, decoupled state model of each link"
-(§6.3). Here that is the error model ẋ = A x + B u of :mod:`ocp.control.law`, held constant over
-each sample period h:
-
-    x_{k+1} = Φ x_k + Γ u_k,   Φ = e^{Ah} = [[1, h], [0, 1]],   Γ = ∫₀ʰ e^{As} ds B = [−h²/2, −h]ᵀ.
-
-With the law sampled, u_k = K x_k (K = [6/T², 4/T]), the loop matrix Φ + ΓK depends on h and T
-only through σ = h/T. Two questions are answered here:
-
-- **Stability**: for which σ is the spectral radius of Φ + ΓK below 1? Analytically, the
-  second-order Jury (Schur–Cohn) conditions on z² + a₁z + a₀ are P(1) > 0, P(−1) > 0 and
-  |a₀| < 1; the coefficients are computed as polynomials in σ in CasADi's symbolic layer and
-  their sign changes give the limit (:func:`jury_analysis`). Numerically, bisection on the
-  spectral radius (:func:`stability_limit_numeric`).
-- **Damping**: the *equivalent damping ratio* of a discrete pole z is that of s = ln(z)/h
-  (principal branch), ζ = −Re s/|s|, as in python-control's ``damp``; a pole at z = 0 counts as
-  ζ = 1 and a negative real pole (ringing at the Nyquist frequency) as poorly damped. The loop's
-  equivalent ζ is the smallest over its poles. "Well damped" means ζ ≥ ``zeta_min`` of a
-  :class:`DampingCriterion` (default 0.7, about 5 % overshoot for a standard second-order
-  pair). By hand: Φ + ΓK has trace 2 − 4σ − 3σ² and determinant (1 − σ)(1 − 3σ); the poles are
-  complex up to σ = 0.3, with ζ rising from 2/√6, then real, and past σ = 1/3 one is negative.
-  That pole, z = −r, binds: ζ ≥ ζ_min ⇔ r ≤ e^{−ζ_min π/√(1−ζ_min²)}, which holds up to
-  σ_wd = (1 + r)(2 − √(1 + 3r))/(3(1 − r)) (0.3411 for ζ_min = 0.7). The code finds it
-  numerically; the tests check it against this formula.
+The error model ẋ = A x + B u of :mod:`ocp.control.law`, held over each sample period h, is
+x_{k+1} = Φ x_k + Γ u_k with Φ = [[1, h], [0, 1]], Γ = [−h²/2, −h]ᵀ; with the sampled law
+u_k = K x_k the loop Φ + ΓK depends on σ = h/T only. Results: the loop is stable for
+0 < σ < 1/2, from the symbolic Jury conditions (:func:`jury_analysis`) and numerically
+(:func:`stability_limit_numeric`); it is well damped (equivalent ζ ≥ ``zeta_min`` of a
+:class:`DampingCriterion`, default 0.7) for 0 < σ ≤ σ_wd = 0.3411 (:func:`well_damped_range`).
+The derivation, the equivalent damping of a discrete pole and the closed form of σ_wd are in
+``docs/control-law.md``.
 """
 
 from __future__ import annotations

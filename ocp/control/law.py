@@ -1,25 +1,13 @@
 """The seed's minimum-energy terminal control law, derived in CasADi's symbolic layer (SX).
 
-Error model (seed (4.5)–(4.7), sign corrected by erratum 4): with e = q_d − q and the commanded
-acceleration q̈ = q̈_d + u, the error obeys ë = −u, so x = (e, ė) evolves as
-
-    ẋ = A x + B u,   A = [[0, 1], [0, 0]],   B = [0, −1]ᵀ.
-
-The problem (4.8): minimise J = ½∫ρu² dt over [t0, t0 + T] subject to x(t0 + T) = 0 (both the
-error and its rate). Its solution is the minimum-norm control that steers x(t0) to the origin:
-
-    u*(t) = −ρ⁻¹ Bᵀ e^{Aᵀ(t0+T−t)} W(T)⁻¹ e^{AT} x(t0),
-    W(T) = ∫₀ᵀ e^{As} B ρ⁻¹ Bᵀ e^{Aᵀs} ds     (controllability Gramian),
-
-which also follows from the costates: H = ½ρu² + λᵀ(Ax + Bu) gives u = −ρ⁻¹Bᵀλ and
-λ̇ = −Aᵀλ. Read as a receding-horizon law (constant T, re-planned at every instant), the control
-applied at t0 is the feedback u = K x(t0), K = −ρ⁻¹ Bᵀ e^{AᵀT} W⁻¹ e^{AT}. Nothing here types in
-the seed's 6 and 4: ``e^{At}`` is the finite series of the nilpotent A, W comes from Van Loan's
-block exponential (also nilpotent, so a finite series), and W⁻¹ is the symbolic inverse. The
-result is kp = 6/T², kd = 4/T (4.9); the closed loop ë + kd ė + kp e = 0 (4.10) has ζ = 2/√6
-(the seed rounds it to 0.82, erratum 5) and ωn = √6/T (4.11)–(4.12). ρ cancels: scaling the
-cost does not move its minimiser. The law is also inverse optimal: it is the LQR gain of the same
-double integrator for Q = diag(kp², kd² − 2kp) = diag(36/T⁴, 4/T²), R = 1.
+Error model (seed (4.5)–(4.7), sign corrected by erratum 4): e = q_d − q, q̈ = q̈_d + u, so
+ẋ = A x + B u with x = (e, ė), A = [[0, 1], [0, 0]], B = [0, −1]ᵀ. Minimising ½∫ρu² dt over
+[t0, t0 + T] with x(t0 + T) = 0 (4.8) and applying the first control as feedback gives
+u = K x, kp = 6/T² [1/s²], kd = 4/T [1/s] (4.9), derived here from the controllability Gramian
+(Van Loan's block exponential, symbolic inverse) without typing in the 6 and the 4; the closed
+loop has ζ = 2/√6 (the seed's 0.82, erratum 5) and ωn = √6/T [rad/s] (4.10)–(4.12), ρ drops
+out, and the law is the LQR gain for Q = diag(36/T⁴, 4/T²), R = 1. The derivation is in
+``docs/control-law.md``.
 
 What T means (receding or shrinking horizon) is the closed-loop simulator's choice; this module
 gives the gains for any T > 0.
