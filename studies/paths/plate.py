@@ -78,7 +78,7 @@ def raster_table(taught: TaughtTrajectory, reference: SampledTrajectory,
     """
     pm = reference.meta
     chords = np.diff(taught.chord)
-    rows = [
+    rows: list[list[Any]] = [
         ["passes", PLATE_PASSES], ["pass spacing [m]", pass_spacing(teach_plate(), PLATE_PASSES)],
         ["spray pattern width [m]", PLATE_PATTERN_WIDTH],
         ["pattern overlap [%]",
