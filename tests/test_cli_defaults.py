@@ -156,3 +156,16 @@ def test_help_shows_the_default() -> None:
     assert f"(default {dataclass_default(MPCConfig, 'horizon_s'):g})" in (mpc.help or "")
     max_iter = option("ocp paint", "max_iter")
     assert f"(default {dataclass_default(SolverOptions, 'max_iter')})" in (max_iter.help or "")
+
+
+def test_default_look_ups_refuse_what_has_no_default() -> None:
+    from spraybench.studies.defaults import field_default, keyword_default
+
+    with pytest.raises(LookupError, match="horizon"):
+        field_default(MinEnergyOCP, "horizon")  # a required field
+    with pytest.raises(LookupError, match="no_such"):
+        field_default(SimConfig, "no_such")
+    with pytest.raises(LookupError, match="horizon"):
+        keyword_default(overlap_summary, "horizon")
+    assert field_default(TransferConfig, "rate_limits") is not field_default(
+        TransferConfig, "rate_limits"), "a default_factory is called each time"

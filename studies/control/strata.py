@@ -127,8 +127,9 @@ def policy_comparison(robot: Robot, scenarios: tuple[str, ...], strata: Strata,
             key[f"{name}_{policy}_updates"] = float(m["model_updates"])
             key[f"{name}_{policy}_max_position_error_rad"] = float(m["max_position_error_rad"])
             key[f"{name}_{policy}_error_after_transient_rad"] = after
-    tab = Table("policies", "Updating policies on the painting scenarios (1 kHz, RK4, T = "
-                f"{HORIZON_S * 1e3:.0f} ms, from rest)",
+    tab = Table("policies", "Updating policies on the painting scenarios "
+                f"({SimConfig().rate_hz / 1e3:g} kHz, RK4, T = {HORIZON_S * 1e3:.0f} ms, from "
+                "rest)",
                 ["scenario", "policy", "model updates", "steps", "max |e| [rad]",
                  f"max |e|, t ≥ {TRANSIENT_S} s [rad]", "final |e| [rad]", "max |ė| [rad/s]",
                  "max held-model error |d| [rad/s²]"],
