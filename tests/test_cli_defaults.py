@@ -26,9 +26,9 @@ from spraybench.ocp.control.simulate import POLICIES, SimConfig
 from spraybench.ocp.nlp.problem import FORMS, HOLDS
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.nlp.transcription import TranscriptionOptions
-from spraybench.ocp.paint.model import ROLL_MODES
 from spraybench.ocp.paint.phases import PhaseOptions
-from spraybench.ocp.paint.solve import PaintConfig
+from spraybench.ocp.paint.problem import ROLL_MODES
+from spraybench.ocp.paint.scenario import PaintConfig
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import TransferConfig
 from spraybench.studies.cli import build_parser

@@ -28,8 +28,9 @@ from spraybench.ocp.nlp.problem import FORMS, HOLDS, OBJECTIVES
 from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
-from spraybench.ocp.paint.model import ROLL_MODES
-from spraybench.ocp.paint.solve import PAINT_SCENARIOS, PaintConfig, compare_paint
+from spraybench.ocp.paint.compare import compare_paint
+from spraybench.ocp.paint.problem import ROLL_MODES
+from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import (
     HOLD_MARGIN,

@@ -27,21 +27,19 @@ import numpy as np
 from spraybench.models.paths.scenarios import HELIX_KNOTS, SCENARIO_SPEED
 from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.ocp.paint.evaluate import DENSE_DT_S, DenseMotion, spot_kinematics
-from spraybench.ocp.paint.model import PaintProblem
-from spraybench.ocp.paint.phases import PhaseOptions
-from spraybench.ocp.paint.solve import (
+from spraybench.ocp.paint.compare import (
     CLOSED_LOOP_HORIZON_S,
     CLOSED_LOOP_RATE_HZ,
     PaintComparison,
-    PaintConfig,
-    PaintResult,
     closed_loop_motion,
     compare_paint,
     motion_row,
-    paint_problem,
-    solve_paint,
 )
+from spraybench.ocp.paint.evaluate import DENSE_DT_S, DenseMotion, spot_kinematics
+from spraybench.ocp.paint.phases import PhaseOptions
+from spraybench.ocp.paint.problem import PaintProblem
+from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
+from spraybench.ocp.paint.solve import PaintResult, solve_paint
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.defaults import field_default
 from spraybench.studies.io import save_figure
