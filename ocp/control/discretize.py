@@ -49,9 +49,7 @@ def _check_h(h: float, where: str) -> float:
 
 
 def zoh(h: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of the error model with python-control ``c2d``.
-
-    The seed's DISCR3.
+    """Exact ZOH discretisation of the error model with python-control ``c2d`` (the DISCR3).
 
     Args:
         h: sample period [s].
@@ -101,9 +99,8 @@ def sampled_loop_matrix(h_over_T: float, horizon: float = 1.0) -> np.ndarray:
 def _loop_function() -> ca.Function:
     """σ ↦ Φ(σ) + Γ(σ)K at T = 1 s from :func:`symbolic_zoh` and the symbolic law, compiled.
 
-    The scans below evaluate the loop at hundreds of σ; this CasADi function does it without
-    one python-control ``c2d`` (and one ``expm``) per point. The tests check it against
-    :func:`sampled_loop_matrix`.
+    The scans evaluate it at hundreds of σ without a ``c2d`` per point (tests: against
+    :func:`sampled_loop_matrix`).
     """
     from spraybench.ocp.control.law import derive_min_energy_law
 
@@ -165,8 +162,7 @@ class DampingCriterion:
 def equivalent_damping(poles: np.ndarray, h: float) -> np.ndarray:
     """Equivalent damping ratio of discrete poles, ζ = −Re s/|s| with s = ln(z)/h.
 
-    Matches python-control's ``damp`` for discrete systems; a pole at z = 0 (infinitely fast)
-    gets ζ = 1.
+    As python-control's ``damp``; a pole at z = 0 (infinitely fast) gets ζ = 1.
 
     Args:
         poles: discrete-time poles z [-].
@@ -264,11 +260,8 @@ class JuryAnalysis:
 def jury_analysis() -> JuryAnalysis:
     """Derive the stability limit of the sampled loop from the Jury conditions, symbolically.
 
-    The loop Φ(σT) + Γ(σT)K(T) is built in SX with the symbolic ZOH and the symbolic law, its
-    characteristic polynomial z² + a₁z + a₀ by Faddeev–LeVerrier, and each Jury quantity is
-    expanded as an exact polynomial in σ (its entries are polynomials of degree ≤ 2, so the
-    determinant has degree ≤ 4; the expansion goes one degree higher and checks it vanishes).
-    The limit is the first sign change, past 0, of any of them.
+    The limit is the first sign change, past 0, of any Jury quantity, each an exact polynomial
+    in σ of degree ≤ 4 (the method: ``docs/control-law.md``).
 
     Returns:
         The :class:`JuryAnalysis`.
@@ -322,8 +315,7 @@ def stability_limit_numeric(*, sigma_max: float = 2.0, points: int = 401,
                             xtol: float = 1e-13) -> float:
     """The stability limit σ* = h/T found numerically from the spectral radius.
 
-    Scans ρ(Φ + ΓK) on a grid in (0, sigma_max], then refines the first crossing of 1 with
-    Brent's method.
+    Scans ρ(Φ + ΓK) on (0, sigma_max] and refines the first crossing of 1 (Brent).
 
     Args:
         sigma_max: upper end of the scan [-].
@@ -350,9 +342,8 @@ def well_damped_range(criterion: DampingCriterion | None = None, *, points: int 
                       ) -> tuple[float, float]:
     """The range 0 < σ ≤ σ_wd in which the sampled loop is stable and well damped.
 
-    Scans the equivalent damping ratio over (0, σ*) with σ* the stability limit, then refines
-    the first drop below ``zeta_min`` with Brent's method. The lower end is 0: as σ → 0 the
-    sampled loop tends to the continuous one, whose ζ = 2/√6 must meet the criterion.
+    Scans ζ over (0, σ*) and refines its first drop below ``zeta_min`` (Brent); the lower end is
+    0, where the continuous ζ = 2/√6 must meet the criterion (``docs/control-law.md``).
 
     Args:
         criterion: the threshold (default :class:`DampingCriterion`).
@@ -387,10 +378,9 @@ def well_damped_range(criterion: DampingCriterion | None = None, *, points: int 
 
 @dataclass(frozen=True)
 class ResponseComparison:
-    """Sampled vs continuous response of the error loop from an initial error.
+    """Sampled vs continuous response of the error loop from e(0) = e0, ė(0) = 0.
 
-    With e(0) = e0 and ė(0) = 0, the position q = q_d − e answers a unit reference step without
-    derivative kick, so this is the loop's step response seen through the error.
+    It is the loop's step response without derivative kick (``docs/control-law.md``).
 
     Attributes:
         h_over_T: σ [-].
