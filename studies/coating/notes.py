@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 
 
 def grid_note(plate: RectangularPlate) -> str:

@@ -22,7 +22,7 @@ from spraybench.models.paint.coating import CoatingResult, coat_plate
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.paint.raster import RasterSpec, ideal_raster
-from spraybench.models.paint.surface import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.paths.scenarios import teach_plate
 from spraybench.models.robot.model import Robot
 from spraybench.studies.base import Figure, StudyResult, Table

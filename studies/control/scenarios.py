@@ -16,14 +16,16 @@ from pathlib import Path
 import numpy as np
 
 from spraybench.models import load_robot
-from spraybench.models.paths.curves import PARABOLA_TILT_DEG
 from spraybench.models.paths.scenarios import (
     SCENARIO_SPEED,
     reference_trajectory,
     scenario_names,
     teach_plate,
 )
+from spraybench.models.paths.seed_curves import PARABOLA_TILT_DEG
+from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.control.simulate import SimConfig, SimResult, Simulator
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.plots import robot_path_3d_figure, simulation_figures
@@ -56,10 +58,10 @@ def nozzle_error_mm(robot: Robot, res: SimResult) -> np.ndarray:
 
 
 def _three_d(robot: Robot, name: str, traj: object, out_dir: Path) -> Figure:
-    meta = traj.meta  # type: ignore[attr-defined]
-    pts = np.asarray(meta["points"])
+    info = trajectory_info(traj)
+    pts = np.asarray(info.points)
     k = max(1, len(pts) // 24)
-    frames = (pts[::k], np.asarray(meta["tangents"])[::k], np.asarray(meta["normals"])[::k])
+    frames = (pts[::k], np.asarray(info.tangents)[::k], np.asarray(info.normals)[::k])
     t_show = np.linspace(0.0, traj.duration, 4)  # type: ignore[attr-defined]
     q_show = traj.sample(t_show)[0]  # type: ignore[attr-defined]
     skel = [robot.origins(q) for q in q_show]
@@ -90,7 +92,7 @@ class Measured:
     """
 
     name: str
-    geometry_row: list[object]
+    geometry_row: list[str]
     loop_row: list[str]
     key: dict[str, float]
     position_error_after: float
@@ -101,7 +103,7 @@ class Measured:
 
 
 def measure(robot: Robot, name: str, from_rest: SimResult, on_path: SimResult,
-            meta: dict[str, object], duration: float) -> Measured:
+            traj: SampledTrajectory) -> Measured:
     """The closed-loop numbers of one scenario, from its two runs."""
     res = from_rest
     m, m_on = res.metrics(), on_path.metrics()
@@ -113,9 +115,9 @@ def measure(robot: Robot, name: str, from_rest: SimResult, on_path: SimResult,
     peaks, peaks_on = np.array(m["peak_torque_Nm"]), np.array(m_on["peak_torque_Nm"])
     ratio = float(peaks.max() / peaks_on.max())
     t_peak = float(res.t[int(np.argmax(np.abs(res.tau).max(axis=1)))])
-    length = meta.get("arc_length_m", meta.get("path_length_m"))
-    geometry_row = [name, f"{length:.5f}", f"{duration:.3f}", meta.get("branch", ""),
-                    f"{meta['min_abs_sin_q5']:.3f}", f"{meta['max_cond_jacobian']:.2f}"]
+    info = trajectory_info(traj)
+    geometry_row = [name, f"{info.length_m:.5f}", f"{traj.duration:.3f}", info.branch,
+                    f"{info.min_abs_sin_q5:.3f}", f"{info.max_cond_jacobian:.2f}"]
     loop_row = [name, f"{m['max_position_error_rad']:.3e}", f"{e_after:.3e}",
                 f"{noz.max():.2f}", f"{noz_after:.4f}",
                 f"{m['max_speed_error_rad_s']:.3f}", f"{ed_after:.2e}",
@@ -207,7 +209,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     for name in progress(scenario_names(), desc="scenarios", enabled=sys.stderr.isatty()):
         traj = reference_trajectory(name, robot)
         res = from_rest.run(traj)
-        measured.append(measure(robot, name, res, on_path.run(traj), traj.meta, traj.duration))
+        measured.append(measure(robot, name, res, on_path.run(traj), traj))
         key.update(measured[-1].key)
         if not quick or name == "helix":
             for fname, caption in simulation_figures(res, out_dir / "figures",

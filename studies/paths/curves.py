@@ -11,9 +11,10 @@ import math
 import numpy as np
 
 from spraybench.models.exceptions import SprayBenchError
-from spraybench.models.paths.curves import (
-    GL_ORDER,
-    GL_PANELS,
+from spraybench.models.paths.curves import GL_ORDER, GL_PANELS
+from spraybench.models.paths.path_trajectory import DEFAULT_DT, path_trajectory
+from spraybench.models.paths.scenarios import SCENARIO_SPEED, get_scenario, paint_path
+from spraybench.models.paths.seed_curves import (
     PARABOLA_TILT_DEG,
     SEED_HELIX_HEIGHT,
     SEED_HELIX_RANGE,
@@ -23,8 +24,7 @@ from spraybench.models.paths.curves import (
     SEED_PARABOLA_RANGE,
     seed_parabola,
 )
-from spraybench.models.paths.path_trajectory import DEFAULT_DT, path_trajectory
-from spraybench.models.paths.scenarios import SCENARIO_SPEED, get_scenario, paint_path
+from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Table
@@ -138,14 +138,13 @@ def scenarios_table(robot: Robot, trajs: dict[str, SampledTrajectory]
     rows = []
     key: dict[str, float] = {}
     for name, tr in trajs.items():
-        m = tr.meta
-        length = m.get("arc_length_m", m.get("path_length_m"))
-        rows.append([name, m["branch"], length, tr.duration, m["min_abs_sin_q5"],
-                     m["min_abs_sin_q3"], m["max_cond_jacobian"], float(np.abs(tr.qd).max()),
+        m = trajectory_info(tr)
+        rows.append([name, m.branch, m.length_m, tr.duration, m.min_abs_sin_q5,
+                     m.min_abs_sin_q3, m.max_cond_jacobian, float(np.abs(tr.qd).max()),
                      float(np.abs(tr.qdd).max()), get_scenario(name).description])
         key[f"{name.replace('-', '_')}_duration_s"] = tr.duration
-        key[f"{name.replace('-', '_')}_min_abs_sin_q5"] = m["min_abs_sin_q5"]
-        key[f"{name.replace('-', '_')}_max_cond_jacobian"] = m["max_cond_jacobian"]
+        key[f"{name.replace('-', '_')}_min_abs_sin_q5"] = m.min_abs_sin_q5
+        key[f"{name.replace('-', '_')}_max_cond_jacobian"] = m.max_cond_jacobian
     seed_par_error = _seed_parabola_error(robot)
     table = Table(
         "scenarios", f"Scenarios at {SCENARIO_SPEED:g} m/s: duration and singularity margins",

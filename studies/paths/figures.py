@@ -11,9 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from spraybench.models.paths.curves import PARABOLA_TILT_DEG
 from spraybench.models.paths.scenarios import SCENARIO_SPEED, teach_plate
-from spraybench.models.paths.teach import TaughtTrajectory
+from spraybench.models.paths.seed_curves import PARABOLA_TILT_DEG
+from spraybench.models.paths.teach import TaughtTrajectory, TeachInfo, teach_info
+from spraybench.models.paths.trajectory_info import PathInfo, trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Figure
@@ -47,9 +48,9 @@ def _joint_figure(traj: SampledTrajectory, title: str, path: Path, dpi: int,
         ax.legend(fontsize=8, loc="best")
     for ax in axes[1]:
         ax.set_xlabel("time [s]")
-    if "knot_times_s" in traj.meta:
+    if isinstance(traj.meta, TeachInfo):
         for ax in axes.ravel():
-            ax.vlines(traj.meta["knot_times_s"], 0, 1, transform=ax.get_xaxis_transform(),
+            ax.vlines(traj.meta.knot_times_s, 0, 1, transform=ax.get_xaxis_transform(),
                       colors="0.8", linewidth=0.5, zorder=0)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
@@ -69,14 +70,14 @@ def _frames_figure(robot: Robot, trajs: dict[str, SampledTrajectory], path: Path
     for k, name in enumerate(names):
         tr = trajs[name]
         ax = fig.add_subplot(2, 2, k + 1, projection="3d")
-        m = tr.meta
-        p = m["points"]
+        m = trajectory_info(tr)
+        p = m.points
         ax.plot(p[:, 0], p[:, 1], p[:, 2], "k-", linewidth=1.2, label="spray spot")
-        ax.plot(*m["wrist_points"].T if "wrist_points" in m else
-                (p - 0.3 * m["normals"]).T, color="0.6", linewidth=0.8, label="wrist point")
+        ax.plot(*m.wrist_points.T if isinstance(m, PathInfo) else
+                (p - 0.3 * m.normals).T, color="0.6", linewidth=0.8, label="wrist point")
         idx = np.linspace(0, len(p) - 1, 9).round().astype(int)
-        for vec, col, lab in ((m["tangents"], "tab:red", "t"), (m["binormals"], "tab:green", "b"),
-                              (m["normals"], "tab:blue", "n")):
+        for vec, col, lab in ((m.tangents, "tab:red", "t"), (m.binormals, "tab:green", "b"),
+                              (m.normals, "tab:blue", "n")):
             ax.quiver(p[idx, 0], p[idx, 1], p[idx, 2], vec[idx, 0], vec[idx, 1], vec[idx, 2],
                       length=0.12, color=col, linewidth=0.8, label=lab)
         arm = robot.origins(tr.q[0])
@@ -86,7 +87,7 @@ def _frames_figure(robot: Robot, trajs: dict[str, SampledTrajectory], path: Path
             c = teach_plate().corners()
             c = np.vstack([c, c[:1]])
             ax.plot(c[:, 0], c[:, 1], c[:, 2], color="tab:purple", linewidth=1.0, label="plate")
-            kp = m["knots"].points
+            kp = teach_info(tr).knots.points
             ax.scatter(kp[:, 0], kp[:, 1], kp[:, 2], s=6, color="tab:purple")
         ax.set_title(name, fontsize=10)
         ax.set_xlabel("x [m]")
@@ -167,7 +168,7 @@ def paths_figures(robot: Robot, trajs: dict[str, SampledTrajectory], taught: Tau
         The figures, in report order.
     """
     figures: list[Figure] = []
-    plate_knots = len(trajs["teach-plate"].meta["teach"].knots)
+    plate_knots = len(teach_info(trajs["teach-plate"]).teach.knots)
     captions = _captions()
     for name, tr in trajs.items():
         file = f"paths_joints_{name.replace('-', '_')}.png"

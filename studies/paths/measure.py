@@ -1,9 +1,10 @@
 """Measuring a joint trajectory against its path: spot kinematics, distances, deviations.
 
-The spray spot by FK (:func:`spot_kinematics`), the angle between hand rotations, the distance
-to a dense polyline, and from them the deviation of a taught trajectory from the analytic one
-(:func:`teach_deviation`) and from the plate's raster (:func:`plate_statistics`). Round-off
-residuals enter the key numbers as decade bounds (:func:`decade_bound`).
+The spray spot by FK (:func:`models.robot.spot.spot_kinematics`), the angle between hand
+rotations, the distance to a dense polyline, and from them the deviation of a taught trajectory
+from the analytic one (:func:`teach_deviation`) and from the plate's raster
+(:func:`plate_statistics`). Round-off residuals enter the key numbers as decade bounds
+(:func:`decade_bound`).
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from spraybench.models.paths.curves import PolylinePath
 from spraybench.models.paths.path_trajectory import time_grid
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.teach import TaughtTrajectory
+from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.model import Robot
+from spraybench.models.robot.spot import spot_kinematics
 from spraybench.models.trajectory import SampledTrajectory
 
 #: Samples of normalised time at which taught and analytic trajectories are compared.
@@ -37,25 +40,6 @@ def decade_bound(x: float, floor: float = 1e-16) -> float:
 
 
 # ----------------------------------------------------------------------------- geometry
-
-def spot_kinematics(robot: Robot, q: np.ndarray, qd: np.ndarray, lever: float
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Spray spot position and velocity, and hand rotation, from joint samples by FK.
-
-    The spot is ``lever`` ahead of the wrist point along the gun axis ``n``; its velocity is
-    ``v_w + ω × (lever n)`` with ``[v_w; ω] = J θ̇``.
-
-    Returns:
-        ``(p, v, R)``: (N, 3) [m], (N, 3) [m/s], (N, 3, 3).
-    """
-    T = robot.fk(q)
-    J = robot.jacobian(q)
-    tw = np.einsum("nij,nj->ni", J, qd)
-    n = T[:, :3, 2]
-    p = T[:, :3, 3] + lever * n
-    v = tw[:, :3] + lever * np.cross(tw[:, 3:], n)
-    return p, v, T[:, :3, :3]
-
 
 def rotation_angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> np.ndarray:
     """Angle of ``Raᵀ Rb`` per sample [deg] (robust near 0: from the skew part)."""
@@ -105,7 +89,7 @@ def teach_deviation(robot: Robot, taught: TaughtTrajectory, reference: SampledTr
     Args:
         robot: the robot.
         taught: the teach-in trajectory.
-        reference: the analytic trajectory along the curve (``meta['path']``, ``meta['s']``).
+        reference: the analytic trajectory along the curve (its ``meta`` a ``PathInfo``).
         interpolant: evaluate this instead of ``taught.interpolant`` (same knots and times).
 
     Returns:
@@ -121,10 +105,11 @@ def teach_deviation(robot: Robot, taught: TaughtTrajectory, reference: SampledTr
     lever = taught.lever
     p, v, R = spot_kinematics(robot, q, qd, lever)
     pr, _, Rr = spot_kinematics(robot, qr, qdr, lever)
-    path = reference.meta["path"]
+    ref = path_info(reference)
+    path = ref.path
     s_dense = np.linspace(0.0, path.length, CURVE_SAMPLES)
     dist, s_near = nearest_on_polyline(p, path.frame(s_dense).p, s_dense)
-    S = reference.meta["speed_m_s"]
+    S = ref.speed_m_s
     q_near = reference.sample(s_near / S)[0]
     _, _, R_near = spot_kinematics(robot, q_near, np.zeros_like(q_near), lever)
     gun = np.degrees(np.arccos(np.clip(np.sum(R[:, :, 2] * R_near[:, :, 2], axis=1), -1, 1)))
@@ -192,5 +177,5 @@ def plate_statistics(robot: Robot, taught: TaughtTrajectory, path: PolylinePath,
 
 
 __all__ = ["COMPARE_SAMPLES", "CORNER_ZONES_M", "CURVE_SAMPLES", "decade_bound",
-           "nearest_on_polyline", "plate_statistics", "rotation_angle_deg", "spot_kinematics",
-           "step_changes", "teach_deviation"]
+           "nearest_on_polyline", "plate_statistics", "rotation_angle_deg", "step_changes",
+           "teach_deviation"]

@@ -12,19 +12,18 @@ from typing import Any
 
 import numpy as np
 
-from spraybench.models.paint.plate import (
-    PLATE_GUN_AXIS,
+from spraybench.models.parts.plate import PLATE_GUN_AXIS, PLATE_SIZE
+from spraybench.models.paths.joint_splines import CubicSplineC2
+from spraybench.models.paths.plate_raster import (
     PLATE_PASSES,
     PLATE_PATTERN_WIDTH,
-    PLATE_SIZE,
     PLATE_SPEED,
     pass_spacing,
     pattern_overlap,
 )
-from spraybench.models.paths.curves import PolylinePath
-from spraybench.models.paths.joint_splines import CubicSplineC2
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.scenarios import paint_path, teach_plate
-from spraybench.models.paths.teach import TaughtTrajectory
+from spraybench.models.paths.teach import TaughtTrajectory, teach_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Table
@@ -73,10 +72,10 @@ def raster_table(taught: TaughtTrajectory, reference: SampledTrajectory,
 
     Args:
         taught: the teach-in on the plate.
-        reference: the teach-plate reference trajectory (its margins in ``meta``).
+        reference: the teach-plate reference trajectory (its margins in its ``TeachInfo``).
         stats: :func:`studies.paths.measure.plate_statistics` of the overlapped cubics.
     """
-    pm = reference.meta
+    pm = teach_info(reference)
     chords = np.diff(taught.chord)
     rows: list[list[Any]] = [
         ["passes", PLATE_PASSES], ["pass spacing [m]", pass_spacing(teach_plate(), PLATE_PASSES)],
@@ -87,10 +86,10 @@ def raster_table(taught: TaughtTrajectory, reference: SampledTrajectory,
         ["smallest / largest knot spacing [mm]",
          f"{chords.min() * 1000:.1f} / {chords.max() * 1000:.1f}"],
         [f"task time at {PLATE_SPEED:g} m/s [s]", taught.duration],
-        ["branch", pm["branch"]],
-        ["min |sin q5| along the trajectory", pm["min_abs_sin_q5"]],
-        ["min |sin q3|", pm["min_abs_sin_q3"]],
-        ["max cond(J)", pm["max_cond_jacobian"]],
+        ["branch", pm.branch],
+        ["min |sin q5| along the trajectory", pm.min_abs_sin_q5],
+        ["min |sin q3|", pm.min_abs_sin_q3],
+        ["max cond(J)", pm.max_cond_jacobian],
         ["slowest spot speed [m/s]", stats["min_speed_m_s"]],
         ["max tool-frame error [deg]", stats["orientation_error_deg"]],
         ["max |qd| [rad/s]", stats["max_abs_qd_rad_s"]],
@@ -131,12 +130,12 @@ def plate_tables(robot: Robot, reference: SampledTrajectory
 
     Args:
         robot: the robot.
-        reference: the teach-plate reference trajectory (``meta['teach']`` the teach-in).
+        reference: the teach-plate reference trajectory (its ``TeachInfo`` holds the teach-in).
 
     Returns:
         The tables in report order and the key numbers.
     """
-    taught: TaughtTrajectory = reference.meta["teach"]
+    taught = teach_info(reference).teach
     raster = plate_raster()
     st = plate_statistics(robot, taught, raster)
     st_spline = plate_statistics(robot, taught, raster,
@@ -149,7 +148,7 @@ def plate_tables(robot: Robot, reference: SampledTrajectory
         "teach_plate_overlap_pct": 100 * pattern_overlap(plate, PLATE_PASSES,
                                                          PLATE_PATTERN_WIDTH),
         "teach_plate_center_distance_m": float(np.linalg.norm(plate.center)),
-        "teach_plate_min_abs_sin_q5": reference.meta["min_abs_sin_q5"],
+        "teach_plate_min_abs_sin_q5": teach_info(reference).min_abs_sin_q5,
         "teach_plate_max_path_deviation_mm": st["zones"][0.0][0],
         "teach_plate_max_speed_error_pct": st["zones"][0.0][1],
         "teach_plate_max_path_deviation_10cm_from_corners_mm": st["zones"][far][0],

@@ -22,7 +22,8 @@ from pathlib import Path
 
 from spraybench.models import load_robot
 from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
-from spraybench.models.paths.teach import TaughtTrajectory
+from spraybench.models.paths.teach import teach_info
+from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import StudyResult, Table
 from spraybench.studies.paths.curves import arc_length_table, scenarios_table
@@ -31,7 +32,6 @@ from spraybench.studies.paths.measure import (
     decade_bound,
     nearest_on_polyline,
     rotation_angle_deg,
-    spot_kinematics,
     teach_deviation,
 )
 from spraybench.studies.paths.plate import plate_tables
@@ -43,12 +43,13 @@ REFERENCE_DT = 0.002
 
 def _intro(helix: SampledTrajectory) -> str:
     """The study's introduction (the wrist-point offset from the helix's trajectory)."""
+    info = path_info(helix)
     return (
         "Paths are CasADi expressions r(u); tangent, normal, binormal, curvature and torsion "
         "come from AD, the arc length from Gauss–Legendre quadrature and u(s) from Newton's "
         "method, so the spray spot moves at a constant speed S with s = S·t. The hand frame is "
         "[t b n] with b = n × t; the wrist point is the spot minus (standoff + tool length)·n "
-        f"= {helix.meta['standoff_m'] + helix.meta['tool_length_m']:.2f} m "
+        f"= {info.standoff_m + info.tool_length_m:.2f} m "
         "along the gun axis. Joint velocities are θ̇ = J⁻¹V (3.36, erratum 7) with V the "
         "wrist point's twist; accelerations θ̈ = J⁻¹(A − J̇θ̇). Each trajectory stays on one IK "
         "branch. Teach-in: IK at the knots, chord-length timing (5.11–5.16) and overlapped "
@@ -61,14 +62,14 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     dpi = 70 if quick else 110
     robot = load_robot()
     trajs = {name: reference_trajectory(name, robot) for name in scenario_names()}
-    taught: TaughtTrajectory = trajs["teach-helix"].meta["teach"]
+    taught = teach_info(trajs["teach-helix"]).teach
     reference = reference_trajectory("helix", robot, dt=REFERENCE_DT)
     schemes = helix_schemes(taught)
     tables: list[Table] = []
     key: dict[str, float] = {}
     for table, numbers in (arc_length_table(), scenarios_table(robot, trajs),
                            teach_helix_table(robot, taught, reference, schemes),
-                           junctions_table(taught, trajs["teach-plate"].meta["teach"])):
+                           junctions_table(taught, teach_info(trajs["teach-plate"]).teach)):
         tables.append(table)
         key.update(numbers)
     plate, plate_key = plate_tables(robot, trajs["teach-plate"])
@@ -80,4 +81,4 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
 
 __all__ = ["decade_bound", "nearest_on_polyline", "rotation_angle_deg", "run",
-           "spot_kinematics", "teach_deviation"]
+           "teach_deviation"]

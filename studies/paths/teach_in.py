@@ -14,6 +14,7 @@ import numpy as np
 from spraybench.models.paths.joint_splines import CubicSplineC2, OverlappedCubics, SwitchedCubics
 from spraybench.models.paths.scenarios import SCENARIO_SPEED
 from spraybench.models.paths.teach import TaughtTrajectory
+from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Table
@@ -44,7 +45,7 @@ def _helix_note(taught: TaughtTrajectory, reference: SampledTrajectory) -> str:
     return (
         f"{len(taught.knots)} knots (chords {gaps.min() * 1000:.0f}–{gaps.max() * 1000:.0f} "
         f"mm), {SCENARIO_SPEED:g} m/s over the chord length {taught.path_length:.6f} m "
-        f"(arc {reference.meta['arc_length_m']:.6f} m), so the taught task takes "
+        f"(arc {path_info(reference).arc_length_m:.6f} m), so the taught task takes "
         f"{taught.duration:.5f} s against {reference.duration:.5f} s. 'Joint error', "
         "'spot position error' and 'orientation error' compare at equal normalised time "
         "t/T, which includes the chord-versus-arc timing; 'same point' compares with the "
