@@ -1,29 +1,13 @@
 """Exact zero-order-hold discretisation of the error model and the sampled loop (seed DISCR3).
 
-The seed's DISCR3 subroutine discretises "the continuous, decoupled state model of each link"
-(§6.3). Here that is the error model ẋ = A x + B u of :mod:`ocp.control.law`, held constant over
-each sample period h:
-
-    x_{k+1} = Φ x_k + Γ u_k,   Φ = e^{Ah} = [[1, h], [0, 1]],   Γ = ∫₀ʰ e^{As} ds B = [−h²/2, −h]ᵀ.
-
-With the law sampled, u_k = K x_k (K = [6/T², 4/T]), the loop matrix Φ + ΓK depends on h and T
-only through σ = h/T. Two questions are answered here:
-
-- **Stability**: for which σ is the spectral radius of Φ + ΓK below 1? Analytically, the
-  second-order Jury (Schur–Cohn) conditions on z² + a₁z + a₀ are P(1) > 0, P(−1) > 0 and
-  |a₀| < 1; the coefficients are computed as polynomials in σ in CasADi's symbolic layer and
-  their sign changes give the limit (:func:`jury_analysis`). Numerically, bisection on the
-  spectral radius (:func:`stability_limit_numeric`).
-- **Damping**: the *equivalent damping ratio* of a discrete pole z is that of s = ln(z)/h
-  (principal branch), ζ = −Re s/|s|, as in python-control's ``damp``; a pole at z = 0 counts as
-  ζ = 1 and a negative real pole (ringing at the Nyquist frequency) as poorly damped. The loop's
-  equivalent ζ is the smallest over its poles. "Well damped" means ζ ≥ ``zeta_min`` of a
-  :class:`DampingCriterion` (default 0.7, about 5 % overshoot for a standard second-order
-  pair). By hand: Φ + ΓK has trace 2 − 4σ − 3σ² and determinant (1 − σ)(1 − 3σ); the poles are
-  complex up to σ = 0.3, with ζ rising from 2/√6, then real, and past σ = 1/3 one is negative.
-  That pole, z = −r, binds: ζ ≥ ζ_min ⇔ r ≤ e^{−ζ_min π/√(1−ζ_min²)}, which holds up to
-  σ_wd = (1 + r)(2 − √(1 + 3r))/(3(1 − r)) (0.3411 for ζ_min = 0.7). The code finds it
-  numerically; the tests check it against this formula.
+The error model ẋ = A x + B u of :mod:`ocp.control.law`, held over each sample period h, is
+x_{k+1} = Φ x_k + Γ u_k with Φ = [[1, h], [0, 1]], Γ = [−h²/2, −h]ᵀ; with the sampled law
+u_k = K x_k the loop Φ + ΓK depends on σ = h/T only. Results: the loop is stable for
+0 < σ < 1/2, from the symbolic Jury conditions (:func:`jury_analysis`) and numerically
+(:func:`stability_limit_numeric`); it is well damped (equivalent ζ ≥ ``zeta_min`` of a
+:class:`DampingCriterion`, default 0.7) for 0 < σ ≤ σ_wd = 0.3411 (:func:`well_damped_range`).
+The derivation, the equivalent damping of a discrete pole and the closed form of σ_wd are in
+``docs/control-law.md``.
 """
 
 from __future__ import annotations
@@ -65,9 +49,7 @@ def _check_h(h: float, where: str) -> float:
 
 
 def zoh(h: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of the error model with python-control ``c2d``.
-
-    The seed's DISCR3.
+    """Exact ZOH discretisation of the error model with python-control ``c2d`` (the DISCR3).
 
     Args:
         h: sample period [s].
@@ -117,9 +99,8 @@ def sampled_loop_matrix(h_over_T: float, horizon: float = 1.0) -> np.ndarray:
 def _loop_function() -> ca.Function:
     """σ ↦ Φ(σ) + Γ(σ)K at T = 1 s from :func:`symbolic_zoh` and the symbolic law, compiled.
 
-    The scans below evaluate the loop at hundreds of σ; this CasADi function does it without
-    one python-control ``c2d`` (and one ``expm``) per point. The tests check it against
-    :func:`sampled_loop_matrix`.
+    The scans evaluate it at hundreds of σ without a ``c2d`` per point (tests: against
+    :func:`sampled_loop_matrix`).
     """
     from spraybench.ocp.control.law import derive_min_energy_law
 
@@ -181,8 +162,7 @@ class DampingCriterion:
 def equivalent_damping(poles: np.ndarray, h: float) -> np.ndarray:
     """Equivalent damping ratio of discrete poles, ζ = −Re s/|s| with s = ln(z)/h.
 
-    Matches python-control's ``damp`` for discrete systems; a pole at z = 0 (infinitely fast)
-    gets ζ = 1.
+    As python-control's ``damp``; a pole at z = 0 (infinitely fast) gets ζ = 1.
 
     Args:
         poles: discrete-time poles z [-].
@@ -280,11 +260,8 @@ class JuryAnalysis:
 def jury_analysis() -> JuryAnalysis:
     """Derive the stability limit of the sampled loop from the Jury conditions, symbolically.
 
-    The loop Φ(σT) + Γ(σT)K(T) is built in SX with the symbolic ZOH and the symbolic law, its
-    characteristic polynomial z² + a₁z + a₀ by Faddeev–LeVerrier, and each Jury quantity is
-    expanded as an exact polynomial in σ (its entries are polynomials of degree ≤ 2, so the
-    determinant has degree ≤ 4; the expansion goes one degree higher and checks it vanishes).
-    The limit is the first sign change, past 0, of any of them.
+    The limit is the first sign change, past 0, of any Jury quantity, each an exact polynomial
+    in σ of degree ≤ 4 (the method: ``docs/control-law.md``).
 
     Returns:
         The :class:`JuryAnalysis`.
@@ -338,8 +315,7 @@ def stability_limit_numeric(*, sigma_max: float = 2.0, points: int = 401,
                             xtol: float = 1e-13) -> float:
     """The stability limit σ* = h/T found numerically from the spectral radius.
 
-    Scans ρ(Φ + ΓK) on a grid in (0, sigma_max], then refines the first crossing of 1 with
-    Brent's method.
+    Scans ρ(Φ + ΓK) on (0, sigma_max] and refines the first crossing of 1 (Brent).
 
     Args:
         sigma_max: upper end of the scan [-].
@@ -366,9 +342,8 @@ def well_damped_range(criterion: DampingCriterion | None = None, *, points: int 
                       ) -> tuple[float, float]:
     """The range 0 < σ ≤ σ_wd in which the sampled loop is stable and well damped.
 
-    Scans the equivalent damping ratio over (0, σ*) with σ* the stability limit, then refines
-    the first drop below ``zeta_min`` with Brent's method. The lower end is 0: as σ → 0 the
-    sampled loop tends to the continuous one, whose ζ = 2/√6 must meet the criterion.
+    Scans ζ over (0, σ*) and refines its first drop below ``zeta_min`` (Brent); the lower end is
+    0, where the continuous ζ = 2/√6 must meet the criterion (``docs/control-law.md``).
 
     Args:
         criterion: the threshold (default :class:`DampingCriterion`).
@@ -403,10 +378,9 @@ def well_damped_range(criterion: DampingCriterion | None = None, *, points: int 
 
 @dataclass(frozen=True)
 class ResponseComparison:
-    """Sampled vs continuous response of the error loop from an initial error.
+    """Sampled vs continuous response of the error loop from e(0) = e0, ė(0) = 0.
 
-    With e(0) = e0 and ė(0) = 0, the position q = q_d − e answers a unit reference step without
-    derivative kick, so this is the loop's step response seen through the error.
+    It is the loop's step response without derivative kick (``docs/control-law.md``).
 
     Attributes:
         h_over_T: σ [-].

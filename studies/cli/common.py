@@ -21,6 +21,7 @@ from spraybench.models.exceptions import (
     SprayBenchError,
     SprayBenchWarning,
 )
+from spraybench.studies.defaults import field_default, keyword_default
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -168,3 +169,8 @@ def to_jsonable(obj: Any) -> Any:
 def print_json(obj: Any) -> None:
     """Print one JSON object on stdout."""
     print(json.dumps(to_jsonable(obj), indent=2))
+
+
+__all__ = ["OneLineArgumentParser", "add_common", "field_default", "finite_float",
+           "keyword_default", "positive_float", "positive_int", "print_json", "run_guarded",
+           "to_jsonable"]
