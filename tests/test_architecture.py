@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -128,9 +129,13 @@ def test_the_package_list_names_every_package_folder() -> None:
 
 def test_the_wheel_installs_only_the_spraybench_namespace(tmp_path: Path) -> None:
     """``pip install .`` puts no top-level models, ocp or studies into site-packages."""
-    wheel_dir = tmp_path / "wheel"
+    wheel_dir, src = tmp_path / "wheel", tmp_path / "src"
+    for name in (*TOPS, "pyproject.toml", "README.md"):  # build from a copy: no build/ here
+        copy = shutil.copytree if (ROOT / name).is_dir() else shutil.copy2
+        copy(ROOT / name, src / name, **({"ignore": shutil.ignore_patterns("__pycache__")}
+                                        if (ROOT / name).is_dir() else {}))
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                           "--no-build-isolation", "-q", "-w", str(wheel_dir), str(ROOT)],
+                           "--no-build-isolation", "-q", "-w", str(wheel_dir), str(src)],
                           capture_output=True, text=True, check=False)
     if proc.returncode != 0 and "No module named" in proc.stderr:
         pytest.skip(f"cannot build a wheel here: {proc.stderr.strip().splitlines()[-1]}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from spraybench.studies.ocp.transfer import TAU_SPREAD_FLOOR_PCT
+from spraybench.studies.ocp.transfer_tables import TAU_AGREE_PCT
 
 
 @pytest.fixture(scope="module")
@@ -26,15 +26,15 @@ def test_tables_figures_and_key_numbers(quick_run):
     assert k["transfer_u_limited_energy_ratio_ocp_over_law"] > 1.0
     assert k["transfer_u_limited_binding_joints"] >= 1
     assert k["transfer_tau_energy_ratio_ocp_over_law"] < 1.0
-    # the spread of the starts, recomputed from the table's objectives: the key number is it
-    # to two digits, or the floor when the starts agree to the solver's tolerance
+    # the starts, recomputed from the table's objectives: every start reaches the same optimum
+    # (within the solver's tolerance), and the key number counts them
     tab = {t.name: t for t in res.tables}["tau_multistart"]
     objectives = [row[2] for row in tab.rows if row[1] == "success"]
     spread = 100 * (max(objectives) - min(objectives)) / min(objectives)
-    if spread <= TAU_SPREAD_FLOOR_PCT:
-        assert k["transfer_tau_spread_pct"] == TAU_SPREAD_FLOOR_PCT
-    else:
-        assert k["transfer_tau_spread_pct"] == pytest.approx(spread, rel=0.05)
+    best = min(objectives)
+    agree = sum(100 * (o - best) / best <= TAU_AGREE_PCT for o in objectives)
+    assert k["transfer_tau_starts_agree"] == agree
+    assert k["transfer_tau_starts_agree"] == k["transfer_tau_starts_converged"] == len(tab.rows)
     assert f"spread of their optima (max − min)/min = {spread:.3g} %" in tab.note or spread < 1e-9
     assert 1.9 < k["coincidence_zoh_energy_order_20_40"] < 2.1
     assert k["fatrop_structure_detected"] == 1.0

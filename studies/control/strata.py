@@ -84,9 +84,19 @@ def _profile_table(robot: Robot) -> Table:
                             "the gun axis along the ray, branch front/elbow-/wrist+.")
 
 
+def strata_edges(robot: Robot, strata: Strata) -> np.ndarray:
+    """The radii that bound each stratum over the swept range [m], innermost first.
+
+    The end strata are open in the model (below the first boundary, above the last); here
+    they are bounded by the sweep of :func:`ocp.control.strata.trace_profile`.
+    """
+    prof = trace_profile(robot, StrataRule())
+    return np.concatenate([[prof.radius_m.min()], strata.boundaries_m, [prof.radius_m.max()]])
+
+
 def _strata_table(robot: Robot, strata: Strata, name: str, title: str) -> Table:
     prof = trace_profile(robot, StrataRule())
-    edges = np.concatenate([[prof.radius_m.min()], strata.boundaries_m, [prof.radius_m.max()]])
+    edges = strata_edges(robot, strata)
     rows = []
     for k, (lo, hi) in enumerate(itertools.pairwise(edges)):
         inside = (prof.radius_m >= lo) & (prof.radius_m <= hi)
@@ -154,7 +164,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         _strata_table(robot, strata_rel, "strata_relative",
                       "Strata, relative rule (trace change ≤ 10% within a stratum)"),
     ]
-    thick = np.diff(strata_abs.boundaries_m)
+    edges = strata_edges(robot, strata_abs)
+    thick = np.diff(edges)
     key = {"n_strata_absolute": float(len(strata_abs.boundaries_m) + 1),
            "n_strata_relative": float(len(strata_rel.boundaries_m) + 1),
            "outermost_thickness_m": float(thick[-1]), "innermost_thickness_m": float(thick[0])}
@@ -167,10 +178,12 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         "the radius is the shoulder-to-wrist distance and a new stratum starts where trace J "
         "has changed by a fixed amount (`ocp/control/strata.py`). trace J grows roughly as r² "
         "(joint 1 carries the whole arm), so with an absolute rule the strata get thinner "
-        f"outward ({thick[0]:.3f} m innermost, {thick[-1]:.3f} m outermost), as the seed "
-        "says; a relative rule (which bounds J⁻¹ΔJ) gives nearly uniform strata instead. "
-        "The trace also depends on the elevation of the wrist, which a purely radial "
-        "partition ignores (Fig. 4.1 at three elevations).")
+        f"outward ({thick[0]:.3f} m innermost, r = {edges[0]:.3f}–{edges[1]:.3f} m; "
+        f"{thick[-1]:.3f} m outermost, r = {edges[-2]:.3f}–{edges[-1]:.3f} m; the end strata "
+        "are bounded by the swept radii), as the seed says; a relative rule (which bounds "
+        "J⁻¹ΔJ) gives nearly uniform strata instead. The trace also depends on the elevation "
+        "of the wrist, which a purely radial partition ignores (Fig. 4.1 at three "
+        "elevations).")
     return StudyResult(name="strata_study", title="Chapter 4: inertia trace, strata and "
                        "updating policies", intro=intro, tables=tables, figures=figs,
                        key_numbers=key)

@@ -37,9 +37,10 @@ from spraybench.studies.base import Table
 from spraybench.studies.defaults import keyword_default
 
 JOINTS = tuple(f"j{i + 1}" for i in range(6))
-#: Spreads of the ∫τᵀτ optima below this [%] (1e-6 relative) are at the solver's tolerance:
-#: the key number reports this floor instead of machine-dependent noise.
-TAU_SPREAD_FLOOR_PCT = 1e-4
+#: Two ∫τᵀτ optima within this of the best [%] (1e-6 relative, the solver's tolerance) are
+#: the same optimum; the key number counts the starts that reach it (the spread itself, at
+#: round-off level, is machine noise and is shown only as a bound).
+TAU_AGREE_PCT = 1e-4
 #: The receding-horizon settings of the MPC table (the defaults).
 MPC = MPCConfig()
 
@@ -269,8 +270,9 @@ def multistart_table(tau: TransferResult) -> tuple[Table, dict[str, float]]:
             "shift the wrist's mass and ease joints 2–3 (figure), so the saving depends on that "
             "limit; without it the wrist runs at ~85 rad/s (levers table). Path constraints "
             "are also imposed at the interval midpoints.")
-    keys = {"transfer_tau_spread_pct": (TAU_SPREAD_FLOOR_PCT if spread <= TAU_SPREAD_FLOOR_PCT
-                                        else sig(spread, 2)),
+    best = min(s.solution.objective for s in ok)
+    agree = [s for s in ok if 100 * (s.solution.objective - best) / best <= TAU_AGREE_PCT]
+    keys = {"transfer_tau_starts_agree": float(len(agree)),
             "transfer_tau_energy_ratio_ocp_over_law": sig(tau.energy_ocp / tau.energy_law),
             "transfer_tau_starts_converged": float(len(ok))}
     table = Table(name="tau_multistart", title="∫τᵀτ from several starts",
@@ -358,7 +360,7 @@ def levers_table(robot: Robot) -> Table:
 
 __all__ = [
     "JOINTS",
-    "TAU_SPREAD_FLOOR_PCT",
+    "TAU_AGREE_PCT",
     "coincidence_table",
     "levers_table",
     "limited_table",
