@@ -270,8 +270,8 @@ def multistart_table(tau: TransferResult) -> tuple[Table, dict[str, float]]:
             "shift the wrist's mass and ease joints 2–3 (figure), so the saving depends on that "
             "limit; without it the wrist runs at ~85 rad/s (levers table). Path constraints "
             "are also imposed at the interval midpoints.")
-    best = min(s.solution.objective for s in ok)
-    agree = [s for s in ok if 100 * (s.solution.objective - best) / best <= TAU_AGREE_PCT]
+    lowest = min(s.solution.objective for s in ok)
+    agree = [s for s in ok if 100 * (s.solution.objective - lowest) / lowest <= TAU_AGREE_PCT]
     keys = {"transfer_tau_starts_agree": float(len(agree)),
             "transfer_tau_energy_ratio_ocp_over_law": sig(tau.energy_ocp / tau.energy_law),
             "transfer_tau_starts_converged": float(len(ok))}
