@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from spraybench.models.evaluation.codegen import compiler
-from spraybench.models.robot.opcount import count_ops
+from spraybench.models.robot.checks.opcount import count_ops
 from tests.conftest import random_states
 from tests.tolerances import DYN_ATOL, FD_STEP, NE_VS_LAGRANGE_ATOL
 

@@ -20,6 +20,7 @@ import numpy as np
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.evaluation.codegen import compile_function
 from spraybench.models.exceptions import IKUnsupported, UnknownName
+from spraybench.models.robot.checks.lagrange import build_lagrange
 from spraybench.models.robot.dynamics import build_dynamics
 from spraybench.models.robot.ik import (
     ALL_BRANCHES,
@@ -31,7 +32,6 @@ from spraybench.models.robot.ik import (
     wrist_pose_from_paint_point,
 )
 from spraybench.models.robot.kinematics import build_kinematics
-from spraybench.models.robot.lagrange import build_lagrange
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
 from spraybench.models.validate import (
     batch_size,
@@ -80,7 +80,10 @@ class Robot:
 
     @property
     def lagrange(self) -> dict[str, ca.Function]:
-        """The independent Lagrangian derivation (:mod:`models.robot.lagrange`), built on demand."""
+        """The independent Lagrangian derivation, built on demand.
+
+        See :mod:`models.robot.checks.lagrange`.
+        """
         if self._lagrange is None:
             self._lagrange = build_lagrange(self.params)
         return self._lagrange

@@ -9,8 +9,8 @@ import numpy as np
 
 from spraybench.models import load_robot
 from spraybench.models.exceptions import LimitWarning
+from spraybench.models.robot.checks.opcount import count_ops
 from spraybench.models.robot.model import Robot
-from spraybench.models.robot.opcount import count_ops
 from spraybench.models.robot.robot_file import data_file
 from spraybench.studies.base import StudyResult, Table
 
@@ -127,8 +127,9 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                    "full inertia tensors, off-axis centres of mass and a 12 N paint thrust."),
         Table("opcount", "Operation counts of one evaluation (seed robot, parameters folded in)",
               ["function", "mul", "add/sub", "div", "trig", "total"], op_rows,
-              note="Counted from the CasADi SX instruction list (models/robot/opcount.py). The "
-                   "Lagrangian derivation by AD is the symbolic check, not a fast path."),
+              note="Counted from the CasADi SX instruction list "
+                   "(models/robot/checks/opcount.py). The Lagrangian derivation by AD is the "
+                   "symbolic check, not a fast path."),
     ]
     return StudyResult(
         name="model_checks", title="Model checks",

@@ -1,0 +1,1 @@
+"""Independent checks of the robot model: the Lagrangian derivation and operation counts."""
