@@ -119,7 +119,7 @@ def test_knot_out_of_reach_says_by_how_much(seed_robot) -> None:
 
 def test_knot_reachable_on_another_branch_gets_a_hint(seed_robot) -> None:
     """The far end of the seed's parabola is out of reach with sin q5 > 0, not with sin q5 < 0."""
-    from spraybench.models.paths.seed_curves import seed_parabola
+    from spraybench.models.paths.geometry.seed_curves import seed_parabola
 
     path = seed_parabola()
     fr = path.frame(np.array([1.0, path.length]))

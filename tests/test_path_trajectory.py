@@ -12,8 +12,9 @@ import pytest
 from scipy.optimize import brentq
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
-from spraybench.models.paths.curves import FixedHand, SpaceCurve
-from spraybench.models.paths.paint_path import CurvePath
+from spraybench.models.paths.geometry.curves import FixedHand, SpaceCurve
+from spraybench.models.paths.geometry.paint_path import CurvePath
+from spraybench.models.paths.geometry.seed_curves import seed_parabola
 from spraybench.models.paths.path_trajectory import (
     DEFAULT_BRANCH,
     PathTrajectoryOptions,
@@ -24,7 +25,6 @@ from spraybench.models.paths.path_trajectory import (
     time_grid,
 )
 from spraybench.models.paths.scenarios import SCENARIOS, paint_path, reference_trajectory
-from spraybench.models.paths.seed_curves import seed_parabola
 from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import ALL_BRANCHES, Branch
 from spraybench.models.robot.model import Robot

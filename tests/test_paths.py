@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import FixedHand, FrenetHand, SpaceCurve
-from spraybench.models.paths.paint_path import CurvePath
-from spraybench.models.paths.polyline import PolylinePath
-from spraybench.models.paths.seed_curves import (
+from spraybench.models.paths.geometry.curves import FixedHand, FrenetHand, SpaceCurve
+from spraybench.models.paths.geometry.paint_path import CurvePath
+from spraybench.models.paths.geometry.polyline import PolylinePath
+from spraybench.models.paths.geometry.seed_curves import (
     SEED_HELIX_HEIGHT,
     SEED_HELIX_RANGE,
     line_hand,

@@ -9,10 +9,14 @@ import pytest
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.parts.plate import PLATE_GUN_AXIS, RectangularPlate, seed_plate
+from spraybench.models.paths.geometry.paint_path import CurvePath
+from spraybench.models.paths.geometry.plate_raster import (
+    pass_spacing,
+    pattern_overlap,
+    raster_vertices,
+)
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.knots import read_knots
-from spraybench.models.paths.paint_path import CurvePath
-from spraybench.models.paths.plate_raster import pass_spacing, pattern_overlap, raster_vertices
-from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.scenarios import (
     HELIX_KNOT_MIN_GAP_M,
     builtin_knot_csv,

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.geometry.seed_curves import seed_helix, seed_parabola
 from spraybench.models.paths.knots import KnotSet
 from spraybench.models.paths.scenarios import scenario_knots
-from spraybench.models.paths.seed_curves import seed_helix, seed_parabola
 from spraybench.models.paths.teach import TeachOptions, chord_samples, teach_trajectory
 from spraybench.models.robot.ik import Branch
 from spraybench.models.trajectory import JointTrajectory

@@ -21,7 +21,7 @@ default IK branch (front/elbow-up/wrist+), far from the wrist singularity (``|si
 with ``N_H`` in the y–z plane and the arm plane near the y axis, the gun axis is nearly in the arm
 plane) and from the elbow boundary (``|sin q3| ≥ 0.78``). The paths study tabulates the corner
 coordinates and the margins along the taught trajectory. Its raster and knots are
-:mod:`models.paths.plate_raster`.
+:mod:`models.paths.geometry.plate_raster`.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ length is ``s = S·t`` (5.14). At every sample:
 
 1. the path gives the surface point ``p``, the hand frame ``R = [t b n]`` and the wrist point
    ``P_w = p − (standoff + tool length)·n``
-   (:meth:`models.paths.paint_path.CurvePath.kinematics`, all derivatives by CasADi AD);
+   (:meth:`models.paths.geometry.paint_path.CurvePath.kinematics`, all derivatives by CasADi AD);
 2. the closed-form IK of one **fixed branch** gives ``q`` (vectorised over the samples); angles
    are unwrapped along the path;
 3. joint velocities ``θ̇ = J⁻¹ V`` (3.36 with erratum 7), where ``J`` is the geometric Jacobian
@@ -48,7 +48,7 @@ from spraybench.models.exceptions import (
     UnreachablePose,
     WristSingularity,
 )
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
@@ -340,7 +340,7 @@ def path_trajectory(robot: Robot, path: PaintPath,
 
     Args:
         robot: the robot (closed-form IK structure).
-        path: a smooth paint path (:class:`models.paths.paint_path.CurvePath`).
+        path: a smooth paint path (:class:`models.paths.geometry.paint_path.CurvePath`).
         options: speed, sampling, branch, tool geometry and tolerances.
 
     Returns:

@@ -6,14 +6,15 @@ Every module of the workbench uses these names::
     traj = reference_trajectory("helix", robot)          # a SampledTrajectory
     path = paint_path("teach-plate")                     # the raster the knots came from
 
-- ``line``, ``helix``: the seed's curves (:mod:`models.paths.curves`), spot speed 0.5 m/s, branch
-  front/elbow-/wrist+ (:data:`models.paths.path_trajectory.DEFAULT_BRANCH`).
+- ``line``, ``helix``: the seed's curves (:mod:`models.paths.geometry.seed_curves`), spot speed
+  0.5 m/s, branch front/elbow-/wrist+ (:data:`models.paths.path_trajectory.DEFAULT_BRANCH`).
 - ``parabola``: the seed's curve, but the gun axis is turned by
-  :data:`models.paths.seed_curves.PARABOLA_TILT_DEG` = 20° about the tangent (towards +z): with the
-  seed's horizontal gun axis (``n = +N``) the path crosses the wrist singularity ``sin q5 = 0`` at
-  ``s = 1.194 m`` on every branch, and no fixed branch reaches both ends. Tilted, it runs on
-  front/elbow-/wrist- (elbow up; the elbow-down branch, which suits the opposite tilt, puts the
-  elbow below the floor) with ``|sin q5| >= sin 20°``. ``seed_parabola(0)`` is the seed's rule.
+  :data:`models.paths.geometry.seed_curves.PARABOLA_TILT_DEG` = 20° about the tangent (towards
+  +z): with the seed's horizontal gun axis (``n = +N``) the path crosses the wrist singularity
+  ``sin q5 = 0`` at ``s = 1.194 m`` on every branch, and no fixed branch reaches both ends. Tilted,
+  it runs on front/elbow-/wrist- (elbow up; the elbow-down branch, which suits the opposite tilt,
+  puts the elbow below the floor) with ``|sin q5| >= sin 20°``. ``seed_parabola(0)`` is the seed's
+  rule.
 - ``teach-helix``: 16 knots drawn at random along the helix (seed :data:`HELIX_KNOT_SEED`,
   both ends included, redrawn until no two are closer than :data:`HELIX_KNOT_MIN_GAP_M`),
   taught at 0.5 m/s over the chord length.
@@ -37,20 +38,20 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.parts.plate import RectangularPlate, seed_plate
-from spraybench.models.paths.knots import KnotSet, knots_csv_text, read_knots, write_knots
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
-from spraybench.models.paths.path_trajectory import (
-    DEFAULT_BRANCH,
-    PathTrajectoryOptions,
-    path_trajectory,
-)
-from spraybench.models.paths.plate_raster import PLATE_SPEED, raster_knots, raster_path
-from spraybench.models.paths.polyline import PolylinePath
-from spraybench.models.paths.seed_curves import (
+from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.geometry.plate_raster import PLATE_SPEED, raster_knots, raster_path
+from spraybench.models.paths.geometry.polyline import PolylinePath
+from spraybench.models.paths.geometry.seed_curves import (
     PARABOLA_TILT_DEG,
     seed_helix,
     seed_line,
     seed_parabola,
+)
+from spraybench.models.paths.knots import KnotSet, knots_csv_text, read_knots, write_knots
+from spraybench.models.paths.path_trajectory import (
+    DEFAULT_BRANCH,
+    PathTrajectoryOptions,
+    path_trajectory,
 )
 from spraybench.models.paths.teach import TeachOptions, teach_trajectory
 from spraybench.models.robot.ik import Branch

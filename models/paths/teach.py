@@ -45,13 +45,13 @@ from typing import Any, Literal
 import numpy as np
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.geometry.paint_path import PaintPath
 from spraybench.models.paths.joint_splines import (
     CubicSplineC2,
     OverlappedCubics,
     PiecewiseInterpolant,
 )
 from spraybench.models.paths.knots import KnotSet, knot_times, orthonormalise
-from spraybench.models.paths.paint_path import PaintPath
 from spraybench.models.paths.path_trajectory import (
     DEFAULT_DT,
     IKOptions,

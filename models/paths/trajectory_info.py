@@ -15,7 +15,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.paint_path import PaintPath
+from spraybench.models.paths.geometry.paint_path import PaintPath
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)

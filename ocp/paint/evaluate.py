@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
-from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.robot.model import Robot
 from spraybench.models.robot.spot import spot_kinematics
 

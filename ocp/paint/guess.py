@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
-from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.teach import TeachInfo
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess

@@ -57,8 +57,8 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
-from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.ocp.nlp.problem import N_JOINTS
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageData, StageModel
 from spraybench.ocp.paint.phases import (

@@ -10,12 +10,12 @@ transcription:
 - ``turn``: between two painting segments of a raster (the plate's connecting strokes at the
   short edges, gun off), free motion of free or chosen duration.
 
-A smooth path (:class:`models.paths.paint_path.CurvePath`) is ``ramp`` + one ``paint`` phase over
-its whole length. A raster (:class:`models.paths.polyline.PolylinePath`) has corners where a
-constant-speed spot would need an infinite acceleration: its even segments (the passes) are
-``paint`` phases, its odd segments (the connecting strokes) become free ``turn`` phases, so constant
-speed is required exactly where the gun sprays (the coating's trigger is on the passes only,
-:mod:`studies.coating.executed`) and the turnarounds are the optimiser's (they may overshoot
+A smooth path (:class:`models.paths.geometry.paint_path.CurvePath`) is ``ramp`` + one ``paint``
+phase over its whole length. A raster (:class:`models.paths.geometry.polyline.PolylinePath`) has
+corners where a constant-speed spot would need an infinite acceleration: its even segments (the
+passes) are ``paint`` phases, its odd segments (the connecting strokes) become free ``turn`` phases,
+so constant speed is required exactly where the gun sprays (the coating's trigger is on the passes
+only, :mod:`studies.coating.executed`) and the turnarounds are the optimiser's (they may overshoot
 the plate's edge: a run-out with the gun off).
 
 Every phase also says how the path progress u (the curve parameter; the arc length for a
@@ -33,8 +33,8 @@ from typing import Literal
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
-from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.tolerances import COUNT_SLACK
 
 PhaseKind = Literal["ramp", "paint", "turn"]

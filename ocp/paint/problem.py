@@ -15,7 +15,7 @@ from typing import Any, Literal
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.paint_path import PaintPath
+from spraybench.models.paths.geometry.paint_path import PaintPath
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.models.validate import joint_vector, open_interval, positive
@@ -99,7 +99,8 @@ class PaintProblem(PaintFormulation):
 
     Attributes:
         robot: the model.
-        path: the paint path (:class:`models.paths.paint_path.CurvePath` or a raster polyline).
+        path: the paint path (:class:`models.paths.geometry.paint_path.CurvePath` or a raster
+            polyline).
         speed: spot speed S on the painting segments [m/s].
         phases: the phases (:func:`ocp.paint.phases.path_phases`).
         initial: the state at t = 0 (at rest after a ramp-up phase; on the path at speed

@@ -28,7 +28,7 @@ from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.parts.plate import RectangularPlate
-from spraybench.models.paths.plate_raster import PLATE_PASSES, pass_spacing
+from spraybench.models.paths.geometry.plate_raster import PLATE_PASSES, pass_spacing
 from spraybench.models.robot.model import Robot
 
 SOURCES = ("ideal", "reference", "closed-loop", "ocp")

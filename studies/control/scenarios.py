@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from spraybench.models import load_robot
+from spraybench.models.paths.geometry.seed_curves import PARABOLA_TILT_DEG
 from spraybench.models.paths.scenarios import (
     SCENARIO_SPEED,
     reference_trajectory,
     scenario_names,
     teach_plate,
 )
-from spraybench.models.paths.seed_curves import PARABOLA_TILT_DEG
 from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory

@@ -11,10 +11,8 @@ import math
 import numpy as np
 
 from spraybench.models.exceptions import SprayBenchError
-from spraybench.models.paths.curves import GL_ORDER, GL_PANELS
-from spraybench.models.paths.path_trajectory import DEFAULT_DT, path_trajectory
-from spraybench.models.paths.scenarios import SCENARIO_SPEED, get_scenario, paint_path
-from spraybench.models.paths.seed_curves import (
+from spraybench.models.paths.geometry.curves import GL_ORDER, GL_PANELS
+from spraybench.models.paths.geometry.seed_curves import (
     PARABOLA_TILT_DEG,
     SEED_HELIX_HEIGHT,
     SEED_HELIX_RANGE,
@@ -24,6 +22,8 @@ from spraybench.models.paths.seed_curves import (
     SEED_PARABOLA_RANGE,
     seed_parabola,
 )
+from spraybench.models.paths.path_trajectory import DEFAULT_DT, path_trajectory
+from spraybench.models.paths.scenarios import SCENARIO_SPEED, get_scenario, paint_path
 from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory

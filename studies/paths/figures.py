@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from spraybench.models.paths.geometry.seed_curves import PARABOLA_TILT_DEG
 from spraybench.models.paths.scenarios import SCENARIO_SPEED, teach_plate
-from spraybench.models.paths.seed_curves import PARABOLA_TILT_DEG
 from spraybench.models.paths.teach import TaughtTrajectory, TeachInfo, teach_info
 from spraybench.models.paths.trajectory_info import PathInfo, trajectory_info
 from spraybench.models.robot.model import Robot

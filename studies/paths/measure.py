@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.path_trajectory import time_grid
-from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.teach import TaughtTrajectory
 from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.model import Robot

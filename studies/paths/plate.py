@@ -13,15 +13,15 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.parts.plate import PLATE_GUN_AXIS, PLATE_SIZE
-from spraybench.models.paths.joint_splines import CubicSplineC2
-from spraybench.models.paths.plate_raster import (
+from spraybench.models.paths.geometry.plate_raster import (
     PLATE_PASSES,
     PLATE_PATTERN_WIDTH,
     PLATE_SPEED,
     pass_spacing,
     pattern_overlap,
 )
-from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.geometry.polyline import PolylinePath
+from spraybench.models.paths.joint_splines import CubicSplineC2
 from spraybench.models.paths.scenarios import paint_path, teach_plate
 from spraybench.models.paths.teach import TaughtTrajectory, teach_info
 from spraybench.models.robot.model import Robot

@@ -124,7 +124,7 @@ def _robot_lines() -> list[Line]:
 
 
 def _line_lines() -> list[Line]:
-    from spraybench.models.paths.seed_curves import seed_line
+    from spraybench.models.paths.geometry.seed_curves import seed_line
 
     line = seed_line()
     cosines = line.curve.frenet(np.array([0.0])).T[0]
@@ -155,7 +155,7 @@ def _line_lines() -> list[Line]:
 
 
 def _helix_line() -> Line:
-    from spraybench.models.paths.seed_curves import seed_helix
+    from spraybench.models.paths.geometry.seed_curves import seed_helix
 
     helix = seed_helix()
     u = np.linspace(helix.curve.u_min, helix.curve.u_max, 7)
@@ -186,7 +186,7 @@ def _parabola_closed_form() -> float:
     With y = a(t − t0)² + c: |r'| = √(1 + x²), x = 2a(t − t0), and
     ∫√(1 + x²) dx = (x√(1 + x²) + asinh x)/2.
     """
-    from spraybench.models.paths.seed_curves import seed_parabola
+    from spraybench.models.paths.geometry.seed_curves import seed_parabola
 
     c = seed_parabola().curve
     a, t0 = SEED_PARABOLA

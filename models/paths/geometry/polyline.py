@@ -8,8 +8,8 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import FRAME_TOL, _as_batch, _safe
-from spraybench.models.paths.paint_path import CasadiPathFrame, PaintPath, PathFrame
+from spraybench.models.paths.geometry.curves import FRAME_TOL, _as_batch, _safe
+from spraybench.models.paths.geometry.paint_path import CasadiPathFrame, PaintPath, PathFrame
 from spraybench.models.validate import unit_vector
 
 

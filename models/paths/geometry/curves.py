@@ -18,8 +18,8 @@ gives every derivative, so nothing below is differentiated by hand:
 A **hand-frame rule** (:class:`HandFrameRule`) says how the gun's frame ``[t b n]`` follows a
 curve: :class:`FrenetHand` (``t = T``, ``n = ±N``, optionally turned about ``T``) or
 :class:`FixedHand` (a constant frame). A curve with a rule is a paint path
-(:class:`models.paths.paint_path.CurvePath`); the seed's three curves are in
-:mod:`models.paths.seed_curves`.
+(:class:`models.paths.geometry.paint_path.CurvePath`); the seed's three curves are in
+:mod:`models.paths.geometry.seed_curves`.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """The seed's three curves with the seed's coefficients: line, conic helix, parabola (7.1–7.29).
 
 :func:`seed_line`, :func:`seed_helix` and :func:`seed_parabola` are
-:class:`models.paths.paint_path.CurvePath` objects. Arc lengths (closed forms, checked by the
-tests):
+:class:`models.paths.geometry.paint_path.CurvePath` objects. Arc lengths (closed forms, checked by
+the tests):
 
 - helix ``eᵘ(cos u, sin u, 0.577)``, ``u ∈ [π/12, π/4]`` (7.4): ``ds/du = √(2 + 0.577²) eᵘ``
   (7.8), so ``L = √2.332929 (e^{π/4} − e^{π/12}) = 1.36551 m``. The seed prints 1.363 m
@@ -20,8 +20,8 @@ import math
 
 import casadi as ca
 
-from spraybench.models.paths.curves import FixedHand, FrenetHand, SpaceCurve
-from spraybench.models.paths.paint_path import CurvePath
+from spraybench.models.paths.geometry.curves import FixedHand, FrenetHand, SpaceCurve
+from spraybench.models.paths.geometry.paint_path import CurvePath
 
 #: Spatial line of (7.1): start and end points [m].
 SEED_LINE_P1 = (1.0, 1.54, 0.0)

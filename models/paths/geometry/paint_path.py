@@ -5,12 +5,13 @@ A **paint path** (:class:`PaintPath`) adds the hand frame ``[t b n]`` of the gun
 (right-handed). The nozzle sits ``standoff`` before the surface point along ``n``, the wrist
 point (frame-6 origin) ``standoff + tool length`` before it. Two kinds:
 
-- :class:`CurvePath`: a :class:`models.paths.curves.SpaceCurve` with a hand-frame rule —
-  :class:`models.paths.curves.FrenetHand` (``t = T``, ``n = ±N``: the helix uses ``n = −N``,
-  outward, the parabola ``n = +N``) or :class:`models.paths.curves.FixedHand` (a constant frame,
-  the seed's line at α = 40°);
-- :class:`models.paths.polyline.PolylinePath`: piecewise-linear rasters (the plate), with the
-  tool frame held constant as the seed does for the plate (7.30–7.32), or following the segments.
+- :class:`CurvePath`: a :class:`models.paths.geometry.curves.SpaceCurve` with a hand-frame rule —
+  :class:`models.paths.geometry.curves.FrenetHand` (``t = T``, ``n = ±N``: the helix uses ``n =
+  −N``, outward, the parabola ``n = +N``) or :class:`models.paths.geometry.curves.FixedHand` (a
+  constant frame, the seed's line at α = 40°);
+- :class:`models.paths.geometry.polyline.PolylinePath`: piecewise-linear rasters (the plate),
+  with the tool frame held constant as the seed does for the plate (7.30–7.32), or following the
+  segments.
 
 Both evaluate vectorised ``frame(s)`` for arc lengths ``s ∈ [0, length]`` and give a CasADi
 ``Function`` of the curve parameter (:meth:`PaintPath.casadi_frame`) for OCPs that move a
@@ -27,7 +28,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import HandFrameRule, SpaceCurve, _as_batch, _safe
+from spraybench.models.paths.geometry.curves import HandFrameRule, SpaceCurve, _as_batch, _safe
 
 
 class PathFrame(NamedTuple):

@@ -20,8 +20,8 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.knots import KnotSet
-from spraybench.models.paths.polyline import PolylinePath
 
 #: Raster of the seed: 3 passes, 30 cm spray pattern width [m], 0.5 m/s average speed.
 PLATE_PASSES = 3
