@@ -4,6 +4,13 @@ Anything that produces a joint reference (IK along a space curve, teach-in cubic
 solution) is a :class:`JointTrajectory`: a duration and a vectorised ``sample(t)`` that returns
 positions, velocities and accelerations. Consumers (the computed-torque simulation, the OCP
 warm start, the coating model through FK) only use this interface.
+
+A motion known at samples — a path's IK, an OCP's reconstruction, an MPC run, a simulation's
+reference, a painting motion — is one type, :class:`JointMotion` (``t, q, q̇, q̈`` and optional
+``τ``, ``u``; :data:`SampledTrajectory` is its older name). The classes that report such a
+motion hold a :class:`JointMotion` and add their own extras (solve times, masks, errors).
+:func:`clipped` restricts any trajectory to a window and re-bases it; :meth:`JointMotion.clipped`
+restricts the samples of a motion and keeps their times.
 """
 
 from __future__ import annotations
@@ -44,49 +51,123 @@ class JointTrajectory(Protocol):
         ...
 
 
-def _check_samples(t: np.ndarray, *arrays: np.ndarray) -> None:
+def _check_samples(t: np.ndarray, *arrays: np.ndarray | None) -> None:
     if t.ndim != 1 or t.size < 2:
         raise InputError("trajectory samples", "need at least two sample times")
     if not np.all(np.diff(t) > 0):
         raise InputError("trajectory samples", "sample times must be strictly increasing")
     for a in arrays:
-        if a.shape != (t.size, 6):
-            raise InputError("trajectory samples", f"arrays must be ({t.size}, 6), got {a.shape}")
+        if a is not None and np.shape(a) != (t.size, 6):
+            raise InputError("trajectory samples",
+                             f"arrays must be ({t.size}, 6), got {np.shape(a)}")
 
 
 @dataclass(frozen=True)
-class SampledTrajectory:
-    """A trajectory known at samples, interpolated by quintic Hermite segments.
+class JointMotion:
+    """A joint motion known at samples: the one container of ``(t, q, q̇, q̈[, τ][, u])``.
 
-    Between two samples, each joint is the unique quintic matching position, velocity and
-    acceleration at both ends, so the interpolant is C2 and reproduces the samples exactly.
+    Between two samples it is interpolated by quintic Hermite segments (:meth:`sample`): each
+    joint is the unique quintic matching position, velocity and acceleration at both ends, so
+    the interpolant is C2 and reproduces the samples exactly. It is a
+    :class:`JointTrajectory` whose time 0 is the first sample ``t[0]``.
+
+    ``tau`` and ``u`` are keyword-only: ``JointMotion(name, t, q, qd, qdd, tau=..., u=...)``.
 
     Attributes:
-        name: identifier.
-        t: sample times [s], strictly increasing, starting at 0.
-        q: positions (N, 6) [rad].
-        qd: velocities (N, 6) [rad/s].
-        qdd: accelerations (N, 6) [rad/s^2].
+        name: identifier (where the motion comes from).
+        t: sample times (n,) [s], strictly increasing, n ≥ 2 (usually starting at 0).
+        q: positions (n, 6) [rad].
+        qd: velocities (n, 6) [rad/s].
+        qdd: accelerations (n, 6) [rad/s^2].
+        meta: free-form provenance (scenario margins, knot times…), not compared.
+        tau: joint torques (n, 6) [N m], or ``None``.
+        u: decoupled input q̈ − q̈_d (n, 6) [rad/s^2], or ``None``.
+
+    Raises:
+        InputError: fewer than two samples, times not strictly increasing, or an array that
+            is not (n, 6).
     """
 
     name: str
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
+    t: np.ndarray = field(repr=False)
+    q: np.ndarray = field(repr=False)
+    qd: np.ndarray = field(repr=False)
+    qdd: np.ndarray = field(repr=False)
     meta: dict = field(default_factory=dict, compare=False)
+    tau: np.ndarray | None = field(default=None, repr=False, kw_only=True)
+    u: np.ndarray | None = field(default=None, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
         _check_samples(np.asarray(self.t), np.asarray(self.q), np.asarray(self.qd),
-                       np.asarray(self.qdd))
+                       np.asarray(self.qdd), self.tau, self.u)
 
     @property
     def duration(self) -> float:
-        """Length of the trajectory [s]."""
+        """Length of the motion, t[-1] − t[0] [s]."""
         return float(self.t[-1] - self.t[0])
 
+    def signal(self, name: str) -> np.ndarray:
+        """The optional array ``"tau"`` (n, 6) [N m] or ``"u"`` (n, 6) [rad/s²].
+
+        Raises:
+            InputError: unknown name, or the motion does not carry it.
+        """
+        if name not in ("u", "tau"):
+            raise InputError("JointMotion.signal", f"must be 'u' or 'tau', got {name!r}")
+        v = self.u if name == "u" else self.tau
+        if v is None:
+            raise InputError("JointMotion.signal", f"motion '{self.name}' has no {name}")
+        return v
+
+    def peak_torque(self, mask: np.ndarray | None = None) -> np.ndarray:
+        """Max |τ_i| per joint over the samples (or a boolean mask of them) (6,) [N m].
+
+        Raises:
+            InputError: if the motion has no torques.
+        """
+        tau = self.signal("tau")
+        return np.abs(tau if mask is None else tau[mask]).max(axis=0)
+
+    def effort(self, signal: str = "u") -> float:
+        """∫vᵀv dt of ``signal`` ``"u"`` [rad²/s³] or ``"tau"`` [N²m²s], trapezoid on the samples.
+
+        Raises:
+            InputError: unknown signal, or the motion does not carry it.
+        """
+        v = self.signal(signal)
+        return float(np.trapezoid(np.sum(v ** 2, axis=1), self.t))
+
+    def at(self, time: float) -> int:
+        """Index of the sample closest to ``time`` [s] (on the axis of ``t``)."""
+        return int(np.argmin(np.abs(self.t - time)))
+
+    def clipped(self, t0: float, t1: float) -> JointMotion:
+        """The samples with t0 ≤ t ≤ t1 (times on the axis of ``t``), **not re-based**.
+
+        The result keeps the absolute times of the kept samples (its ``t[0]`` is the first
+        sample at or after t0), every array restricted the same way and the same ``meta``. As a
+        :class:`JointTrajectory` its time 0 is that first sample, and between the kept samples
+        :meth:`sample` agrees with this motion's (the same quintic segments). No sample is
+        interpolated at t0 or t1: clip at sample times for an exact cut.
+
+        Raises:
+            InputError: if t1 ≤ t0 or fewer than two samples lie in [t0, t1].
+        """
+        if not t1 > t0:
+            raise InputError("JointMotion.clipped", f"need t0 < t1, got [{t0:g}, {t1:g}]")
+        keep = (self.t >= t0) & (self.t <= t1)
+        if np.count_nonzero(keep) < 2:
+            raise InputError("JointMotion.clipped",
+                             f"fewer than two samples of '{self.name}' in [{t0:g}, {t1:g}] s")
+        return JointMotion(self.name, self.t[keep], self.q[keep], self.qd[keep], self.qdd[keep],
+                           self.meta, tau=None if self.tau is None else self.tau[keep],
+                           u=None if self.u is None else self.u[keep])
+
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Evaluate the quintic Hermite interpolant at times ``t`` [s]."""
+        """Evaluate the quintic Hermite interpolant at times ``t`` [s] after ``t[0]``.
+
+        Times outside ``[0, duration]`` are clipped to it.
+        """
         ts = np.clip(np.atleast_1d(np.asarray(t, dtype=float)) + self.t[0], self.t[0],
                      self.t[-1])
         k = np.clip(np.searchsorted(self.t, ts, side="right") - 1, 0, len(self.t) - 2)
@@ -119,6 +200,53 @@ class SampledTrajectory:
         e5 = 60 * s - 180 * s2 + 120 * s3
         qdd = (e0 * p0 + e1 * v0 + e2 * a0 + e3 * a1 + e4 * v1 + e5 * p1) / (h * h)
         return q, qd, qdd
+
+
+#: The name the samplers of paths, teach-in and OCPs have always used: a :class:`JointMotion`.
+SampledTrajectory = JointMotion
+
+
+@dataclass(frozen=True)
+class ClippedTrajectory:
+    """A trajectory restricted to [t0, t1] of another and **re-based**: its time 0 is t0.
+
+    ``sample(s)`` is ``inner.sample(t0 + s)`` with s clipped to ``[0, t1 − t0]``, so sampling
+    past the end holds the state at t1 (the simulator runs for ``duration``). It carries no
+    ``meta`` (no knot times reach the simulator's shrinking horizon).
+
+    Attributes:
+        inner: the trajectory cut.
+        t0: start on the inner trajectory's time axis [s].
+        t1: end on the inner trajectory's time axis [s].
+    """
+
+    inner: JointTrajectory
+    t0: float
+    t1: float
+
+    def __post_init__(self) -> None:
+        if not self.t1 > self.t0:
+            raise InputError("clipped", f"need t0 < t1, got [{self.t0:g}, {self.t1:g}]")
+
+    @property
+    def name(self) -> str:
+        """The inner trajectory's name."""
+        return self.inner.name
+
+    @property
+    def duration(self) -> float:
+        """t1 − t0 [s]."""
+        return self.t1 - self.t0
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The inner trajectory at t0 + t, t clipped to [0, t1 − t0]."""
+        return self.inner.sample(np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
+                                 + self.t0)
+
+
+def clipped(trajectory: JointTrajectory, t0: float, t1: float) -> ClippedTrajectory:
+    """``trajectory`` restricted to [t0, t1] and re-based (see :class:`ClippedTrajectory`)."""
+    return ClippedTrajectory(trajectory, float(t0), float(t1))
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ import numpy as np
 from spraybench.models.evaluation.batch import call_columns
 from spraybench.models.exceptions import InputError
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import JointTrajectory
+from spraybench.models.trajectory import JointMotion, JointTrajectory
 from spraybench.ocp.control.computed_torque import (
     N_ACC,
     N_P,
@@ -120,31 +120,63 @@ class SimResult:
     """A closed-loop run.
 
     Attributes:
-        t: sample instants [s] (N+1,), the last one is the end of the run.
+        reference: the reference at the sample instants ``t`` (N+1,) [s], the last one the
+            end of the run (its ``q``, ``qd``, ``qdd`` are ``q_ref``, ``qd_ref``, ``qdd_ref``).
         q, qd: plant joint positions [rad] and rates [rad/s] at ``t`` (N+1, 6).
-        q_ref, qd_ref, qdd_ref: the reference at ``t`` (N+1, 6).
         tau: applied torque during each period (N, 6) [N m].
         updated: 1 where J and k were recomputed (N,).
         stratum: stratum index seen by the controller (N,).
         config: the settings.
         wall_s: wall time of the mapaccum evaluation [s] (excludes building/compiling).
         build_s: time to build (and compile, if not cached) the step function [s].
+        meta: ``horizon_s`` per step and, for held models, the ``disturbance`` they cause.
     """
 
-    t: np.ndarray
+    reference: JointMotion
     q: np.ndarray
     qd: np.ndarray
-    q_ref: np.ndarray
-    qd_ref: np.ndarray
-    qdd_ref: np.ndarray
     tau: np.ndarray
     updated: np.ndarray
     stratum: np.ndarray
     config: SimConfig
     wall_s: float
     build_s: float
-    name: str = ""
     meta: dict = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        """The reference's name."""
+        return self.reference.name
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample instants [s] (N+1,), the last one is the end of the run."""
+        return self.reference.t
+
+    @property
+    def q_ref(self) -> np.ndarray:
+        """q_d at ``t`` (N+1, 6) [rad]."""
+        return self.reference.q
+
+    @property
+    def qd_ref(self) -> np.ndarray:
+        """q̇_d at ``t`` (N+1, 6) [rad/s]."""
+        return self.reference.qd
+
+    @property
+    def qdd_ref(self) -> np.ndarray:
+        """q̈_d at ``t`` (N+1, 6) [rad/s²]."""
+        return self.reference.qdd
+
+    def applied_motion(self, robot: Robot) -> JointMotion:
+        """The plant's motion at the start of every period (the run's end left out).
+
+        q, q̇ of the plant, q̈ = ABA(q, q̇, τ) of ``robot`` under the applied torque τ, and
+        u = q̈ − q̈_d, all (N, 6) at ``t[:-1]``.
+        """
+        qdd = robot.forward_dynamics(self.q[:-1], self.qd[:-1], self.tau)
+        return JointMotion(self.name, self.t[:-1], self.q[:-1], self.qd[:-1], qdd,
+                           tau=self.tau, u=qdd - self.qdd_ref[:-1])
 
     @property
     def position_error(self) -> np.ndarray:
@@ -314,10 +346,10 @@ class Simulator:
         if cfg.policy != "every-step" and cfg.sample_and_hold:
             meta["disturbance"] = self._held_model_error(A, q, qd, q_ref, qd_ref, qdd_ref,
                                                          noise, kp, kd)
-        return SimResult(t=t, q=q, qd=qd, q_ref=q_ref, qd_ref=qd_ref, qdd_ref=qdd_ref,
-                         tau=np.vstack(taus), updated=np.concatenate(upds),
-                         stratum=np.concatenate(sts), config=cfg, wall_s=wall,
-                         build_s=self.build_s, name=getattr(traj, "name", ""), meta=meta)
+        reference = JointMotion(getattr(traj, "name", ""), t, q_ref, qd_ref, qdd_ref)
+        return SimResult(reference=reference, q=q, qd=qd, tau=np.vstack(taus),
+                         updated=np.concatenate(upds), stratum=np.concatenate(sts), config=cfg,
+                         wall_s=wall, build_s=self.build_s, meta=meta)
 
     def _held_model_error(self, A: np.ndarray, q: np.ndarray, qd: np.ndarray,
                           q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray,

@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from spraybench.models.trajectory import JointMotion
+from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, robot_state_layout
 from spraybench.ocp.nlp.problem import N_JOINTS, OCPProblem
 from spraybench.ocp.nlp.solution import NO_VIOLATION, Violation
 
@@ -29,27 +31,76 @@ QUAD_POINTS = 4
 
 @dataclass(frozen=True)
 class RobotTrajectory:
-    """A robot motion sampled at times t, with quadrature weights for ∫·dt.
+    """A robot motion at quadrature points (weighted, for ∫·dt) and at the nodes.
+
+    The arrays ``t, q, qd, qdd, tau, u, weights`` are the quadrature points followed by the
+    nodes (so ``t`` is not sorted; the nodes have weight zero and serve peaks and boundary
+    checks).
 
     Attributes:
-        name: where it comes from.
-        t: sample times (n,) [s] (not necessarily sorted: quadrature points then nodes).
-        weights: quadrature weights (n,) [s] (zero for samples used only for peaks).
-        q: positions (n, 6) [rad].
-        qd: rates (n, 6) [rad/s].
-        qdd: accelerations (n, 6) [rad/s²].
-        tau: joint torques (n, 6) [N m].
-        u: decoupled input q̈ − q̈_d (n, 6) [rad/s²].
+        quadrature: the motion at the quadrature points, with ``tau`` and ``u``.
+        quadrature_weights: their weights (points,) [s].
+        nodes: the motion at the nodes, with ``tau`` and ``u``.
     """
 
-    name: str
-    t: np.ndarray = field(repr=False)
-    weights: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    qd: np.ndarray = field(repr=False)
-    qdd: np.ndarray = field(repr=False)
-    tau: np.ndarray = field(repr=False)
-    u: np.ndarray = field(repr=False)
+    quadrature: JointMotion
+    quadrature_weights: np.ndarray = field(repr=False)
+    nodes: JointMotion
+
+    @classmethod
+    def from_samples(cls, name: str, t: np.ndarray, weights: np.ndarray, q: np.ndarray,
+                     qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray, u: np.ndarray,
+                     nodes: int) -> RobotTrajectory:
+        """Split samples laid out as quadrature points then ``nodes`` nodes."""
+        k = t.size - nodes
+
+        def part(sl: slice) -> JointMotion:
+            return JointMotion(name, t[sl], q[sl], qd[sl], qdd[sl], tau=tau[sl], u=u[sl])
+
+        return cls(part(slice(0, k)), weights[:k], part(slice(k, None)))
+
+    def _joined(self, attr: str) -> np.ndarray:
+        return np.concatenate([getattr(self.quadrature, attr), getattr(self.nodes, attr)])
+
+    @property
+    def name(self) -> str:
+        """Where it comes from."""
+        return self.quadrature.name
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times (n,) [s]: quadrature points, then nodes."""
+        return self._joined("t")
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Quadrature weights (n,) [s], zero at the nodes."""
+        return np.concatenate([self.quadrature_weights, np.zeros(self.nodes.t.size)])
+
+    @property
+    def q(self) -> np.ndarray:
+        """Positions (n, 6) [rad]."""
+        return self._joined("q")
+
+    @property
+    def qd(self) -> np.ndarray:
+        """Rates (n, 6) [rad/s]."""
+        return self._joined("qd")
+
+    @property
+    def qdd(self) -> np.ndarray:
+        """Accelerations (n, 6) [rad/s²]."""
+        return self._joined("qdd")
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Joint torques (n, 6) [N m]."""
+        return self._joined("tau")
+
+    @property
+    def u(self) -> np.ndarray:
+        """Decoupled input q̈ − q̈_d (n, 6) [rad/s²]."""
+        return self._joined("u")
 
     def energy(self, objective: str, motor_weight: np.ndarray | None = None) -> float:
         """∫L dt of the objective: ``"u"`` [rad²/s³], ``"tau"`` [N²m²s], ``"electrical"`` [J]."""
@@ -60,7 +111,8 @@ class RobotTrajectory:
         elif objective == "electrical":
             if motor_weight is None:
                 raise ValueError("the electrical energy needs the motor's copper weights")
-            L = np.sum(motor_weight * self.tau ** 2 + self.tau * self.qd, axis=1)
+            tau = self.tau
+            L = np.sum(motor_weight * tau ** 2 + tau * self.qd, axis=1)
         else:
             raise ValueError(f"unknown objective {objective!r}")
         return float(np.dot(self.weights, L))
@@ -70,8 +122,20 @@ class RobotTrajectory:
         return np.abs(self.tau).max(axis=0)
 
     def at(self, time: float) -> int:
-        """Index of the sample closest to ``time``."""
+        """Index of the sample closest to ``time`` (in the layout of ``t``)."""
         return int(np.argmin(np.abs(self.t - time)))
+
+
+def error_interval(e0: np.ndarray, ed0: np.ndarray, u0: np.ndarray, ud: np.ndarray,
+                   s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """e, ė, u at offsets ``s`` (n,) [s] into an interval of the inverse form (exact).
+
+    ë = −u with u = u0 + u̇·s: e = e0 + ė0 s − u0 s²/2 − u̇ s³/6 (u̇ = 0 for a zero-order hold).
+    """
+    ss = s[:, None]
+    e = e0 + ed0 * ss - u0 * ss ** 2 / 2 - ud * ss ** 3 / 6
+    ed = ed0 - u0 * ss - ud * ss ** 2 / 2
+    return e, ed, u0 + ud * ss
 
 
 def gauss_grid(horizon: float, panels: int, points: int = QUAD_POINTS
@@ -107,18 +171,15 @@ def reconstruct(problem: OCPProblem, x: np.ndarray, w: np.ndarray, name: str = "
     """
     robot, N, h = problem.robot, problem.intervals, problem.step
     foh = problem.hold == "foh"
+    lay = robot_state_layout(problem.dynamics, problem.hold)
     tg, wg, panel, s = gauss_grid(problem.horizon, N)
     nodes = problem.node_times()
     if problem.dynamics == "inverse":
         def state(k: np.ndarray, sk: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             kk = np.minimum(k, N - 1)
-            e0, ed0 = x[kk, 0:6], x[kk, 6:12]
-            u0 = x[kk, 12:18] if foh else w[kk]
+            u0 = x[kk, lay[HELD]] if foh else w[kk]
             ud = w[kk] if foh else np.zeros_like(u0)
-            ss = sk[:, None]
-            e = e0 + ed0 * ss - u0 * ss ** 2 / 2 - ud * ss ** 3 / 6
-            ed = ed0 - u0 * ss - ud * ss ** 2 / 2
-            return e, ed, u0 + ud * ss
+            return error_interval(x[kk, lay[POSITION]], x[kk, lay[RATE]], u0, ud, sk)
 
         kn = np.minimum(np.arange(N + 1), N - 1)
         sn = nodes - kn * h
@@ -136,7 +197,7 @@ def reconstruct(problem: OCPProblem, x: np.ndarray, w: np.ndarray, name: str = "
         _, _, qddr = problem.reference_samples(t)
         u = qdd - qddr
     weights = np.concatenate([wg, np.zeros(N + 1)])
-    return RobotTrajectory(name, t, weights, q, qd, qdd, tau, u)
+    return RobotTrajectory.from_samples(name, t, weights, q, qd, qdd, tau, u, N + 1)
 
 
 def _integrate_forward(problem: OCPProblem, x: np.ndarray, w: np.ndarray, t: np.ndarray,
@@ -144,11 +205,12 @@ def _integrate_forward(problem: OCPProblem, x: np.ndarray, w: np.ndarray, t: np.
     """q, q̇ and the applied τ at times t, integrating each interval from its node (RK4)."""
     robot, N, h = problem.robot, problem.intervals, problem.step
     foh = problem.hold == "foh"
+    lay = robot_state_layout(problem.dynamics, problem.hold)
     k = np.minimum((t / h).astype(int), N - 1)
     k = np.where(t >= problem.horizon, N - 1, k)
     s = t - k * h
-    q, qd = x[k, 0:6].copy(), x[k, 6:12].copy()
-    tau0 = x[k, 12:18] if foh else w[k]
+    q, qd = x[k, lay[POSITION]].copy(), x[k, lay[RATE]].copy()
+    tau0 = x[k, lay[HELD]] if foh else w[k]
     rate = w[k] if foh else np.zeros_like(tau0)
     hs = s / substeps
 
@@ -234,5 +296,5 @@ def final_error(problem: OCPProblem, traj: RobotTrajectory) -> tuple[float, floa
     return (float(np.abs(traj.q[i] - qr[0]).max()), float(np.abs(traj.qd[i] - qdr[0]).max()))
 
 
-__all__ = ["N_JOINTS", "RobotTrajectory", "final_error", "gauss_grid", "largest",
+__all__ = ["N_JOINTS", "RobotTrajectory", "error_interval", "final_error", "gauss_grid", "largest",
            "model_violations", "reconstruct"]

@@ -27,6 +27,8 @@ import numpy as np
 
 from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
 from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointMotion
+from spraybench.ocp.nlp.layout import JERK_STATE
 
 #: Sample interval of dense motions [s] (the coating's gun-pose history step).
 DENSE_DT_S = 0.001
@@ -61,25 +63,45 @@ class PaintWindow:
 
 @dataclass(frozen=True)
 class DenseMotion:
-    """A joint motion on a dense grid, with the torque from the robot's RNEA.
+    """A joint motion on a dense grid (τ from the robot's RNEA) and its painting windows.
 
     Attributes:
-        name: where it comes from.
-        t: times (M,) [s], increasing.
-        q: positions (M, 6) [rad].
-        qd: rates (M, 6) [rad/s].
-        qdd: accelerations (M, 6) [rad/s²].
-        tau: torques (M, 6) [N m].
+        motion: the joint motion (times increasing, with ``tau``).
         windows: the painting windows.
     """
 
-    name: str
-    t: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    qd: np.ndarray = field(repr=False)
-    qdd: np.ndarray = field(repr=False)
-    tau: np.ndarray = field(repr=False)
+    motion: JointMotion = field(repr=False)
     windows: tuple[PaintWindow, ...]
+
+    @property
+    def name(self) -> str:
+        """Where it comes from."""
+        return self.motion.name
+
+    @property
+    def t(self) -> np.ndarray:
+        """Times (M,) [s], increasing."""
+        return self.motion.t
+
+    @property
+    def q(self) -> np.ndarray:
+        """Positions (M, 6) [rad]."""
+        return self.motion.q
+
+    @property
+    def qd(self) -> np.ndarray:
+        """Rates (M, 6) [rad/s]."""
+        return self.motion.qd
+
+    @property
+    def qdd(self) -> np.ndarray:
+        """Accelerations (M, 6) [rad/s²]."""
+        return self.motion.qdd
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Torques (M, 6) [N m]."""
+        return self.motion.signal("tau")
 
     def painting(self) -> np.ndarray:
         """Boolean mask (M,) of the samples inside a painting window."""
@@ -90,8 +112,7 @@ class DenseMotion:
 
     def peak_torque(self, mask: np.ndarray | None = None) -> np.ndarray:
         """Max |τ_i| per joint over the samples (or a mask of them) (6,) [N m]."""
-        tau = self.tau if mask is None else self.tau[mask]
-        return np.abs(tau).max(axis=0)
+        return self.motion.peak_torque(mask)
 
 
 def travel_frame(path: PaintPath, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -179,7 +200,8 @@ def cubic_motion(t_nodes: np.ndarray, x: np.ndarray, w: np.ndarray, t: np.ndarra
     N = w.shape[0]
     k = np.clip(np.searchsorted(t_nodes, t, side="right") - 1, 0, N - 1)
     s = (t - t_nodes[k])[:, None]
-    q0, v0, a0, j = x[k, 0:6], x[k, 6:12], x[k, 12:18], w[k]
+    L = JERK_STATE
+    q0, v0, a0, j = x[k, L["q"]], x[k, L["qd"]], x[k, L["qdd"]], w[k]
     q = q0 + v0 * s + a0 * s ** 2 / 2 + j * s ** 3 / 6
     qd = v0 + a0 * s + j * s ** 2 / 2
     qdd = a0 + j * s

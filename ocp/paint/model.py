@@ -60,6 +60,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
 from spraybench.models.robot.model import Robot
+from spraybench.ocp.nlp.layout import JERK_STATE, paint_state_layout
 from spraybench.ocp.nlp.problem import LIMIT_SLACK, N_JOINTS, JointState, _vector
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageData, StageModel
 from spraybench.ocp.paint.phases import (
@@ -81,7 +82,8 @@ ENTRY_MODES: tuple[str, ...] = ("state", "speed")
 POSITION_SCALE_M = 1e-3
 SPEED_SCALE_REL = 1e-2
 #: Index of the first joint-position, -rate, -acceleration state and of the progress.
-Q, QD, QDD, U = 0, 6, 12, 18
+Q, QD, QDD = (JERK_STATE.start(name) for name in JERK_STATE.names)
+U = paint_state_layout(0).index("u")
 
 
 @dataclass(frozen=True)
@@ -215,7 +217,7 @@ class PaintProblem:
     @property
     def nx(self) -> int:
         """Number of states: q, q̇, q̈, u and one duration per free phase."""
-        return 19 + len(self.free)
+        return paint_state_layout(len(self.free)).size
 
     @property
     def standoff(self) -> float:
@@ -472,16 +474,18 @@ def build_paint_model(problem: PaintProblem) -> tuple[StageModel, DataLayout]:
 
     names, units = state_names(problem)
     first = problem.phases[0]
-    idx = [*list(range(0, 12)), U]
+    fixed = JERK_STATE.span("q", "qd")
+    idx = [*list(range(fixed.start, fixed.stop)), U]
     values = np.concatenate([problem.initial.q, problem.initial.qd, [first.u_start]])
-    labels = (*names[0:12], names[U])
-    bunits = (*units[0:12], units[U])
+    labels = (*names[fixed], names[U])
+    bunits = (*units[fixed], units[U])
     if problem.initial_acceleration is not None:
-        idx = [*list(range(0, 18)), U]
+        fixed = JERK_STATE.span("q", "qdd")
+        idx = [*list(range(fixed.start, fixed.stop)), U]
         values = np.concatenate([problem.initial.q, problem.initial.qd,
                                  problem.initial_acceleration, [first.u_start]])
-        labels = (*names[0:18], names[U])
-        bunits = (*units[0:18], units[U])
+        labels = (*names[fixed], names[U])
+        bunits = (*units[fixed], units[U])
     initial = BoundaryCondition("initial state", tuple(idx), values, labels, bunits)
 
     def no_signal(t: np.ndarray) -> np.ndarray:

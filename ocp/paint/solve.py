@@ -33,8 +33,9 @@ import numpy as np
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import SampledTrajectory
+from spraybench.models.trajectory import JointMotion, SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
+from spraybench.ocp.nlp.layout import JERK_STATE as J
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState
 from spraybench.ocp.nlp.scaling import Scaling
 from spraybench.ocp.nlp.solution import OCPSolution, Violation
@@ -191,12 +192,12 @@ def reference_guess(problem: PaintProblem, reference: SampledTrajectory,
                 u = problem.path.u_of_s(p.s_start + frac * p.length_m)
             else:
                 u = p.u_start + frac * (p.u_end - p.u_start)
-        x[a:b + 1, 0:6], x[a:b + 1, 6:12], x[a:b + 1, 12:18] = q, qd, qdd
+        x[a:b + 1, J["q"]], x[a:b + 1, J["qd"]], x[a:b + 1, J["qdd"]] = q, qd, qdd
         x[a:b + 1, U] = u
     if problem.free:
         x[:, U + 1:] = durations[list(problem.free)]
     if not phases[0].kind == "ramp":
-        x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
+        x[0, J["q"]], x[0, J["qd"]] = problem.initial.q, problem.initial.qd
     h = problem.interval_lengths()
     w = np.diff(x[:, QDD:QDD + 6], axis=0) / h[:, None]
     return Guess(name, x, w)
@@ -220,12 +221,12 @@ def clamped_spline_guess(problem: PaintProblem, reference: SampledTrajectory,
     t = np.concatenate([[0.0], np.cumsum(problem.interval_lengths())])
     x = base.x.copy()
     _qr, qdr, _ = reference.sample(np.array([windows[0].t0, windows[0].t1]))
-    x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
-    cs = CubicSpline(t, x[:, 0:6], axis=0, bc_type=((1, x[0, 6:12]), (1, qdr[1])))
-    x[:, 6:12] = cs(t, 1)
-    x[:, 12:18] = cs(t, 2)
+    x[0, J["q"]], x[0, J["qd"]] = problem.initial.q, problem.initial.qd
+    cs = CubicSpline(t, x[:, J["q"]], axis=0, bc_type=((1, x[0, J["qd"]]), (1, qdr[1])))
+    x[:, J["qd"]] = cs(t, 1)
+    x[:, J["qdd"]] = cs(t, 2)
     h = np.diff(t)
-    w = np.diff(x[:, 12:18], axis=0) / h[:, None]
+    w = np.diff(x[:, J["qdd"]], axis=0) / h[:, None]
     return Guess("reference spline", x, w)
 
 
@@ -365,7 +366,7 @@ def reconstruct_paint(problem: PaintProblem, x: np.ndarray, w: np.ndarray, name:
     q, qd, qdd = cubic_motion(tn, x, w, t)
     tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())
     windows = paint_windows(problem, durations)
-    motion = DenseMotion(name, t, q, qd, qdd, tau, windows)
+    motion = DenseMotion(JointMotion(name, t, q, qd, qdd, tau=tau), windows)
     tg, wg = gauss_panels(tn)
     f = problem.tool_force()
     e_all = energies(problem.robot, tg, wg, *cubic_motion(tn, x, w, tg), f)
@@ -469,7 +470,7 @@ def reference_motion(problem: PaintProblem, reference: SampledTrajectory,
     q, qd, qdd = reference.sample(t)
     tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())
     windows = reference_windows(problem.path, reference, problem.speed)
-    return DenseMotion("reference", t, q, qd, qdd, tau, windows)
+    return DenseMotion(JointMotion("reference", t, q, qd, qdd, tau=tau), windows)
 
 
 def closed_loop_motion(problem: PaintProblem, reference: SampledTrajectory,
@@ -487,7 +488,8 @@ def closed_loop_motion(problem: PaintProblem, reference: SampledTrajectory,
     tau = np.vstack([res.tau, res.tau[-1:]])
     qdd = problem.robot.forward_dynamics(res.q, res.qd, tau)
     windows = reference_windows(problem.path, reference, problem.speed)
-    return DenseMotion("closed loop", res.t, res.q, res.qd, qdd, tau, windows), res.metrics()
+    return (DenseMotion(JointMotion("closed loop", res.t, res.q, res.qd, qdd, tau=tau), windows),
+            res.metrics())
 
 
 def paint_joint_history(name: str, robot: Robot, config: PaintConfig | None = None, *,

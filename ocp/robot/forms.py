@@ -32,10 +32,11 @@ import casadi as ca
 import numpy as np
 
 from spraybench.ocp.nlp.guess import Guess
+from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, SIGNAL, robot_state_layout
 from spraybench.ocp.nlp.problem import N_JOINTS, OCPProblem
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageModel
 
-NR = 3 * N_JOINTS
+NR = SIGNAL.size
 
 #: Smallest scales used when scaling from a guess, per block of six components:
 #: inverse form (e [rad], ė [rad/s], u [rad/s²]; control u̇ [rad/s³] or u [rad/s²]) and
@@ -90,15 +91,15 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
     rnea = robot.functions["rnea"]
     aba = robot.functions["forward_dynamics"]
     foh = problem.hold == "foh"
-    nx = 3 * N_JOINTS if foh else 2 * N_JOINTS
-    x = ca.SX.sym("x", nx)
+    lay = robot_state_layout(problem.dynamics, problem.hold)
+    x = ca.SX.sym("x", lay.size)
     w = ca.SX.sym("w", N_JOINTS)
     r = ca.SX.sym("r", NR)
-    q_ref, qd_ref, qdd_ref = r[0:6], r[6:12], r[12:18]
+    q_ref, qd_ref, qdd_ref = r[SIGNAL["q"]], r[SIGNAL["qd"]], r[SIGNAL["qdd"]]
     f_tool = ca.DM(problem.tool_force())
     if problem.dynamics == "inverse":
-        e, edot = x[0:6], x[6:12]
-        u = x[12:18] if foh else w
+        e, edot = x[lay[POSITION]], x[lay[RATE]]
+        u = x[lay[HELD]] if foh else w
         q, qd, qdd = q_ref - e, qd_ref - edot, qdd_ref + u
         tau = rnea(q, qd, qdd, f_tool)
         xdot = ca.vertcat(edot, -u, w) if foh else ca.vertcat(edot, -u)
@@ -107,8 +108,8 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
         floors = INVERSE_FLOORS[:3 if foh else 2]
         control_floor = INVERSE_CONTROL_FLOOR[problem.hold]
     else:
-        q, qd = x[0:6], x[6:12]
-        tau = x[12:18] if foh else w
+        q, qd = x[lay[POSITION]], x[lay[RATE]]
+        tau = x[lay[HELD]] if foh else w
         qdd = aba(q, qd, tau)
         u = qdd - qdd_ref
         xdot = ca.vertcat(qd, qdd, w) if foh else ca.vertcat(qd, qdd)
@@ -158,7 +159,7 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
         else:
             values = np.concatenate([q_b, qd_b])
             labels = _names("q") + _names("qd")
-        return BoundaryCondition(name=name, indices=tuple(range(2 * N_JOINTS)), values=values,
+        return BoundaryCondition(name=name, indices=tuple(range(lay[RATE].stop)), values=values,
                                  labels=labels, unit=("rad",) * 6 + ("rad/s",) * 6)
 
     initial = boundary("initial state", 0.0, problem.initial.q, problem.initial.qd)

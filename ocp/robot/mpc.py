@@ -26,15 +26,21 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import JointTrajectory
+from spraybench.models.trajectory import JointMotion, JointTrajectory, clipped
 from spraybench.ocp.control.law import MinEnergyLaw
 from spraybench.ocp.nlp.guess import Guess
+from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, robot_state_layout
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.scaling import Scaling
 from spraybench.ocp.nlp.solvers import SolverOptions, solve
+from spraybench.ocp.nlp.trajectory_eval import error_interval
 from spraybench.ocp.nlp.transcription import TranscriptionOptions, transcribe
 from spraybench.ocp.robot.forms import build_stage_model
 from spraybench.ocp.robot.transfer import TRANSFER_RATE_LIMIT, default_reference
+
+#: The NLP's state (inverse form, first-order hold: e, ė, u) and the error state (e, ė).
+ERR_FOH = robot_state_layout("inverse", "foh")
+ERR = robot_state_layout("inverse", "zoh")
 
 
 @dataclass(frozen=True)
@@ -74,8 +80,7 @@ class MPCResult:
 
     Attributes:
         config: the settings.
-        t: sample times of the applied motion (n,) [s].
-        q, qd, qdd, tau, u: the applied motion (n, 6).
+        motion: the applied motion (t, q, q̇, q̈, τ, u) (n samples).
         e: tracking error q_d − q (n, 6) [rad].
         solve_s: the solver's wall time of every solve [s].
         iterations: iterations of every solve.
@@ -83,21 +88,45 @@ class MPCResult:
     """
 
     config: MPCConfig
-    t: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    qd: np.ndarray = field(repr=False)
-    qdd: np.ndarray = field(repr=False)
-    tau: np.ndarray = field(repr=False)
-    u: np.ndarray = field(repr=False)
+    motion: JointMotion = field(repr=False)
     e: np.ndarray = field(repr=False)
     solve_s: np.ndarray = field(repr=False)
     iterations: np.ndarray = field(repr=False)
     build_s: float
 
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times of the applied motion (n,) [s]."""
+        return self.motion.t
+
+    @property
+    def q(self) -> np.ndarray:
+        """Applied positions (n, 6) [rad]."""
+        return self.motion.q
+
+    @property
+    def qd(self) -> np.ndarray:
+        """Applied rates (n, 6) [rad/s]."""
+        return self.motion.qd
+
+    @property
+    def qdd(self) -> np.ndarray:
+        """Applied accelerations (n, 6) [rad/s²]."""
+        return self.motion.qdd
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Torques (n, 6) [N m]."""
+        return self.motion.signal("tau")
+
+    @property
+    def u(self) -> np.ndarray:
+        """Applied decoupled input (n, 6) [rad/s²]."""
+        return self.motion.signal("u")
+
     def energy(self, objective: str = "u") -> float:
         """∫uᵀu [rad²/s³] or ∫τᵀτ [N²m²s] of the applied motion (trapezoid on the samples)."""
-        v = self.u if objective == "u" else self.tau
-        return float(np.trapezoid(np.sum(v ** 2, axis=1), self.t))
+        return self.motion.effort("u" if objective == "u" else "tau")
 
     def summary(self) -> dict[str, Any]:
         """Headline numbers (JSON-ready)."""
@@ -112,7 +141,7 @@ class MPCResult:
                 "max_tracking_error_rad": float(np.abs(self.e).max()),
                 "final_tracking_error_rad": float(np.abs(self.e[-1]).max()),
                 "energy_u": self.energy("u"), "energy_tau": self.energy("tau"),
-                "peak_torque_Nm": np.abs(self.tau).max(axis=0),
+                "peak_torque_Nm": self.motion.peak_torque(),
                 "max_torque_limit_excess_Nm": excess, "build_s": self.build_s}
 
 
@@ -142,16 +171,6 @@ def binding_limits_for_run(robot: Robot, reference: JointTrajectory, horizon_s: 
     q, qd, qdd = reference.sample(t)
     track = np.abs(robot.rnea(q, qd, qdd, p.tool_force())).max(axis=0)
     return np.maximum(start, 1.1 * track)
-
-
-def _interval(x: np.ndarray, w: np.ndarray, s: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """e, ė, u at offsets ``s`` of an interval of the inverse FOH form (exact closed form)."""
-    e0, ed0, u0 = x[0:6], x[6:12], x[12:18]
-    ss = s[:, None]
-    e = e0 + ed0 * ss - u0 * ss ** 2 / 2 - w * ss ** 3 / 6
-    ed = ed0 - u0 * ss - w * ss ** 2 / 2
-    return e, ed, u0 + w * ss
 
 
 def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
@@ -191,7 +210,7 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
 
     x_err = np.concatenate([np.zeros(N_JOINTS), ref.sample(np.array([0.0]))[1][0]])
     first = law_guess(x_err)
-    energy_scale = float(4 * np.sum(x_err[6:] ** 2) / T) or 1.0
+    energy_scale = float(4 * np.sum(x_err[ERR[RATE]] ** 2) / T) or 1.0
     nlp = transcribe(model, TranscriptionOptions(parametric=True),
                      Scaling.from_guess(model, first, energy_scale))
     guess = first
@@ -211,8 +230,8 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
         solve_s.append(sol.wall_s)
         iters.append(sol.iterations)
         # apply the first interval to the plant (exact computed torque: exact closed form)
-        x0 = np.concatenate([x_err, sol.x[0, 12:18]])
-        e, ed, u = _interval(x0, sol.w[0], s_local)
+        e0, ed0, u0 = x_err[ERR[POSITION]], x_err[ERR[RATE]], sol.x[0, ERR_FOH[HELD]]
+        e, ed, u = error_interval(e0, ed0, u0, sol.w[0], s_local)
         qr, qdr, qddr = ref.sample(t0 + s_local)
         q, qd, qdd = qr - e, qdr - ed, qddr + u
         ts.append(t0 + s_local)
@@ -222,16 +241,16 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
         us.append(u)
         es.append(e)
         taus.append(robot.rnea(q, qd, qdd, problem.tool_force()))
-        e1, ed1, _ = _interval(x0, sol.w[0], np.array([h]))
+        e1, ed1, _ = error_interval(e0, ed0, u0, sol.w[0], np.array([h]))
         x_err = np.concatenate([e1[0], ed1[0]])
         # warm start: the previous plan shifted by one interval, its last interval repeated
         x_next = np.vstack([sol.x[1:], sol.x[-1:]])
-        x_next[-1, :12] = 0.0
+        x_next[-1, ERR_FOH.span(POSITION, RATE)] = 0.0
         guess = Guess("shifted", x_next, np.vstack([sol.w[1:], sol.w[-1:]]))
-    t = np.concatenate(ts)
-    return MPCResult(config=cfg, t=t, q=np.vstack(qs), qd=np.vstack(qds), qdd=np.vstack(qdds),
-                     tau=np.vstack(taus), u=np.vstack(us), e=np.vstack(es),
-                     solve_s=np.asarray(solve_s), iterations=np.asarray(iters), build_s=build)
+    motion = JointMotion(problem.name, np.concatenate(ts), np.vstack(qs), np.vstack(qds),
+                         np.vstack(qdds), tau=np.vstack(taus), u=np.vstack(us))
+    return MPCResult(config=cfg, motion=motion, e=np.vstack(es), solve_s=np.asarray(solve_s),
+                     iterations=np.asarray(iters), build_s=build)
 
 
 def receding_law(robot: Robot, reference: JointTrajectory | None = None, *,
@@ -249,32 +268,17 @@ def receding_law(robot: Robot, reference: JointTrajectory | None = None, *,
     cfg = SimConfig(horizon_s=horizon_s, horizon_mode="receding", rate_hz=rate_hz,
                     sample_and_hold=False, start_at_rest=True,
                     torque_limits=None if torque_limits is None else tuple(torque_limits))
-    res = simulate(robot, _Cut(ref, duration_s), cfg)
-    qdd = robot.forward_dynamics(res.q[:-1], res.qd[:-1], res.tau)
-    u = qdd - res.qdd_ref[:-1]
-    t = res.t[:-1]
+    res = simulate(robot, clipped(ref, 0.0, duration_s), cfg)
+    motion = res.applied_motion(robot)
     e = res.position_error[:-1]
     excess = 0.0 if torque_limits is None else float(
         np.maximum(np.abs(res.tau) - torque_limits, 0).max())
-    return {"t": t, "e": e, "tau": res.tau, "u": u,
+    return {"t": motion.t, "e": e, "tau": res.tau, "u": motion.u,
             "max_tracking_error_rad": float(np.abs(e).max()),
             "final_tracking_error_rad": float(np.abs(res.position_error[-1]).max()),
-            "energy_u": float(np.trapezoid(np.sum(u ** 2, axis=1), t)),
-            "energy_tau": float(np.trapezoid(np.sum(res.tau ** 2, axis=1), t)),
-            "peak_torque_Nm": np.abs(res.tau).max(axis=0),
+            "energy_u": motion.effort("u"), "energy_tau": motion.effort("tau"),
+            "peak_torque_Nm": motion.peak_torque(),
             "max_torque_limit_excess_Nm": excess}
-
-
-class _Cut:
-    """A reference cut to [0, duration] for the simulator."""
-
-    def __init__(self, inner: JointTrajectory, duration: float) -> None:
-        self.inner = inner
-        self.name = inner.name
-        self.duration = duration
-
-    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.inner.sample(np.clip(np.asarray(t, dtype=float), 0.0, self.duration))
 
 
 def receding_law_closed_form(reference: JointTrajectory, horizon_s: float, t: np.ndarray

@@ -37,7 +37,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory
+from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory, clipped
 from spraybench.ocp.control.law import MinEnergyLaw
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
@@ -210,8 +210,9 @@ def motion_trajectory(problem: OCPProblem, motion: Motion, name: str,
     tg, wg, _, _ = gauss_grid(problem.horizon, panels)
     t = np.concatenate([tg, problem.node_times()])
     mo = motion(t)
-    return RobotTrajectory(name, t, np.concatenate([wg, np.zeros(problem.intervals + 1)]),
-                           mo["q"], mo["qd"], mo["qdd"], mo["tau"], mo["u"])
+    return RobotTrajectory.from_samples(
+        name, t, np.concatenate([wg, np.zeros(problem.intervals + 1)]), mo["q"], mo["qd"],
+        mo["qdd"], mo["tau"], mo["u"], problem.intervals + 1)
 
 
 @dataclass(frozen=True)
@@ -258,28 +259,15 @@ def simulate_law(problem: OCPProblem, *, rate_hz: float = 2000.0,
                     min_horizon_s=1.0 / rate_hz, rate_hz=rate_hz, sample_and_hold=False,
                     start_at_rest=True, q0_offset_rad=tuple(problem.initial.q - qr0[0]),
                     torque_limits=None if torque_limits is None else tuple(torque_limits))
-    res = simulate(problem.robot, _Window(problem.reference, problem.horizon), cfg)
+    res = simulate(problem.robot, clipped(problem.reference, 0.0, problem.horizon), cfg)
     dt = 1.0 / rate_hz
-    qdd = problem.robot.forward_dynamics(res.q[:-1], res.qd[:-1], res.tau)
-    u = qdd - res.qdd_ref[:-1]
-    return SimulatedLaw(rate_hz=rate_hz, energy_u=float(np.sum(u ** 2) * dt),
+    motion = res.applied_motion(problem.robot)
+    return SimulatedLaw(rate_hz=rate_hz, energy_u=float(np.sum(motion.signal("u") ** 2) * dt),
                         energy_tau=float(np.sum(res.tau ** 2) * dt),
-                        peak_torque=np.abs(res.tau).max(axis=0),
+                        peak_torque=motion.peak_torque(),
                         final_position_error=float(np.abs(res.position_error[-1]).max()),
                         final_rate_error=float(np.abs(res.speed_error[-1]).max()),
                         torque_limits=torque_limits)
-
-
-class _Window:
-    """The reference cut to [0, T] (the simulator runs for the trajectory's duration)."""
-
-    def __init__(self, inner: JointTrajectory, duration: float) -> None:
-        self.inner = inner
-        self.name = inner.name
-        self.duration = duration
-
-    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.inner.sample(np.clip(np.asarray(t, dtype=float), 0.0, self.duration))
 
 
 def binding_torque_limits(problem: OCPProblem, law: RobotTrajectory,
