@@ -36,7 +36,18 @@ from spraybench.ocp.nlp.solvers import SolverOptions, solve
 from spraybench.ocp.nlp.trajectory_eval import error_interval
 from spraybench.ocp.nlp.transcription import TranscriptionOptions, transcribe
 from spraybench.ocp.robot.forms import build_stage_model
-from spraybench.ocp.robot.transfer import TRANSFER_RATE_LIMIT, default_reference
+from spraybench.ocp.robot.law_transfer import (
+    binding_torque_limits,
+    law_error,
+    law_motion,
+    motion_trajectory,
+)
+from spraybench.ocp.robot.transfer import (
+    TRANSFER_RATE_LIMIT,
+    TransferConfig,
+    default_reference,
+    transfer_problem,
+)
 
 #: The NLP's state (inverse form, first-order hold: e, ė, u) and the error state (e, ė).
 ERR_FOH = robot_state_layout("inverse", "foh")
@@ -157,14 +168,6 @@ def binding_limits_for_run(robot: Robot, reference: JointTrajectory, horizon_s: 
     Returns:
         The limits (6,) [N m].
     """
-    from spraybench.ocp.robot.transfer import (
-        TransferConfig,
-        binding_torque_limits,
-        law_motion,
-        motion_trajectory,
-        transfer_problem,
-    )
-
     p = transfer_problem(robot, reference, TransferConfig(horizon_s=horizon_s))
     start = binding_torque_limits(p, motion_trajectory(p, law_motion(p), "law"))
     t = np.linspace(0.0, duration_s + horizon_s, 401)
@@ -202,10 +205,7 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
 
     def law_guess(x_err: np.ndarray) -> Guess:
         """The law's open loop over the horizon from the error state: exact without limits."""
-        e, ed, u = (np.empty((N + 1, N_JOINTS)) for _ in range(3))
-        for i in range(N_JOINTS):
-            ui, xi = law.open_loop(nodes, float(x_err[i]), float(x_err[6 + i]))
-            u[:, i], e[:, i], ed[:, i] = ui, xi[0], xi[1]
+        e, ed, u = law_error(law, nodes, x_err[ERR[POSITION]], x_err[ERR[RATE]])
         return Guess("law", np.hstack([e, ed, u]), np.diff(u, axis=0) / h)
 
     x_err = np.concatenate([np.zeros(N_JOINTS), ref.sample(np.array([0.0]))[1][0]])

@@ -24,11 +24,13 @@ feasible when no limit binds; with binding torque limits it is not, and the OCP 
 ∫τᵀτ is non-convex (gravity): :func:`solve_transfer` solves it from several starts (the law,
 linear interpolation, gravity compensation, seeded random perturbations of the law) on one
 built NLP and reports the spread.
+
+The law's side lives in :mod:`ocp.robot.law_transfer` and the starts in :mod:`ocp.robot.starts`;
+their public names are re-exported here, the API of the transfer.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, cast
@@ -37,8 +39,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory, clipped
-from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.scaling import Scaling
@@ -47,13 +48,20 @@ from spraybench.ocp.nlp.solvers import SolverOptions, solve
 from spraybench.ocp.nlp.trajectory_eval import (
     RobotTrajectory,
     final_error,
-    gauss_grid,
     largest,
     model_violations,
     reconstruct,
 )
 from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions, transcribe
-from spraybench.ocp.robot.forms import Motion, build_stage_model, guess_from_motion
+from spraybench.ocp.robot.forms import build_stage_model, guess_from_motion
+from spraybench.ocp.robot.law_transfer import (
+    SimulatedLaw,
+    binding_torque_limits,
+    law_motion,
+    motion_trajectory,
+    simulate_law,
+)
+from spraybench.ocp.robot.starts import RANDOM_SEED, RANDOM_STARTS, TAU_STARTS, start_motions
 
 #: Default horizon of the transfer [s] (the issue's 0.3 s example).
 DEFAULT_HORIZON_S = 0.3
@@ -64,20 +72,6 @@ DEFAULT_INTERVALS = 100
 #: It never binds under ∫uᵀu; under ∫τᵀτ it keeps the nearly cost-free wrist from running to
 #: its joint limits (without it the ∫τᵀτ optimum spins joints 4–6 at up to ~90 rad/s).
 TRANSFER_RATE_LIMIT = 2.0
-#: Starts of the ∫τᵀτ multi-start, in order ("random" expands to RANDOM_STARTS seeded ones).
-TAU_STARTS: tuple[str, ...] = ("law", "linear", "gravity", "random")
-RANDOM_STARTS = 3
-#: Standard deviation of the random perturbation amplitudes [rad] and their seed.
-RANDOM_AMPLITUDE_RAD = 0.05
-RANDOM_SEED = 7
-#: Panels of the Gauss–Legendre quadrature of the law's energies (independent of N).
-LAW_PANELS = 400
-#: The torque-limited case: each limit is this fraction of the law's peak torque, but never
-#: below the static torque to hold the arm along the law's path (times HOLD_MARGIN) nor below
-#: MIN_TORQUE_LIMIT_NM.
-LIMIT_FRACTION = 0.8
-HOLD_MARGIN = 1.1
-MIN_TORQUE_LIMIT_NM = 5.0
 #: The OCP's optimum may exceed the cost of a feasible point by this much, relative to that
 #: cost: the NLP objective is scaled to O(1) by that cost, and the solver stops with a scaled
 #: KKT error ≤ tol (1e-8), so its objective is within ~tol of a local optimum; a factor of 10
@@ -172,195 +166,6 @@ def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferC
         dynamics=config.dynamics, hold=config.hold,  # type: ignore[arg-type]
         torque_limits=config.torque_limits, rate_limits=config.rate_limits,
         joint_limits=config.joint_limits, motor=config.motor, name=f"transfer:{reference.name}")
-
-
-# ---------------------------------------------------------------------- the law
-def law_motion(problem: OCPProblem) -> Motion:
-    """The law's closed loop (shrinking horizon, exact computed torque) as a motion.
-
-    Returns:
-        ``t -> {"q", "qd", "qdd", "tau", "u"}`` on [0, T], from the open-loop optimum of the
-        symbolic derivation (:meth:`ocp.control.law.MinEnergyLaw.open_loop`) per joint.
-    """
-    law = MinEnergyLaw(horizon=problem.horizon)
-    qr0, qdr0, _ = problem.reference_samples(np.array([0.0]))
-    e0 = qr0[0] - problem.initial.q
-    ed0 = qdr0[0] - problem.initial.qd
-    robot, f_tool = problem.robot, problem.tool_force()
-
-    def motion(t: np.ndarray) -> dict[str, np.ndarray]:
-        ts = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, problem.horizon)
-        e = np.empty((ts.size, N_JOINTS))
-        ed = np.empty_like(e)
-        u = np.empty_like(e)
-        for i in range(N_JOINTS):
-            ui, xi = law.open_loop(ts, float(e0[i]), float(ed0[i]))
-            u[:, i], e[:, i], ed[:, i] = ui, xi[0], xi[1]
-        qr, qdr, qddr = problem.reference_samples(ts)
-        q, qd, qdd = qr - e, qdr - ed, qddr + u
-        tau = robot.rnea(q, qd, qdd, f_tool)
-        return {"q": q, "qd": qd, "qdd": qdd, "tau": tau, "u": u}
-
-    return motion
-
-
-def motion_trajectory(problem: OCPProblem, motion: Motion, name: str,
-                      panels: int = LAW_PANELS) -> RobotTrajectory:
-    """A motion sampled at Gauss points of ``panels`` panels (weighted) and the nodes."""
-    tg, wg, _, _ = gauss_grid(problem.horizon, panels)
-    t = np.concatenate([tg, problem.node_times()])
-    mo = motion(t)
-    return RobotTrajectory.from_samples(
-        name, t, np.concatenate([wg, np.zeros(problem.intervals + 1)]), mo["q"], mo["qd"],
-        mo["qdd"], mo["tau"], mo["u"], problem.intervals + 1)
-
-
-@dataclass(frozen=True)
-class SimulatedLaw:
-    """The law run through :func:`ocp.control.simulate.simulate` (shrinking horizon).
-
-    Attributes:
-        rate_hz: controller rate [Hz].
-        energy_u: Σ uᵀu·dt with u = ABA(q, q̇, τ) − q̈_d at the samples [rad²/s³].
-        energy_tau: Σ τᵀτ·dt [N²m²s].
-        peak_torque: max |τ| per joint [N m].
-        final_position_error: max |q(T) − q_d(T)| [rad].
-        final_rate_error: max |q̇(T) − q̇_d(T)| [rad/s].
-        torque_limits: the saturation applied, or ``None``.
-    """
-
-    rate_hz: float
-    energy_u: float
-    energy_tau: float
-    peak_torque: np.ndarray
-    final_position_error: float
-    final_rate_error: float
-    torque_limits: np.ndarray | None
-
-
-def simulate_law(problem: OCPProblem, *, rate_hz: float = 2000.0,
-                 torque_limits: np.ndarray | None = None) -> SimulatedLaw:
-    """The law in the closed-loop simulator with the time-to-go T − t.
-
-    Continuous computed torque (``sample_and_hold=False``), the gains held over each RK4 step,
-    the horizon floored at one period so that the gains stay finite at t → T. With
-    ``torque_limits`` the computed torque saturates (then the terminal state is missed).
-
-    Raises:
-        InputError: if the problem does not start at rest at q_d(0) of a reference at t0 = 0.
-    """
-    from spraybench.ocp.control.simulate import SimConfig, simulate
-
-    if problem.reference is None or problem.reference_t0 != 0.0 or not problem.initial.at_rest:
-        raise InputError("simulate_law", "the simulator runs the seed's start-up only: a "
-                         "reference from t = 0 and the robot at rest at q_d(0)")
-    qr0, _, _ = problem.reference_samples(np.array([0.0]))
-    cfg = SimConfig(horizon_s=problem.horizon, horizon_mode="shrinking",
-                    min_horizon_s=1.0 / rate_hz, rate_hz=rate_hz, sample_and_hold=False,
-                    start_at_rest=True, q0_offset_rad=tuple(problem.initial.q - qr0[0]),
-                    torque_limits=None if torque_limits is None else tuple(torque_limits))
-    res = simulate(problem.robot, clipped(problem.reference, 0.0, problem.horizon), cfg)
-    dt = 1.0 / rate_hz
-    motion = res.applied_motion(problem.robot)
-    return SimulatedLaw(rate_hz=rate_hz, energy_u=float(np.sum(motion.signal("u") ** 2) * dt),
-                        energy_tau=float(np.sum(res.tau ** 2) * dt),
-                        peak_torque=motion.peak_torque(),
-                        final_position_error=float(np.abs(res.position_error[-1]).max()),
-                        final_rate_error=float(np.abs(res.speed_error[-1]).max()),
-                        torque_limits=torque_limits)
-
-
-def binding_torque_limits(problem: OCPProblem, law: RobotTrajectory,
-                          fraction: float = LIMIT_FRACTION) -> np.ndarray:
-    """Torque limits that bind on the law but keep the transfer feasible.
-
-    τ_max,i = max(fraction·peak_i, HOLD_MARGIN·max_t |τ_static,i(q_law(t))|, MIN_TORQUE_LIMIT_NM),
-    where τ_static is the torque that holds the arm at rest (gravity and paint thrust).
-
-    Returns:
-        The limits (6,) [N m].
-    """
-    if not 0.0 < fraction <= 1.0:
-        raise InputError("binding_torque_limits", f"fraction must be in (0, 1], got {fraction}")
-    z = np.zeros_like(law.q)
-    static = np.abs(problem.robot.rnea(law.q, z, z, problem.tool_force())).max(axis=0)
-    return np.maximum.reduce([fraction * law.peak_torque(), HOLD_MARGIN * static,
-                              np.full(N_JOINTS, MIN_TORQUE_LIMIT_NM)])
-
-
-# ---------------------------------------------------------------------- starts
-def _perturbed(base: Motion, horizon: float, amplitude: np.ndarray) -> Motion:
-    """Base + a·sin²(πt/T) on q (with consistent q̇, q̈): same boundary states."""
-    def motion(t: np.ndarray) -> dict[str, np.ndarray]:
-        ts = np.atleast_1d(np.asarray(t, dtype=float))
-        mo = dict(base(ts))
-        w = math.pi / horizon
-        s2 = np.sin(w * ts) ** 2
-        ds = w * np.sin(2 * w * ts)
-        dds = 2 * w * w * np.cos(2 * w * ts)
-        mo["q"] = mo["q"] + s2[:, None] * amplitude
-        mo["qd"] = mo["qd"] + ds[:, None] * amplitude
-        mo["qdd"] = mo["qdd"] + dds[:, None] * amplitude
-        mo["u"] = mo["u"] + dds[:, None] * amplitude
-        return mo
-    return motion
-
-
-def start_motions(problem: OCPProblem, kinds: Sequence[str] = TAU_STARTS, *,
-                  seed: int = RANDOM_SEED, n_random: int = RANDOM_STARTS,
-                  amplitude_rad: float = RANDOM_AMPLITUDE_RAD) -> dict[str, Motion]:
-    """The initial guesses of a multi-start, as motions.
-
-    - ``"law"``: the law's closed loop;
-    - ``"linear"``: q and q̇ interpolated linearly between the boundary states (inconsistent
-      with the dynamics on purpose), q̈ the mean acceleration, τ = RNEA;
-    - ``"gravity"``: the arm held at rest at q(0) by τ = g(q(0)) (gravity compensation);
-    - ``"random"``: ``n_random`` perturbations law + a·sin²(πt/T), a ~ N(0, amplitude²) per
-      joint from ``numpy.random.default_rng(seed)`` (same boundary states).
-
-    Returns:
-        ``{name: motion}`` (random ones named ``random-1``…).
-    """
-    robot, f_tool, T = problem.robot, problem.tool_force(), problem.horizon
-    law = law_motion(problem)
-    qT = problem.terminal.q if problem.terminal is not None else problem.initial.q
-    qdT = problem.terminal.qd if problem.terminal is not None else problem.initial.qd
-    q0, qd0 = problem.initial.q, problem.initial.qd
-
-    def linear(t: np.ndarray) -> dict[str, np.ndarray]:
-        s = (np.atleast_1d(np.asarray(t, dtype=float)) / T)[:, None]
-        q = (1 - s) * q0 + s * qT
-        qd = (1 - s) * qd0 + s * qdT
-        qdd = np.broadcast_to((qdT - qd0) / T, q.shape).copy()
-        _, _, qddr = problem.reference_samples(t)
-        return {"q": q, "qd": qd, "qdd": qdd, "tau": robot.rnea(q, qd, qdd, f_tool),
-                "u": qdd - qddr}
-
-    def gravity(t: np.ndarray) -> dict[str, np.ndarray]:
-        n = np.atleast_1d(np.asarray(t, dtype=float)).size
-        q = np.tile(q0, (n, 1))
-        z = np.zeros_like(q)
-        _, _, qddr = problem.reference_samples(t)
-        return {"q": q, "qd": z, "qdd": z.copy(), "tau": robot.rnea(q, z, z, f_tool),
-                "u": -qddr}
-
-    out: dict[str, Motion] = {}
-    rng = np.random.default_rng(seed)
-    for kind in kinds:
-        if kind == "law":
-            out["law"] = law
-        elif kind == "linear":
-            out["linear"] = linear
-        elif kind == "gravity":
-            out["gravity"] = gravity
-        elif kind == "random":
-            for i in range(n_random):
-                amp = rng.normal(0.0, amplitude_rad, N_JOINTS)
-                out[f"random-{i + 1}"] = _perturbed(law, T, amp)
-        else:
-            raise InputError("start", f"unknown start {kind!r}; use law, linear, gravity or "
-                             "random")
-    return out
 
 
 # ---------------------------------------------------------------------- solving
@@ -583,7 +388,8 @@ def check_not_above_law(result: TransferResult, tol: float) -> None:
 
 
 
-__all__ = ["DEFAULT_HORIZON_S", "DEFAULT_INTERVALS", "TAU_STARTS", "TRANSFER_RATE_LIMIT",
+__all__ = ["DEFAULT_HORIZON_S", "DEFAULT_INTERVALS", "RANDOM_SEED", "RANDOM_STARTS",
+           "TAU_STARTS", "TRANSFER_RATE_LIMIT",
            "SimulatedLaw", "StartResult", "TransferConfig", "TransferResult",
            "binding_torque_limits", "build_transfer_nlp", "check_not_above_law",
            "default_reference", "law_motion", "motion_trajectory", "simulate_law",

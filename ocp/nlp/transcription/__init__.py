@@ -8,13 +8,11 @@ from __future__ import annotations
 
 from spraybench.ocp.nlp.scaling import Scaling
 from spraybench.ocp.nlp.stage_model import StageModel
-from spraybench.ocp.nlp.transcription.base import (
-    ConstraintBlock,
-    TranscribedOCP,
-    TranscriptionOptions,
-)
+from spraybench.ocp.nlp.transcription.base import TranscribedOCP
 from spraybench.ocp.nlp.transcription.collocation import Collocation
 from spraybench.ocp.nlp.transcription.multiple_shooting import MultipleShooting
+from spraybench.ocp.nlp.transcription.options import TranscriptionOptions
+from spraybench.ocp.nlp.transcription.rows import ConstraintBlock
 
 TRANSCRIPTIONS: dict[str, type[TranscribedOCP]] = {
     "multiple-shooting": MultipleShooting,

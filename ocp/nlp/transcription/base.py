@@ -8,14 +8,16 @@ terminal condition and the last node's rows at the end. That is the block struct
 identity in x_{k+1}; the scaling keeps that coefficient exactly 1 by scaling each defect row
 with the state scale). IPOPT does not care about the order.
 
-Every row is recorded as a :class:`ConstraintBlock` (family, labels, stage, time, bounds,
-scale), so the largest violation at any point — a solution, a failed iterate, the law's
-trajectory — can be named.
+Every row is recorded as a :class:`ocp.nlp.transcription.rows.ConstraintBlock` (family,
+labels, stage, time, bounds, scale), so the largest violation at any point — a solution, a
+failed iterate, the law's trajectory — can be named. The options are in
+:mod:`ocp.nlp.transcription.options`.
 
 The stage computations are single CasADi ``map`` calls over the intervals; with
 ``expand=True`` the NLP becomes one SX graph (CasADi's virtual machine); with
 ``codegen=True`` the stage functions (and the derivative functions CasADi derives from them)
-are compiled to C by CasADi's JIT (gcc, options :data:`JIT_FLAGS`) and the NLP stays an MX
+are compiled to C by CasADi's JIT (gcc, options
+:data:`ocp.nlp.transcription.options.JIT_FLAGS`) and the NLP stays an MX
 graph around them.
 """
 
@@ -23,7 +25,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
@@ -32,128 +33,10 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.scaling import Scaling
-from spraybench.ocp.nlp.solution import NO_VIOLATION, Violation
+from spraybench.ocp.nlp.solution import Violation
 from spraybench.ocp.nlp.stage_model import StageModel
-
-METHODS: tuple[str, ...] = ("multiple-shooting", "collocation")
-SCHEMES: tuple[str, ...] = ("legendre", "radau")
-#: Compiler flags of the JIT-compiled stage functions.
-JIT_FLAGS: tuple[str, ...] = ("-O2",)
-
-
-@dataclass(frozen=True)
-class TranscriptionOptions:
-    """How the continuous problem becomes an NLP.
-
-    Attributes:
-        method: ``"multiple-shooting"`` (RK4) or ``"collocation"``.
-        rk4_steps: RK4 steps per shooting interval.
-        degree: collocation degree d (points per interval).
-        scheme: ``"legendre"`` or ``"radau"`` collocation points.
-        codegen: compile the stage functions to C (CasADi JIT; the NLP stays an MX graph
-            around them) instead of evaluating in CasADi's virtual machine.
-        expand: without codegen, expand the NLP to one SX graph (``expand=True`` of the
-            solver, the default) or keep the MX graph of mapped SX stage functions.
-        scale: scale variables, rows and cost (:mod:`ocp.nlp.scaling`); else all scales are 1.
-        quadrature: cost quadrature of multiple shooting, ``"gauss2"`` (default),
-            ``"gauss3"`` or ``"rk4"`` (:mod:`ocp.nlp.transcription.multiple_shooting`).
-        parametric: make the signal samples and the boundary values Opti parameters, so that
-            one built NLP can be re-solved at another time offset or from another initial
-            state (:meth:`TranscribedOCP.set_time_offset`, :meth:`TranscribedOCP.set_boundary`;
-            receding-horizon control) without rebuilding.
-        path_inside: impose the path constraints also inside each interval — at its midpoint
-            (shooting: the state of an RK4 half step from x_k) or at its collocation points —
-            not only at the nodes. It roughly doubles the constraint work; the dense model
-            check (:mod:`ocp.nlp.trajectory_eval`) shows when it is needed (∫τᵀτ, whose optimum
-            chatters in the nearly cost-free wrist) and when not (∫uᵀu: smooth).
-    """
-
-    method: str = "multiple-shooting"
-    rk4_steps: int = 1
-    degree: int = 3
-    scheme: str = "legendre"
-    codegen: bool = False
-    expand: bool = True
-    quadrature: str = "gauss2"
-    scale: bool = True
-    path_inside: bool = False
-    parametric: bool = False
-
-    @property
-    def evaluation(self) -> str:
-        """``"codegen"``, ``"sx-vm"`` (expanded) or ``"mx-vm"``: how the NLP is evaluated."""
-        if self.codegen:
-            return "codegen"
-        return "sx-vm" if self.expand else "mx-vm"
-
-    def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise InputError("TranscriptionOptions.method",
-                             f"use one of {', '.join(METHODS)}, got {self.method!r}")
-        if self.quadrature not in ("rk4", "gauss2", "gauss3"):
-            raise InputError("TranscriptionOptions.quadrature",
-                             f"use rk4, gauss2 or gauss3, got {self.quadrature!r}")
-        if self.scheme not in SCHEMES:
-            raise InputError("TranscriptionOptions.scheme",
-                             f"use one of {', '.join(SCHEMES)}, got {self.scheme!r}")
-        for name in ("rk4_steps", "degree"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise InputError(f"TranscriptionOptions.{name}", f"must be an integer >= 1, "
-                                 f"got {v!r}")
-
-
-@dataclass(frozen=True)
-class ConstraintBlock:
-    """Rows lower ≤ g ≤ upper of one constraint at one stage.
-
-    Attributes:
-        name: family (``"dynamics"``, ``"initial state"``, ``"torque limit"``…).
-        stage: node or interval index k.
-        time: t_k [s].
-        labels: one per row.
-        units: one per row.
-        lower: lower bounds (rows,).
-        upper: upper bounds (rows,).
-        scale: row scales (rows,).
-        start: first row in :attr:`TranscribedOCP.g`.
-    """
-
-    name: str
-    stage: int
-    time: float
-    labels: tuple[str, ...]
-    units: tuple[str, ...]
-    lower: np.ndarray
-    upper: np.ndarray
-    scale: np.ndarray
-    start: int
-
-    @property
-    def stop(self) -> int:
-        """One past the last row."""
-        return self.start + len(self.labels)
-
-
-def jit_options(name: str) -> dict[str, Any]:
-    """CasADi JIT options: gcc, flags :data:`JIT_FLAGS`, temporary files in the cache.
-
-    Derivative functions (two levels, for the exact Hessian) inherit the same options.
-    """
-    from spraybench.models.evaluation.codegen import cache_dir, compiler
-
-    if compiler() is None:
-        raise InputError("codegen", "no C compiler on PATH (install gcc or set CC), or "
-                         "solve without codegen")
-    directory = cache_dir() / "jit"
-    directory.mkdir(parents=True, exist_ok=True)
-    base: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_name": name,
-                            "jit_temp_suffix": True,
-                            "jit_options": {"flags": list(JIT_FLAGS),
-                                            "directory": str(directory) + "/"}}
-    level2 = dict(base)
-    level1 = dict(base, der_options=level2)
-    return dict(base, der_options=level1)
+from spraybench.ocp.nlp.transcription.options import TranscriptionOptions, jit_options
+from spraybench.ocp.nlp.transcription.rows import ConstraintBlock, binding_rows, violations
 
 
 class TranscribedOCP:
@@ -411,48 +294,14 @@ class TranscribedOCP:
 
     def violations(self, g: np.ndarray) -> tuple[Violation, dict[str, Violation]]:
         """The largest violation overall (relative to row scales) and per constraint family."""
-        worst: dict[str, Violation] = {}
-        best_overall = NO_VIOLATION
-        for b in self.blocks:
-            vals = g[b.start:b.stop]
-            amount = np.maximum(np.maximum(b.lower - vals, vals - b.upper), 0.0)
-            amount = np.where(np.isnan(vals), np.inf, amount)
-            rel = amount / b.scale
-            i = int(np.argmax(rel))
-            v = Violation(b.name, b.labels[i], b.stage, b.time, float(amount[i]), b.units[i],
-                          float(rel[i]))
-            cur = worst.get(b.name)
-            if cur is None or v.relative > cur.relative:
-                worst[b.name] = v
-            if v.relative > best_overall.relative:
-                best_overall = v
-        return best_overall, worst
+        return violations(self.blocks, g)
 
     def binding_rows(self, g: np.ndarray, rtol: float = 1e-6, top: int = 3) -> str:
         """The inequality rows most often at a bound, for failure messages.
 
-        Returns up to ``top`` entries like ``torque limit (joint 1) at 20/21 stages``.
+        See :func:`ocp.nlp.transcription.rows.binding_rows`.
         """
-        count: dict[tuple[str, str], int] = {}
-        total: dict[tuple[str, str], int] = {}
-        for b in self.blocks:
-            if np.array_equal(b.lower, b.upper):
-                continue
-            vals = g[b.start:b.stop]
-            near = (np.abs(vals - b.upper) <= rtol * b.scale) | (
-                np.abs(vals - b.lower) <= rtol * b.scale)
-            for lab, hit in zip(b.labels, near, strict=True):
-                key = (b.name, lab)
-                total[key] = total.get(key, 0) + 1
-                count[key] = count.get(key, 0) + int(hit)
-        ranked = sorted((c, key) for key, c in count.items() if c > 0)[::-1][:top]
-        return ", ".join(f"{name} ({lab}) at {c}/{total[(name, lab)]} stages"
-                         for c, (name, lab) in ranked)
-
-    def violation_at(self, guess: Guess) -> Violation:
-        """The largest violation of the transcription's rows at ``guess``."""
-        _, g = self.evaluate(guess)
-        return self.violations(g)[0]
+        return binding_rows(self.blocks, g, rtol, top)
 
     def node_outputs(self, x: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
         """The model's named outputs at the nodes (last node: last interval's control)."""
@@ -490,3 +339,6 @@ class TranscribedOCP:
         return {"method": self.method, "N": self.model.intervals, "nx": self.model.nx,
                 "nw": self.model.nw, "variables": n_var, "constraints": self._n_rows,
                 "evaluation": self.options.evaluation}
+
+
+__all__ = ["TranscribedOCP"]

@@ -1,0 +1,99 @@
+"""How a stage model becomes an NLP: the transcription options and the JIT settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from spraybench.models.exceptions import InputError
+
+METHODS: tuple[str, ...] = ("multiple-shooting", "collocation")
+SCHEMES: tuple[str, ...] = ("legendre", "radau")
+#: Compiler flags of the JIT-compiled stage functions.
+JIT_FLAGS: tuple[str, ...] = ("-O2",)
+
+
+@dataclass(frozen=True)
+class TranscriptionOptions:
+    """How the continuous problem becomes an NLP.
+
+    Attributes:
+        method: ``"multiple-shooting"`` (RK4) or ``"collocation"``.
+        rk4_steps: RK4 steps per shooting interval.
+        degree: collocation degree d (points per interval).
+        scheme: ``"legendre"`` or ``"radau"`` collocation points.
+        codegen: compile the stage functions to C (CasADi JIT; the NLP stays an MX graph
+            around them) instead of evaluating in CasADi's virtual machine.
+        expand: without codegen, expand the NLP to one SX graph (``expand=True`` of the
+            solver, the default) or keep the MX graph of mapped SX stage functions.
+        scale: scale variables, rows and cost (:mod:`ocp.nlp.scaling`); else all scales are 1.
+        quadrature: cost quadrature of multiple shooting, ``"gauss2"`` (default),
+            ``"gauss3"`` or ``"rk4"`` (:mod:`ocp.nlp.transcription.multiple_shooting`).
+        parametric: make the signal samples and the boundary values Opti parameters, so that
+            one built NLP can be re-solved at another time offset or from another initial
+            state (:meth:`TranscribedOCP.set_time_offset`, :meth:`TranscribedOCP.set_boundary`;
+            receding-horizon control) without rebuilding.
+        path_inside: impose the path constraints also inside each interval — at its midpoint
+            (shooting: the state of an RK4 half step from x_k) or at its collocation points —
+            not only at the nodes. It roughly doubles the constraint work; the dense model
+            check (:mod:`ocp.nlp.trajectory_eval`) shows when it is needed (∫τᵀτ, whose optimum
+            chatters in the nearly cost-free wrist) and when not (∫uᵀu: smooth).
+    """
+
+    method: str = "multiple-shooting"
+    rk4_steps: int = 1
+    degree: int = 3
+    scheme: str = "legendre"
+    codegen: bool = False
+    expand: bool = True
+    quadrature: str = "gauss2"
+    scale: bool = True
+    path_inside: bool = False
+    parametric: bool = False
+
+    @property
+    def evaluation(self) -> str:
+        """``"codegen"``, ``"sx-vm"`` (expanded) or ``"mx-vm"``: how the NLP is evaluated."""
+        if self.codegen:
+            return "codegen"
+        return "sx-vm" if self.expand else "mx-vm"
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise InputError("TranscriptionOptions.method",
+                             f"use one of {', '.join(METHODS)}, got {self.method!r}")
+        if self.quadrature not in ("rk4", "gauss2", "gauss3"):
+            raise InputError("TranscriptionOptions.quadrature",
+                             f"use rk4, gauss2 or gauss3, got {self.quadrature!r}")
+        if self.scheme not in SCHEMES:
+            raise InputError("TranscriptionOptions.scheme",
+                             f"use one of {', '.join(SCHEMES)}, got {self.scheme!r}")
+        for name in ("rk4_steps", "degree"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise InputError(f"TranscriptionOptions.{name}", f"must be an integer >= 1, "
+                                 f"got {v!r}")
+
+
+def jit_options(name: str) -> dict[str, Any]:
+    """CasADi JIT options: gcc, flags :data:`JIT_FLAGS`, temporary files in the cache.
+
+    Derivative functions (two levels, for the exact Hessian) inherit the same options.
+    """
+    from spraybench.models.evaluation.codegen import cache_dir, compiler
+
+    if compiler() is None:
+        raise InputError("codegen", "no C compiler on PATH (install gcc or set CC), or "
+                         "solve without codegen")
+    directory = cache_dir() / "jit"
+    directory.mkdir(parents=True, exist_ok=True)
+    base: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_name": name,
+                            "jit_temp_suffix": True,
+                            "jit_options": {"flags": list(JIT_FLAGS),
+                                            "directory": str(directory) + "/"}}
+    level2 = dict(base)
+    level1 = dict(base, der_options=level2)
+    return dict(base, der_options=level1)
+
+
+__all__ = ["JIT_FLAGS", "METHODS", "SCHEMES", "TranscriptionOptions", "jit_options"]
