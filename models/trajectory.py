@@ -202,6 +202,50 @@ class JointMotion:
         return q, qd, qdd
 
 
+class HoldsMotion:
+    """Mixin of a result that holds its :class:`JointMotion` in ``motion``: the arrays by name.
+
+    ``tau`` and ``u`` raise :class:`InputError` if the motion does not carry them.
+    """
+
+    motion: JointMotion
+
+    @property
+    def name(self) -> str:
+        """The motion's name."""
+        return self.motion.name
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times (n,) [s]."""
+        return self.motion.t
+
+    @property
+    def q(self) -> np.ndarray:
+        """Positions (n, 6) [rad]."""
+        return self.motion.q
+
+    @property
+    def qd(self) -> np.ndarray:
+        """Rates (n, 6) [rad/s]."""
+        return self.motion.qd
+
+    @property
+    def qdd(self) -> np.ndarray:
+        """Accelerations (n, 6) [rad/s²]."""
+        return self.motion.qdd
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Torques (n, 6) [N m]."""
+        return self.motion.signal("tau")
+
+    @property
+    def u(self) -> np.ndarray:
+        """Decoupled input q̈ − q̈_d (n, 6) [rad/s²]."""
+        return self.motion.signal("u")
+
+
 #: The name the samplers of paths, teach-in and OCPs have always used: a :class:`JointMotion`.
 SampledTrajectory = JointMotion
 

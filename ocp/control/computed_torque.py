@@ -23,11 +23,15 @@ import numpy as np
 
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.strata import Strata
+from spraybench.ocp.nlp.layout import StateLayout
 
-#: Layout of the accumulated state of one step.
-N_X = 12  # q, qd of the true plant
-N_HELD = 36 + 6  # held J (column-major) and k
-N_ACC = N_X + N_HELD + 2  # + held stratum index + update counter
+#: Layout of the accumulated state of one step: q, q̇ of the true plant, the held J
+#: (column-major) and k, the held stratum index and the update counter.
+ACCUMULATOR = (StateLayout.joints("q", "qd").then("J_held", 36).then("k_held", 6)
+               .then("stratum").then("updates"))
+N_X = ACCUMULATOR.span("q", "qd").stop
+N_HELD = ACCUMULATOR.span("J_held", "k_held").stop - N_X
+N_ACC = ACCUMULATOR.size
 #: Layout of the per-step inputs: the reference (q_d, qd_d, qdd_d) at t_k, t_k + h/2 and
 #: t_k + h (the last two are used only by the continuous controller), noise, gains, flag.
 N_REF = 18

@@ -30,6 +30,7 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion, JointTrajectory
 from spraybench.ocp.control.computed_torque import (
+    ACCUMULATOR,
     N_ACC,
     N_P,
     StepOptions,
@@ -37,8 +38,12 @@ from spraybench.ocp.control.computed_torque import (
     initial_accumulator,
 )
 from spraybench.ocp.control.strata import Strata
+from spraybench.ocp.nlp.layout import StateLayout
 
 POLICIES = ("every-step", "strata", "period")
+#: The accumulated state of a step (plant state, held model) and the measurement noise.
+ACC = ACCUMULATOR
+NOISE = StateLayout.joints("q", "qd")
 CHUNK_STEPS = 500
 
 
@@ -295,11 +300,11 @@ class Simulator:
         q_ref, qd_ref, qdd_ref = traj.sample(t)
         mid = traj.sample(t[:-1] + 0.5 * period)
         rng = np.random.default_rng(cfg.seed)
-        noise = np.zeros((n, 12))
+        noise = np.zeros((n, NOISE.size))
         if cfg.noise_q_rad > 0:
-            noise[:, :6] = rng.normal(0.0, cfg.noise_q_rad, (n, 6))
+            noise[:, NOISE["q"]] = rng.normal(0.0, cfg.noise_q_rad, (n, 6))
         if cfg.noise_qd_rad_s > 0:
-            noise[:, 6:] = rng.normal(0.0, cfg.noise_qd_rad_s, (n, 6))
+            noise[:, NOISE["qd"]] = rng.normal(0.0, cfg.noise_qd_rad_s, (n, 6))
         targets = getattr(traj, "meta", {}).get("knot_times_s") if hasattr(traj, "meta") else None
         kp, kd = _gains(horizons(cfg, t[:-1], targets))
         k = np.arange(n)
@@ -334,8 +339,8 @@ class Simulator:
             acc = a[m - 1].copy()
         wall = time.perf_counter() - t0
         A = np.vstack(accs)
-        q = np.vstack([q0, A[:, :6]])
-        qd = np.vstack([qd0, A[:, 6:12]])
+        q = np.vstack([q0, A[:, ACC["q"]]])
+        qd = np.vstack([qd0, A[:, ACC["qd"]]])
         if not np.all(np.isfinite(q)):
             bad = int(np.argmax(~np.all(np.isfinite(q), axis=1)))
             from spraybench.models.exceptions import SolveFailed
@@ -359,11 +364,11 @@ class Simulator:
         It enters the error dynamics as ë + kd ė + kp e = −d, so it bounds the accuracy the
         updating policy gives up. Evaluated at the sample instants with the nominal model.
         """
-        qm, qdm = q[:-1] + noise[:, :6], qd[:-1] + noise[:, 6:]
+        qm, qdm = q[:-1] + noise[:, NOISE["q"]], qd[:-1] + noise[:, NOISE["qd"]]
         M = self.model.mass_matrix(qm)
         k = self.model.bias(qm, qdm)
-        M_held = A[:, 12:48].reshape(-1, 6, 6).transpose(0, 2, 1)
-        k_held = A[:, 48:54]
+        M_held = A[:, ACC["J_held"]].reshape(-1, 6, 6).transpose(0, 2, 1)
+        k_held = A[:, ACC["k_held"]]
         a = qdd_ref[:-1] + kp[:, None] * (q_ref[:-1] - qm) + kd[:, None] * (qd_ref[:-1] - qdm)
         rhs = np.einsum("nij,nj->ni", M_held - M, a) + k_held - k
         return np.linalg.solve(M, rhs[..., None])[..., 0]

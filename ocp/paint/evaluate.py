@@ -27,7 +27,7 @@ import numpy as np
 
 from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import JointMotion
+from spraybench.models.trajectory import HoldsMotion, JointMotion
 from spraybench.ocp.nlp.layout import JERK_STATE
 
 #: Sample interval of dense motions [s] (the coating's gun-pose history step).
@@ -62,8 +62,10 @@ class PaintWindow:
 
 
 @dataclass(frozen=True)
-class DenseMotion:
+class DenseMotion(HoldsMotion):
     """A joint motion on a dense grid (τ from the robot's RNEA) and its painting windows.
+
+    ``name``, ``t``, ``q``, ``qd``, ``qdd`` and ``tau`` are the motion's.
 
     Attributes:
         motion: the joint motion (times increasing, with ``tau``).
@@ -72,36 +74,6 @@ class DenseMotion:
 
     motion: JointMotion = field(repr=False)
     windows: tuple[PaintWindow, ...]
-
-    @property
-    def name(self) -> str:
-        """Where it comes from."""
-        return self.motion.name
-
-    @property
-    def t(self) -> np.ndarray:
-        """Times (M,) [s], increasing."""
-        return self.motion.t
-
-    @property
-    def q(self) -> np.ndarray:
-        """Positions (M, 6) [rad]."""
-        return self.motion.q
-
-    @property
-    def qd(self) -> np.ndarray:
-        """Rates (M, 6) [rad/s]."""
-        return self.motion.qd
-
-    @property
-    def qdd(self) -> np.ndarray:
-        """Accelerations (M, 6) [rad/s²]."""
-        return self.motion.qdd
-
-    @property
-    def tau(self) -> np.ndarray:
-        """Torques (M, 6) [N m]."""
-        return self.motion.signal("tau")
 
     def painting(self) -> np.ndarray:
         """Boolean mask (M,) of the samples inside a painting window."""

@@ -33,7 +33,7 @@ import numpy as np
 
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, SIGNAL, robot_state_layout
-from spraybench.ocp.nlp.problem import N_JOINTS, OCPProblem
+from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageModel
 
 NR = SIGNAL.size
@@ -67,6 +67,46 @@ def _finite_rows(x: ca.SX, w: ca.SX, r: ca.SX, expr: ca.SX, lower: np.ndarray,
     return PathConstraint(name=name, function=fn, lower=lower[keep].copy(),
                           upper=upper[keep].copy(), labels=tuple(labels[i] for i in keep),
                           unit=unit, scale=scale[keep].copy())
+
+
+def _limit_rows(problem: OCPProblem, x: ca.SX, w: ca.SX, r: ca.SX, q: ca.SX, qd: ca.SX,
+                tau: ca.SX) -> list[PathConstraint]:
+    """The torque, joint and rate limits of the problem as path constraints (finite rows)."""
+    path: list[PathConstraint] = []
+    if problem.torque_limits is not None:
+        lim = problem.torque_limits
+        pc = _finite_rows(x, w, r, tau, -lim, lim, lim, "torque limit", "N m")
+        if pc is not None:
+            path.append(pc)
+    if problem.joint_limits:
+        lim = problem.robot.params.limits
+        half_span = np.maximum(0.5 * (lim[:, 1] - lim[:, 0]), 1e-3)
+        pc = _finite_rows(x, w, r, q, lim[:, 0].copy(), lim[:, 1].copy(), half_span,
+                          "joint limit", "rad")
+        if pc is not None:
+            path.append(pc)
+    if problem.rate_limits is not None:
+        lim = problem.rate_limits
+        pc = _finite_rows(x, w, r, qd, -lim, lim, np.where(np.isfinite(lim), lim, 1.0),
+                          "rate limit", "rad/s")
+        if pc is not None:
+            path.append(pc)
+    return path
+
+
+def _boundary(problem: OCPProblem, name: str, t: float, state: JointState
+              ) -> BoundaryCondition:
+    """A fixed joint state at time t [s] as a condition on the form's position and rate."""
+    lay = robot_state_layout(problem.dynamics, problem.hold)
+    if problem.dynamics == "inverse":
+        qr, qdr, _ = problem.reference_samples(np.array([t]))
+        values = np.concatenate([qr[0] - state.q, qdr[0] - state.qd])
+        labels = _names("e") + _names("edot")
+    else:
+        values = np.concatenate([state.q, state.qd])
+        labels = _names("q") + _names("qd")
+    return BoundaryCondition(name=name, indices=tuple(range(lay.span(POSITION, RATE).stop)),
+                             values=values, labels=labels, unit=("rad",) * 6 + ("rad/s",) * 6)
 
 
 def build_stage_model(problem: OCPProblem) -> StageModel:
@@ -131,41 +171,10 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
     outputs = ca.Function("outputs", [x, w, r], [q, qd, qdd, tau, u], ["x", "w", "r"],
                           ["q", "qd", "qdd", "tau", "u"])
 
-    path: list[PathConstraint] = []
-    if problem.torque_limits is not None:
-        lim = problem.torque_limits
-        pc = _finite_rows(x, w, r, tau, -lim, lim, lim, "torque limit", "N m")
-        if pc is not None:
-            path.append(pc)
-    if problem.joint_limits:
-        lim = robot.params.limits
-        half_span = np.maximum(0.5 * (lim[:, 1] - lim[:, 0]), 1e-3)
-        pc = _finite_rows(x, w, r, q, lim[:, 0].copy(), lim[:, 1].copy(), half_span,
-                          "joint limit", "rad")
-        if pc is not None:
-            path.append(pc)
-    if problem.rate_limits is not None:
-        lim = problem.rate_limits
-        pc = _finite_rows(x, w, r, qd, -lim, lim, np.where(np.isfinite(lim), lim, 1.0),
-                          "rate limit", "rad/s")
-        if pc is not None:
-            path.append(pc)
-
-    def boundary(name: str, t: float, q_b: np.ndarray, qd_b: np.ndarray) -> BoundaryCondition:
-        if problem.dynamics == "inverse":
-            qr, qdr, _ = problem.reference_samples(np.array([t]))
-            values = np.concatenate([qr[0] - q_b, qdr[0] - qd_b])
-            labels = _names("e") + _names("edot")
-        else:
-            values = np.concatenate([q_b, qd_b])
-            labels = _names("q") + _names("qd")
-        return BoundaryCondition(name=name, indices=tuple(range(lay[RATE].stop)), values=values,
-                                 labels=labels, unit=("rad",) * 6 + ("rad/s",) * 6)
-
-    initial = boundary("initial state", 0.0, problem.initial.q, problem.initial.qd)
+    path = _limit_rows(problem, x, w, r, q, qd, tau)
+    initial = _boundary(problem, "initial state", 0.0, problem.initial)
     terminal = (None if problem.terminal is None else
-                boundary("terminal state", problem.horizon, problem.terminal.q,
-                         problem.terminal.qd))
+                _boundary(problem, "terminal state", problem.horizon, problem.terminal))
 
     def signal(t: np.ndarray) -> np.ndarray:
         return np.hstack(problem.reference_samples(t))

@@ -26,7 +26,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import JointMotion, JointTrajectory, clipped
+from spraybench.models.trajectory import HoldsMotion, JointMotion, JointTrajectory, clipped
 from spraybench.ocp.control.law import MinEnergyLaw
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, robot_state_layout
@@ -86,8 +86,8 @@ class MPCConfig:
 
 
 @dataclass(frozen=True)
-class MPCResult:
-    """A receding-horizon run.
+class MPCResult(HoldsMotion):
+    """A receding-horizon run (``t``, ``q``… of the applied motion by name).
 
     Attributes:
         config: the settings.
@@ -104,36 +104,6 @@ class MPCResult:
     solve_s: np.ndarray = field(repr=False)
     iterations: np.ndarray = field(repr=False)
     build_s: float
-
-    @property
-    def t(self) -> np.ndarray:
-        """Sample times of the applied motion (n,) [s]."""
-        return self.motion.t
-
-    @property
-    def q(self) -> np.ndarray:
-        """Applied positions (n, 6) [rad]."""
-        return self.motion.q
-
-    @property
-    def qd(self) -> np.ndarray:
-        """Applied rates (n, 6) [rad/s]."""
-        return self.motion.qd
-
-    @property
-    def qdd(self) -> np.ndarray:
-        """Applied accelerations (n, 6) [rad/s²]."""
-        return self.motion.qdd
-
-    @property
-    def tau(self) -> np.ndarray:
-        """Torques (n, 6) [N m]."""
-        return self.motion.signal("tau")
-
-    @property
-    def u(self) -> np.ndarray:
-        """Applied decoupled input (n, 6) [rad/s²]."""
-        return self.motion.signal("u")
 
     def energy(self, objective: str = "u") -> float:
         """∫uᵀu [rad²/s³] or ∫τᵀτ [N²m²s] of the applied motion (trapezoid on the samples)."""
