@@ -130,8 +130,8 @@ def binding_limits_for_run(robot: Robot, reference: JointTrajectory, horizon_s: 
                            duration_s: float) -> np.ndarray:
     """Torque limits that bind at the start-up but let the arm follow the whole reference.
 
-    The transfer's binding limits (:func:`ocp.robot.transfer.binding_torque_limits`: 0.8 of the
-    law's start-up peak) raised to 1.1 × the torque that tracks the reference itself, RNEA of
+    The transfer's binding limits (:func:`ocp.robot.law_transfer.binding_torque_limits`: 0.8 of
+    the law's start-up peak) raised to 1.1 × the torque that tracks the reference itself, RNEA of
     (q_d, q̇_d, q̈_d), anywhere on [0, duration + horizon] — otherwise a later stretch of the
     reference is infeasible for any controller.
 
