@@ -16,7 +16,7 @@ restricts the samples of a motion and keeps their times.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -79,7 +79,9 @@ class JointMotion:
         q: positions (n, 6) [rad].
         qd: velocities (n, 6) [rad/s].
         qdd: accelerations (n, 6) [rad/s^2].
-        meta: free-form provenance (scenario margins, knot times…), not compared.
+        meta: what the producer knows besides the samples, a frozen info object (for a
+            trajectory along a path :class:`models.paths.trajectory_info.TrajectoryInfo`), or
+            ``None``; not compared.
         tau: joint torques (n, 6) [N m], or ``None``.
         u: decoupled input q̈ − q̈_d (n, 6) [rad/s^2], or ``None``.
 
@@ -93,7 +95,7 @@ class JointMotion:
     q: np.ndarray = field(repr=False)
     qd: np.ndarray = field(repr=False)
     qdd: np.ndarray = field(repr=False)
-    meta: dict = field(default_factory=dict, compare=False)
+    meta: Any = field(default=None, compare=False)
     tau: np.ndarray | None = field(default=None, repr=False, kw_only=True)
     u: np.ndarray | None = field(default=None, repr=False, kw_only=True)
 
