@@ -8,16 +8,11 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paint.plate import (
-    PLATE_GUN_AXIS,
-    RectPlate,
-    pass_spacing,
-    pattern_overlap,
-    raster_vertices,
-    seed_plate,
-)
-from spraybench.models.paths.curves import CurvePath, PolylinePath
+from spraybench.models.parts.plate import PLATE_GUN_AXIS, RectangularPlate, seed_plate
 from spraybench.models.paths.knots import read_knots
+from spraybench.models.paths.paint_path import CurvePath
+from spraybench.models.paths.plate_raster import pass_spacing, pattern_overlap, raster_vertices
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.models.paths.scenarios import (
     HELIX_KNOT_MIN_GAP_M,
     builtin_knot_csv,
@@ -29,6 +24,8 @@ from spraybench.models.paths.scenarios import (
     scenario_names,
     teach_plate,
 )
+from spraybench.models.paths.teach import TaughtTrajectory, teach_info
+from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.robot_file import data_file
 from spraybench.models.trajectory import SampledTrajectory
 
@@ -116,11 +113,11 @@ def test_plate_geometry() -> None:
     np.testing.assert_allclose(np.linalg.norm(c[1] - c[0]), 0.5)
     np.testing.assert_allclose(p.to_local(c)[:, :2], [[0, 0], [0.5, 0], [0.5, 0.3], [0, 0.3]],
                                atol=1e-15)
-    np.testing.assert_allclose(p.point(0.25, 0.15), [p.center], atol=1e-15)
+    np.testing.assert_allclose(p.point(0.25, 0.15), p.center, atol=1e-15)
     assert pass_spacing(p, 3) == pytest.approx(0.15)
     assert pattern_overlap(p, 3, 0.30) == pytest.approx(0.5)
-    with pytest.raises(InputError, match="orthogonal"):
-        RectPlate((0, 0, 0), (1, 0, 0), (1, 1, 0))
+    with pytest.raises(InputError, match="⊥ edge_u"):
+        RectangularPlate((0, 0, 0), (1, 0, 0), (0.6, 0.8, 0))
     with pytest.raises(InputError, match="at least 2 passes"):
         pass_spacing(p, 1)
 
@@ -130,20 +127,32 @@ def test_reference_trajectories(seed_robot, name) -> None:
     tr = reference_trajectory(name, seed_robot)
     assert isinstance(tr, SampledTrajectory) and tr.name == name
     assert tr.t[0] == 0.0 and tr.duration > 1.0
-    assert tr.meta["path"].name == name
-    assert tr.meta["min_abs_sin_q5"] > 0.3
-    assert tr.meta["branch"] == get_scenario(name).branch.label
-    assert tr.meta["points"].shape == (tr.t.size, 3)
+    assert tr.meta.path.name == name
+    assert tr.meta.min_abs_sin_q5 > 0.3
+    assert tr.meta.branch == get_scenario(name).branch.label
+    assert tr.meta.points.shape == (tr.t.size, 3)
+    if get_scenario(name).kind == "teach":
+        info = teach_info(tr)
+        assert isinstance(info.teach, TaughtTrajectory) and info.teach.name == name
+        np.testing.assert_array_equal(info.knot_times_s, info.teach.knot_times)
+        assert info.length_m == info.path_length_m == info.teach.path_length
+        with pytest.raises(InputError, match="smooth curve"):
+            path_info(tr)
+    else:
+        info_p = path_info(tr)
+        assert info_p.length_m == info_p.arc_length_m == paint_path(name).length
+        with pytest.raises(InputError, match="teach-in"):
+            teach_info(tr)
 
 
 def test_reference_trajectory_options(seed_robot) -> None:
     a = reference_trajectory("helix", seed_robot)
     b = reference_trajectory("helix", seed_robot, speed=1.0, branch="front/elbow+/wrist+")
     assert b.duration == pytest.approx(a.duration / 2)
-    assert b.meta["branch"] == "front/elbow+/wrist+"
+    assert b.meta.branch == "front/elbow+/wrist+"
     c = reference_trajectory("teach-plate", seed_robot, total_time=7.2)
     assert c.duration == pytest.approx(7.2)
     with pytest.raises(InputError, match="unknown option\\(s\\) sped"):
         reference_trajectory("helix", seed_robot, sped=1.0)
-    with pytest.raises(InputError, match="branch must look like"):
+    with pytest.raises(InputError, match="branch: must look like"):
         reference_trajectory("helix", seed_robot, branch="upside-down")

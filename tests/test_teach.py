@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
-from spraybench.models.paths.curves import seed_helix, seed_parabola
 from spraybench.models.paths.knots import KnotSet
 from spraybench.models.paths.scenarios import scenario_knots
+from spraybench.models.paths.seed_curves import seed_helix, seed_parabola
 from spraybench.models.paths.teach import TeachOptions, chord_samples, teach_trajectory
 from spraybench.models.robot.ik import Branch
 from spraybench.models.trajectory import JointTrajectory
@@ -84,9 +84,9 @@ def test_sampled_trajectory_is_the_contract(seed_robot, taught) -> None:
             for dt in (0.01, 0.005)]
     assert errs[0] / errs[1] > 10.0, errs
     m = st.meta
-    assert m["path_length_m"] == pytest.approx(1.8, abs=1e-9)
-    assert len(m["knot_times_s"]) == 44
-    assert set(m["max_junction_jump"]) == {"position", "velocity", "acceleration", "jerk"}
+    assert m.path_length_m == pytest.approx(1.8, abs=1e-9)
+    assert len(m.knot_times_s) == 44
+    assert set(m.max_junction_jump) == {"position", "velocity", "acceleration", "jerk"}
 
 
 @pytest.mark.parametrize("scheme", ["overlapped", "spline"])
@@ -94,7 +94,8 @@ def test_path_deviation_converges(seed_robot, scheme) -> None:
     """Uniform knots on the helix, twice as dense: the spot's distance from the helix drops
     more than 8 times (order > 3; measured 10.7 from 17 to 33 knots, and 12.7 from 33 to 65,
     on the way to the order 4 of chord-length cubic interpolation)."""
-    from spraybench.studies.paths.study import nearest_on_polyline, spot_kinematics
+    from spraybench.models.robot.spot import spot_kinematics
+    from spraybench.studies.paths.study import nearest_on_polyline
 
     path = seed_helix()
     s_dense = np.linspace(0, path.length, 40001)

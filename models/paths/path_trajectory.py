@@ -4,8 +4,8 @@ The spray spot (the surface point of the path) moves at the constant speed ``S``
 length is ``s = S·t`` (5.14). At every sample:
 
 1. the path gives the surface point ``p``, the hand frame ``R = [t b n]`` and the wrist point
-   ``P_w = p − (standoff + tool length)·n`` (:meth:`models.paths.curves.CurvePath.kinematics`, all
-   derivatives by CasADi AD);
+   ``P_w = p − (standoff + tool length)·n``
+   (:meth:`models.paths.paint_path.CurvePath.kinematics`, all derivatives by CasADi AD);
 2. the closed-form IK of one **fixed branch** gives ``q`` (vectorised over the samples); angles
    are unwrapped along the path;
 3. joint velocities ``θ̇ = J⁻¹ V`` (3.36 with erratum 7), where ``J`` is the geometric Jacobian
@@ -48,7 +48,8 @@ from spraybench.models.exceptions import (
     UnreachablePose,
     WristSingularity,
 )
-from spraybench.models.paths.curves import CurvePath, PaintPath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
@@ -180,6 +181,7 @@ class BranchCheck:
         sin_q3: ``|sin q3|``, (N,) (0 outside the workspace).
         outside_m: distance outside the reachable annulus [m] (<= 0 inside), (N,).
         radius_m: wrist point distance from the base axis [m], (N,).
+        inner: the wrist point lies in the annulus's inner void (too near), (N,) bool.
     """
 
     q: np.ndarray
@@ -187,6 +189,7 @@ class BranchCheck:
     sin_q3: np.ndarray
     outside_m: np.ndarray
     radius_m: np.ndarray
+    inner: np.ndarray | None = None
 
     def failures(self, sin_q5_tol: float, sin_q3_tol: float, axis_tol: float) -> np.ndarray:
         """Boolean (N,): the sample violates a margin."""
@@ -199,7 +202,7 @@ def check_branch(robot: Robot, T: np.ndarray, branch: Branch) -> BranchCheck:
     res = robot.ik_branch(T, branch)
     c3 = res["cos_q3"]
     s3 = np.sqrt(np.maximum(0.0, 1.0 - np.minimum(c3 * c3, 1.0)))
-    return BranchCheck(res["q"], res["sin_q5"], s3, res["outside_m"], res["radius_m"])
+    return BranchCheck(res["q"], res["sin_q5"], s3, res["outside_m"], res["radius_m"], c3 < -1.0)
 
 
 def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
@@ -213,7 +216,8 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
         far = float(chk.outside_m.max())
         raise UnreachablePose(float(chk.outside_m[k]), where,
                               f"the path leaves the workspace here; it goes up to "
-                              f"{far * 1000:.1f} mm outside")
+                              f"{far * 1000:.1f} mm outside",
+                              inner=chk.inner is not None and bool(chk.inner[k]))
     if chk.radius_m[k] < axis_tol:
         raise ShoulderSingularity(float(chk.radius_m[k]), where)
     if abs(chk.sin_q5[k]) < sin_q5_tol:
@@ -336,17 +340,13 @@ def path_trajectory(robot: Robot, path: PaintPath,
 
     Args:
         robot: the robot (closed-form IK structure).
-        path: a smooth paint path (:class:`models.paths.curves.CurvePath`).
+        path: a smooth paint path (:class:`models.paths.paint_path.CurvePath`).
         options: speed, sampling, branch, tool geometry and tolerances.
 
     Returns:
-        A :class:`SampledTrajectory` named after the path, with ``meta``: ``arc_length_m``,
-        ``duration_s``, ``speed_m_s``, ``branch`` (label), ``standoff_m``, ``tool_length_m``,
-        ``min_abs_sin_q5``, ``s_at_min_abs_sin_q5_m``, ``min_abs_sin_q3``,
-        ``max_cond_jacobian``, ``s_at_max_cond_m``, and per sample ``s`` (N,) [m], ``u`` (N,),
-        ``points`` (N, 3) surface points, ``tangents``/``binormals``/``normals`` (N, 3) the tool
-        frame ``[t b n]``, ``wrist_points`` (N, 3), ``sin_q5`` (N,), ``cond_jacobian`` (N,),
-        and ``path`` (the :class:`PaintPath`).
+        A :class:`SampledTrajectory` named after the path, its ``meta`` the
+        :class:`models.paths.trajectory_info.PathInfo` (margins, per-sample surface points,
+        tool frames and wrist points, and the path).
 
     Raises:
         InputError: the path has corners (a polyline: use teach-in), a joint would have to
@@ -408,30 +408,30 @@ def path_trajectory(robot: Robot, path: PaintPath,
                          f"{opt.jump_tol:g}); reduce dt or choose another branch")
     cond = np.linalg.cond(J)
     m = margins(q, cond, s)
-    meta = {
-        "arc_length_m": path.length,
-        "duration_s": duration,
-        "speed_m_s": S,
-        "dt_s": opt.dt,
-        "branch": opt.branch.label,
-        "standoff_m": opt.standoff_for(robot),
-        "tool_length_m": opt.tool_length_for(robot),
-        "min_abs_sin_q5": m.min_abs_sin_q5,
-        "s_at_min_abs_sin_q5_m": m.s_at_min_abs_sin_q5,
-        "min_abs_sin_q3": m.min_abs_sin_q3,
-        "max_cond_jacobian": m.max_cond_jacobian,
-        "s_at_max_cond_m": m.s_at_max_cond,
-        "s": s,
-        "u": kin.u,
-        "points": kin.p,
-        "tangents": kin.t,
-        "binormals": kin.b,
-        "normals": kin.n,
-        "wrist_points": kin.wrist,
-        "sin_q5": np.sin(q[:, 4]),
-        "cond_jacobian": cond,
-        "path": path,
-    }
+    meta = PathInfo(
+        arc_length_m=path.length,
+        duration_s=duration,
+        speed_m_s=S,
+        dt_s=opt.dt,
+        branch=opt.branch.label,
+        standoff_m=opt.standoff_for(robot),
+        tool_length_m=opt.tool_length_for(robot),
+        min_abs_sin_q5=m.min_abs_sin_q5,
+        s_at_min_abs_sin_q5_m=m.s_at_min_abs_sin_q5,
+        min_abs_sin_q3=m.min_abs_sin_q3,
+        max_cond_jacobian=m.max_cond_jacobian,
+        s_at_max_cond_m=m.s_at_max_cond,
+        s=s,
+        u=kin.u,
+        points=kin.p,
+        tangents=kin.t,
+        binormals=kin.b,
+        normals=kin.n,
+        wrist_points=kin.wrist,
+        sin_q5=np.sin(q[:, 4]),
+        cond_jacobian=cond,
+        path=path,
+    )
     return SampledTrajectory(path.name, t, q, qd, qdd, meta)
 
 

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.polyline import PolylinePath
+from spraybench.models.paths.teach import TeachInfo
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.layout import JERK_STATE as J
@@ -36,9 +38,9 @@ def reference_windows(path: PaintPath, reference: SampledTrajectory, speed: floa
     assert isinstance(path, PolylinePath)
     meta = reference.meta
     sv = path.vertex_arc_lengths
-    if "knot_times_s" in meta:
-        pts = np.asarray(meta["knots"].points)
-        times = np.asarray(meta["knot_times_s"])
+    if isinstance(meta, TeachInfo):
+        pts = np.asarray(meta.knots.points)
+        times = np.asarray(meta.knot_times_s)
         tv = np.array([times[int(np.argmin(np.linalg.norm(pts - v, axis=1)))]
                        for v in path.vertices])
     else:

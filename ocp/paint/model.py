@@ -57,7 +57,8 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.curves import CurvePath, PaintPath, PolylinePath
+from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.polyline import PolylinePath
 from spraybench.ocp.nlp.layout import JERK_STATE, paint_state_layout
 from spraybench.ocp.nlp.problem import N_JOINTS
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageData, StageModel
