@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.robot.model import Robot
-from spraybench.models.trajectory import SampledTrajectory
+from spraybench.models.trajectory import JointMotion, SampledTrajectory
 from spraybench.ocp.paint.evaluate import DENSE_DT_S, DenseMotion, energies, path_measures
 from spraybench.ocp.paint.guess import reference_windows
 from spraybench.ocp.paint.problem import PaintProblem
@@ -33,7 +33,7 @@ def reference_motion(problem: PaintProblem, reference: SampledTrajectory,
     q, qd, qdd = reference.sample(t)
     tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())
     windows = reference_windows(problem.path, reference, problem.speed)
-    return DenseMotion("reference", t, q, qd, qdd, tau, windows)
+    return DenseMotion(JointMotion("reference", t, q, qd, qdd, tau=tau), windows)
 
 
 def closed_loop_motion(problem: PaintProblem, reference: SampledTrajectory,
@@ -51,7 +51,8 @@ def closed_loop_motion(problem: PaintProblem, reference: SampledTrajectory,
     tau = np.vstack([res.tau, res.tau[-1:]])
     qdd = problem.robot.forward_dynamics(res.q, res.qd, tau)
     windows = reference_windows(problem.path, reference, problem.speed)
-    return DenseMotion("closed loop", res.t, res.q, res.qd, qdd, tau, windows), res.metrics()
+    return (DenseMotion(JointMotion("closed loop", res.t, res.q, res.qd, qdd, tau=tau), windows),
+            res.metrics())
 
 
 def _trapezoid_weights(t: np.ndarray, on: np.ndarray | None = None) -> np.ndarray:

@@ -17,6 +17,7 @@ from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.teach import TeachInfo
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
+from spraybench.ocp.nlp.layout import JERK_STATE as J
 from spraybench.ocp.nlp.problem import N_JOINTS
 from spraybench.ocp.paint.evaluate import PaintWindow
 from spraybench.ocp.paint.model import QDD, U
@@ -112,12 +113,12 @@ def reference_guess(problem: PaintProblem, reference: SampledTrajectory,
                 u = problem.path.u_of_s(p.s_start + frac * p.length_m)
             else:
                 u = p.u_start + frac * (p.u_end - p.u_start)
-        x[a:b + 1, 0:6], x[a:b + 1, 6:12], x[a:b + 1, 12:18] = q, qd, qdd
+        x[a:b + 1, J["q"]], x[a:b + 1, J["qd"]], x[a:b + 1, J["qdd"]] = q, qd, qdd
         x[a:b + 1, U] = u
     if problem.free:
         x[:, U + 1:] = durations[list(problem.free)]
     if not phases[0].kind == "ramp":
-        x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
+        x[0, J["q"]], x[0, J["qd"]] = problem.initial.q, problem.initial.qd
     h = problem.interval_lengths()
     w = np.diff(x[:, QDD:QDD + 6], axis=0) / h[:, None]
     return Guess(name, x, w)
@@ -141,12 +142,12 @@ def clamped_spline_guess(problem: PaintProblem, reference: SampledTrajectory,
     t = np.concatenate([[0.0], np.cumsum(problem.interval_lengths())])
     x = base.x.copy()
     _qr, qdr, _ = reference.sample(np.array([windows[0].t0, windows[0].t1]))
-    x[0, 0:6], x[0, 6:12] = problem.initial.q, problem.initial.qd
-    cs = CubicSpline(t, x[:, 0:6], axis=0, bc_type=((1, x[0, 6:12]), (1, qdr[1])))
-    x[:, 6:12] = cs(t, 1)
-    x[:, 12:18] = cs(t, 2)
+    x[0, J["q"]], x[0, J["qd"]] = problem.initial.q, problem.initial.qd
+    cs = CubicSpline(t, x[:, J["q"]], axis=0, bc_type=((1, x[0, J["qd"]]), (1, qdr[1])))
+    x[:, J["qd"]] = cs(t, 1)
+    x[:, J["qdd"]] = cs(t, 2)
     h = np.diff(t)
-    w = np.diff(x[:, 12:18], axis=0) / h[:, None]
+    w = np.diff(x[:, J["qdd"]], axis=0) / h[:, None]
     return Guess("reference spline", x, w)
 
 

@@ -59,6 +59,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.geometry.polyline import PolylinePath
+from spraybench.ocp.nlp.layout import JERK_STATE, paint_state_layout
 from spraybench.ocp.nlp.problem import N_JOINTS
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, PathConstraint, StageData, StageModel
 from spraybench.ocp.paint.phases import (
@@ -76,7 +77,8 @@ from spraybench.ocp.robot.limits import limit_rows
 POSITION_SCALE_M = 1e-3
 SPEED_SCALE_REL = 1e-2
 #: Index of the first joint-position, -rate, -acceleration state and of the progress.
-Q, QD, QDD, U = 0, 6, 12, 18
+Q, QD, QDD = (JERK_STATE.start(name) for name in JERK_STATE.names)
+U = paint_state_layout(0).index("u")
 
 
 # ---------------------------------------------------------------------- geometry
@@ -312,16 +314,18 @@ def _initial_condition(problem: PaintProblem) -> BoundaryCondition:
     """The fixed initial state: q, q̇ (and q̈ if given) and the progress at the start."""
     names, units = state_names(problem)
     first = problem.phases[0]
-    idx = [*list(range(0, 12)), U]
+    fixed = JERK_STATE.span("q", "qd")
+    idx = [*list(range(fixed.start, fixed.stop)), U]
     values = np.concatenate([problem.initial.q, problem.initial.qd, [first.u_start]])
-    labels = (*names[0:12], names[U])
-    bunits = (*units[0:12], units[U])
+    labels = (*names[fixed], names[U])
+    bunits = (*units[fixed], units[U])
     if problem.initial_acceleration is not None:
-        idx = [*list(range(0, 18)), U]
+        fixed = JERK_STATE.span("q", "qdd")
+        idx = [*list(range(fixed.start, fixed.stop)), U]
         values = np.concatenate([problem.initial.q, problem.initial.qd,
                                  problem.initial_acceleration, [first.u_start]])
-        labels = (*names[0:18], names[U])
-        bunits = (*units[0:18], units[U])
+        labels = (*names[fixed], names[U])
+        bunits = (*units[fixed], units[U])
     return BoundaryCondition("initial state", tuple(idx), values, labels, bunits)
 
 

@@ -19,6 +19,7 @@ from spraybench.models.paths.geometry.paint_path import PaintPath
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.models.validate import joint_vector, open_interval, positive
+from spraybench.ocp.nlp.layout import paint_state_layout
 from spraybench.ocp.nlp.problem import JointState, holding_torque
 from spraybench.ocp.paint.phases import Phase, free_phases
 
@@ -154,7 +155,7 @@ class PaintProblem(PaintFormulation):
     @property
     def nx(self) -> int:
         """Number of states: q, q̇, q̈, u and one duration per free phase."""
-        return 19 + len(self.free)
+        return paint_state_layout(len(self.free)).size
 
     @property
     def standoff(self) -> float:

@@ -33,7 +33,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
 from spraybench.models.tolerances import COUNT_SLACK
-from spraybench.models.trajectory import SampledTrajectory
+from spraybench.models.trajectory import JointMotion, SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.scaling import Scaling
 from spraybench.ocp.nlp.solution import OCPSolution, Violation
@@ -164,7 +164,7 @@ def reconstruct_paint(problem: PaintProblem, x: np.ndarray, w: np.ndarray, name:
     q, qd, qdd = cubic_motion(tn, x, w, t)
     tau = problem.robot.rnea(q, qd, qdd, problem.tool_force())
     windows = paint_windows(problem, durations)
-    motion = DenseMotion(name, t, q, qd, qdd, tau, windows)
+    motion = DenseMotion(JointMotion(name, t, q, qd, qdd, tau=tau), windows)
     tg, wg = gauss_panels(tn)
     f = problem.tool_force()
     e_all = energies(problem.robot, tg, wg, *cubic_motion(tn, x, w, tg), f)

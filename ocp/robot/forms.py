@@ -32,11 +32,12 @@ import casadi as ca
 import numpy as np
 
 from spraybench.ocp.nlp.guess import Guess
-from spraybench.ocp.nlp.problem import N_JOINTS, OCPProblem
+from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, SIGNAL, robot_state_layout
+from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.stage_model import BoundaryCondition, StageModel
 from spraybench.ocp.robot.limits import limit_rows
 
-NR = 3 * N_JOINTS
+NR = SIGNAL.size
 
 #: Smallest scales used when scaling from a guess, per block of six components:
 #: inverse form (e [rad], ė [rad/s], u [rad/s²]; control u̇ [rad/s³] or u [rad/s²]) and
@@ -49,6 +50,21 @@ FORWARD_CONTROL_FLOOR = {"zoh": 1.0, "foh": 10.0}
 
 def _names(prefix: str) -> tuple[str, ...]:
     return tuple(f"{prefix}{i + 1}" for i in range(N_JOINTS))
+
+
+def _boundary(problem: OCPProblem, name: str, t: float, state: JointState
+              ) -> BoundaryCondition:
+    """A fixed joint state at time t [s] as a condition on the form's position and rate."""
+    lay = robot_state_layout(problem.dynamics, problem.hold)
+    if problem.dynamics == "inverse":
+        qr, qdr, _ = problem.reference_samples(np.array([t]))
+        values = np.concatenate([qr[0] - state.q, qdr[0] - state.qd])
+        labels = _names("e") + _names("edot")
+    else:
+        values = np.concatenate([state.q, state.qd])
+        labels = _names("q") + _names("qd")
+    return BoundaryCondition(name=name, indices=tuple(range(lay.span(POSITION, RATE).stop)),
+                             values=values, labels=labels, unit=("rad",) * 6 + ("rad/s",) * 6)
 
 
 def build_stage_model(problem: OCPProblem) -> StageModel:
@@ -73,15 +89,15 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
     rnea = robot.functions["rnea"]
     aba = robot.functions["forward_dynamics"]
     foh = problem.hold == "foh"
-    nx = 3 * N_JOINTS if foh else 2 * N_JOINTS
-    x = ca.SX.sym("x", nx)
+    lay = robot_state_layout(problem.dynamics, problem.hold)
+    x = ca.SX.sym("x", lay.size)
     w = ca.SX.sym("w", N_JOINTS)
     r = ca.SX.sym("r", NR)
-    q_ref, qd_ref, qdd_ref = r[0:6], r[6:12], r[12:18]
+    q_ref, qd_ref, qdd_ref = r[SIGNAL["q"]], r[SIGNAL["qd"]], r[SIGNAL["qdd"]]
     f_tool = ca.DM(problem.tool_force())
     if problem.dynamics == "inverse":
-        e, edot = x[0:6], x[6:12]
-        u = x[12:18] if foh else w
+        e, edot = x[lay[POSITION]], x[lay[RATE]]
+        u = x[lay[HELD]] if foh else w
         q, qd, qdd = q_ref - e, qd_ref - edot, qdd_ref + u
         tau = rnea(q, qd, qdd, f_tool)
         xdot = ca.vertcat(edot, -u, w) if foh else ca.vertcat(edot, -u)
@@ -90,8 +106,8 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
         floors = INVERSE_FLOORS[:3 if foh else 2]
         control_floor = INVERSE_CONTROL_FLOOR[problem.hold]
     else:
-        q, qd = x[0:6], x[6:12]
-        tau = x[12:18] if foh else w
+        q, qd = x[lay[POSITION]], x[lay[RATE]]
+        tau = x[lay[HELD]] if foh else w
         qdd = aba(q, qd, tau)
         u = qdd - qdd_ref
         xdot = ca.vertcat(qd, qdd, w) if foh else ca.vertcat(qd, qdd)
@@ -114,22 +130,9 @@ def build_stage_model(problem: OCPProblem) -> StageModel:
                           ["q", "qd", "qdd", "tau", "u"])
 
     path = limit_rows(problem.limits, x, w, r, q=q, qd=qd, tau=tau)
-
-    def boundary(name: str, t: float, q_b: np.ndarray, qd_b: np.ndarray) -> BoundaryCondition:
-        if problem.dynamics == "inverse":
-            qr, qdr, _ = problem.reference_samples(np.array([t]))
-            values = np.concatenate([qr[0] - q_b, qdr[0] - qd_b])
-            labels = _names("e") + _names("edot")
-        else:
-            values = np.concatenate([q_b, qd_b])
-            labels = _names("q") + _names("qd")
-        return BoundaryCondition(name=name, indices=tuple(range(2 * N_JOINTS)), values=values,
-                                 labels=labels, unit=("rad",) * 6 + ("rad/s",) * 6)
-
-    initial = boundary("initial state", 0.0, problem.initial.q, problem.initial.qd)
+    initial = _boundary(problem, "initial state", 0.0, problem.initial)
     terminal = (None if problem.terminal is None else
-                boundary("terminal state", problem.horizon, problem.terminal.q,
-                         problem.terminal.qd))
+                _boundary(problem, "terminal state", problem.horizon, problem.terminal))
 
     def signal(t: np.ndarray) -> np.ndarray:
         return np.hstack(problem.reference_samples(t))

@@ -31,10 +31,9 @@ from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOption
 from spraybench.ocp.paint.compare import compare_paint
 from spraybench.ocp.paint.problem import ROLL_MODES
 from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
+from spraybench.ocp.robot.law_transfer import HOLD_MARGIN, LIMIT_FRACTION
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import (
-    HOLD_MARGIN,
-    LIMIT_FRACTION,
     TAU_STARTS,
     TransferConfig,
     binding_torque_limits,

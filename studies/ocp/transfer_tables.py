@@ -17,13 +17,10 @@ from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.nlp.trajectory_eval import reconstruct
 from spraybench.ocp.nlp.transcription import TranscriptionOptions
+from spraybench.ocp.robot.law_transfer import HOLD_MARGIN, LIMIT_FRACTION, MIN_TORQUE_LIMIT_NM
 from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
+from spraybench.ocp.robot.starts import RANDOM_AMPLITUDE_RAD, RANDOM_STARTS
 from spraybench.ocp.robot.transfer import (
-    HOLD_MARGIN,
-    LIMIT_FRACTION,
-    MIN_TORQUE_LIMIT_NM,
-    RANDOM_AMPLITUDE_RAD,
-    RANDOM_STARTS,
     TRANSFER_RATE_LIMIT,
     SimulatedLaw,
     TransferConfig,
