@@ -80,9 +80,9 @@ def test_plate_ideal_json_and_heat_map(capsys: pytest.CaptureFixture[str],
     assert abs(data["mass_balance_residual"]) < 1e-3
 
 
-def test_coat_without_a_subcommand_prints_help(capsys: pytest.CaptureFixture[str]) -> None:
-    rc, out, _ = run_cli(capsys, ["coat"])
-    assert rc == 0 and "overlap" in out and "plate" in out
+def test_coat_without_a_subcommand_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    rc, _, err = run_cli(capsys, ["coat"])
+    assert rc == 2 and "missing WHAT: choose one of overlap, plate" in err
 
 
 def test_plate_from_the_painting_ocp(capsys: pytest.CaptureFixture[str],
