@@ -18,6 +18,7 @@ from spraybench.models.paths.knots import (
     read_knots,
     write_knots,
 )
+from spraybench.models.paths.path_trajectory import SEED_BRANCH
 from spraybench.models.paths.teach import TeachOptions, knot_joint_angles
 
 HEADER = ",".join(KNOT_HEADER)
@@ -109,7 +110,7 @@ def test_knot_out_of_reach_says_by_how_much(seed_robot) -> None:
     knots = _radial_knots(np.array([1.0, 1.5, 3.0, 3.1]))
     outside_mm = (math.hypot(3.0, 0.3) - 2.2) * 1000
     with pytest.raises(InputError) as exc:
-        knot_joint_angles(seed_robot, knots, TeachOptions(speed=0.5))
+        knot_joint_angles(seed_robot, knots, TeachOptions(speed=0.5, branch=SEED_BRANCH))
     msg = str(exc.value)
     assert msg.startswith("radial.csv: row 3 (line 4): knot out of reach on branch "
                           "front/elbow-/wrist+")
@@ -127,7 +128,7 @@ def test_knot_reachable_on_another_branch_gets_a_hint(seed_robot) -> None:
     with pytest.raises(InputError, match=r"row 2 \(line 3\): knot out of reach on branch "
                                          r"front/elbow-/wrist\+.*; branch front/elbow\+/"
                                          r"wrist- reaches it"):
-        knot_joint_angles(seed_robot, k, TeachOptions(speed=0.5))
+        knot_joint_angles(seed_robot, k, TeachOptions(speed=0.5, branch=SEED_BRANCH))
 
 
 def test_chord_parameter_and_time_normalisation() -> None:

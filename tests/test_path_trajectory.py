@@ -15,7 +15,7 @@ from spraybench.models.exceptions import InputError, UnreachablePose, WristSingu
 from spraybench.models.paths.curves import FixedHand, SpaceCurve
 from spraybench.models.paths.paint_path import CurvePath
 from spraybench.models.paths.path_trajectory import (
-    DEFAULT_BRANCH,
+    SEED_BRANCH,
     PathTrajectoryOptions,
     check_branch,
     joint_rates,
@@ -186,7 +186,7 @@ def _radial_line(x0: float, x1: float) -> CurvePath:
 
 def test_leaving_the_workspace_names_the_arc_length(seed_robot) -> None:
     x_exit = math.sqrt(2.2 ** 2 - 0.3 ** 2)
-    opt = PathTrajectoryOptions(sin_q3_tol=1e-9)
+    opt = PathTrajectoryOptions(sin_q3_tol=1e-9, branch=SEED_BRANCH)
     with pytest.raises(UnreachablePose) as exc:
         path_trajectory(seed_robot, _radial_line(1.0, 2.5), opt)
     assert exc.value.where == f"arc length s = {x_exit - 1.0:.3f} m"
@@ -196,7 +196,8 @@ def test_leaving_the_workspace_names_the_arc_length(seed_robot) -> None:
     c3 = math.sqrt(1 - 0.02 ** 2)
     x_tol = math.sqrt(1 + 1.44 + 2.4 * c3 - 0.09)
     with pytest.raises(UnreachablePose) as exc:
-        path_trajectory(seed_robot, _radial_line(1.0, 2.5))
+        path_trajectory(seed_robot, _radial_line(1.0, 2.5),
+                        PathTrajectoryOptions(branch=SEED_BRANCH))
     assert exc.value.where == f"arc length s = {x_tol - 1.0:.3f} m"
 
 
@@ -223,13 +224,14 @@ def test_seed_parabola_meets_the_wrist_singularity_on_every_branch(seed_robot) -
         if isinstance(exc.value, WristSingularity):
             assert exc.value.where == f"arc length s = {s_sing:.3f} m"
     with pytest.raises(WristSingularity):
-        path_trajectory(seed_robot, path, PathTrajectoryOptions(branch=DEFAULT_BRANCH))
+        path_trajectory(seed_robot, path, PathTrajectoryOptions(branch=SEED_BRANCH))
 
 
 def test_jump_safety_net(seed_robot) -> None:
     """The step-versus-rates check fires when its tolerance is below the trapezoid error."""
     with pytest.raises(InputError, match="jumps between samples") as exc:
-        path_trajectory(seed_robot, paint_path("helix"), PathTrajectoryOptions(jump_tol=1e-14))
+        path_trajectory(seed_robot, paint_path("helix"),
+                        PathTrajectoryOptions(jump_tol=1e-14, branch=SEED_BRANCH))
     assert exc.value.where.startswith("arc length s = ")
 
 

@@ -7,7 +7,8 @@ length is ``s = S·t`` (5.14). At every sample:
    ``P_w = p − (standoff + tool length)·n``
    (:meth:`models.paths.paint_path.CurvePath.kinematics`, all derivatives by CasADi AD);
 2. the closed-form IK of one **fixed branch** gives ``q`` (vectorised over the samples); angles
-   are unwrapped along the path;
+   are unwrapped along the path and each joint's history is shifted by a multiple of 2π into
+   its limits where one fits;
 3. joint velocities ``θ̇ = J⁻¹ V`` (3.36 with erratum 7), where ``J`` is the geometric Jacobian
    of the **wrist point** (frame-6 origin) and ``V = [v_w; ω]``:
 
@@ -21,8 +22,9 @@ length is ``s = S·t`` (5.14). At every sample:
 4. joint accelerations ``θ̈ = J⁻¹ (A − J̇ θ̇)`` with ``A = S² [d²P_w/ds²; dω_s/ds]`` (``s̈ = 0``)
    and ``J̇ θ̇`` the directional derivative of ``J(q) θ̇`` along ``θ̇`` (CasADi AD).
 
-**Branch continuity.** The branch of the first sample is kept for the whole path (default
-:data:`DEFAULT_BRANCH`, front/elbow-up/wrist+). On a fixed branch the closed-form solution is
+**Branch continuity.** One branch is kept for the whole path: the one the options name, or by
+default (``"auto"``) the best feasible one by the rule of :mod:`models.paths.branch_choice`
+(:data:`models.paths.branch_choice.BRANCH_RULE`). On a fixed branch the closed-form solution is
 continuous except where the path would have to change branch: ``sin q5 = 0`` (the wrist flips
 ``q4``, ``q6`` by π), ``sin q3 = 0`` (elbow stretched or folded, the workspace boundary), the
 wrist point on the base axis (``q1`` undetermined), or outside the workspace. Each of these is
@@ -48,15 +50,17 @@ from spraybench.models.exceptions import (
     UnreachablePose,
     WristSingularity,
 )
-from spraybench.models.paths.paint_path import CurvePath, PaintPath
+from spraybench.models.paths.branch_choice import BranchSelection, fit_limits, select_branch
+from spraybench.models.paths.paint_path import CurvePath, PaintPath, PathKinematics
 from spraybench.models.paths.trajectory_info import PathInfo
-from spraybench.models.robot.ik import REACH_TOL_M, Branch
+from spraybench.models.robot.ik import AUTO_BRANCH, REACH_TOL_M, Branch, BranchChoice
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.models.validate import positive
 
-#: Default IK branch: arm facing the target (q1 = atan2(Py, Px)), elbow up, sin q5 > 0.
-DEFAULT_BRANCH = Branch(shoulder=0, elbow=-1, wrist=1)
+#: The seed's IK branch: arm facing the target (q1 = atan2(Py, Px)), elbow up, sin q5 > 0
+#: (the built-in scenarios' branch, except the parabola's). The options' default is ``"auto"``.
+SEED_BRANCH = Branch(shoulder=0, elbow=-1, wrist=1)
 #: Default constant spot speed [m/s] (the seed's plate speed, 7.6).
 DEFAULT_SPEED = 0.5
 #: Default sample interval [s].
@@ -84,7 +88,8 @@ class IKOptions:
     singularity tolerances.
 
     Attributes:
-        branch: IK branch kept along the whole motion.
+        branch: IK branch kept along the whole motion, or ``"auto"`` (default): the best
+            feasible branch by :data:`models.paths.branch_choice.BRANCH_RULE`.
         standoff: nozzle-to-surface distance [m]; ``None``: the robot file's.
         tool_length: wrist-to-nozzle distance [m]; ``None``: the robot file's.
         sin_q5_tol: ``|sin q5|`` below this raises :class:`WristSingularity`.
@@ -94,7 +99,7 @@ class IKOptions:
             :class:`ShoulderSingularity` [m].
     """
 
-    branch: Branch = DEFAULT_BRANCH
+    branch: BranchChoice = AUTO_BRANCH
     standoff: float | None = None
     tool_length: float | None = None
     sin_q5_tol: float = DEFAULT_SIN_Q5_TOL
@@ -108,8 +113,9 @@ class IKOptions:
             v = getattr(self, name)
             if v is not None:
                 positive(v, name, allow_zero=True)
-        if not isinstance(self.branch, Branch):
-            raise InputError("branch", f"must be a Branch, got {self.branch!r}")
+        if not isinstance(self.branch, Branch) and self.branch != AUTO_BRANCH:
+            raise InputError("branch", f"must be a Branch or {AUTO_BRANCH!r}, got "
+                                       f"{self.branch!r}")
 
     @property
     def tolerances(self) -> tuple[float, float, float]:
@@ -279,28 +285,6 @@ def joint_rates(robot: Robot, q: np.ndarray, V: np.ndarray, A: np.ndarray
     return qd, qdd, J
 
 
-def fit_limits(q: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, int | None]:
-    """Shift each joint's whole history by a multiple of 2π into its limits.
-
-    Args:
-        q: unwrapped joint histories (N, 6) [rad].
-        limits: (6, 2) lower and upper limits [rad].
-
-    Returns:
-        The shifted histories and ``None``, or the unshifted input and the index of the first
-        joint whose history does not fit its limits.
-    """
-    out = q.copy()
-    for j in range(6):
-        lo, hi = limits[j]
-        k = math.ceil((lo - out[:, j].min()) / (2.0 * math.pi) - 1e-12)
-        shifted = out[:, j] + 2.0 * math.pi * k
-        if shifted.max() > hi + 1e-9:
-            return q, j
-        out[:, j] = shifted
-    return out, None
-
-
 @dataclass(frozen=True)
 class PathMargins:
     """Singularity margins along a trajectory.
@@ -341,21 +325,35 @@ def path_trajectory(robot: Robot, path: PaintPath,
     Args:
         robot: the robot (closed-form IK structure).
         path: a smooth paint path (:class:`models.paths.paint_path.CurvePath`).
-        options: speed, sampling, branch, tool geometry and tolerances.
+        options: speed, sampling, branch (default ``"auto"``), tool geometry and tolerances.
 
     Returns:
         A :class:`SampledTrajectory` named after the path, its ``meta`` the
         :class:`models.paths.trajectory_info.PathInfo` (margins, per-sample surface points,
-        tool frames and wrist points, and the path).
+        tool frames and wrist points, and the path). :func:`path_trajectory_and_branch` also
+        says which branch was chosen and why.
 
     Raises:
         InputError: the path has corners (a polyline: use teach-in), a joint would have to
-            leave its limits, or the branch jumps between samples (names the arc length).
+            leave its limits, or the branch jumps between samples (names the arc length);
+            with ``"auto"``, no branch is feasible (lists each branch's reason).
         UnreachablePose: the path leaves the workspace or the elbow meets its boundary
             (``where`` names the arc length).
         WristSingularity: ``|sin q5|`` drops below the tolerance (``where`` names the arc
             length).
         ShoulderSingularity: the wrist point comes too close to the base axis.
+    """
+    return path_trajectory_and_branch(robot, path, options)[0]
+
+
+def path_trajectory_and_branch(robot: Robot, path: PaintPath,
+                               options: PathTrajectoryOptions | None = None
+                               ) -> tuple[SampledTrajectory, BranchSelection]:
+    """:func:`path_trajectory` and the :class:`models.paths.branch_choice.BranchSelection`.
+
+    Raises:
+        InputError, UnreachablePose, WristSingularity, ShoulderSingularity: as
+        :func:`path_trajectory`.
     """
     opt = PathTrajectoryOptions() if options is None else options
     if not path.smooth or not isinstance(path, CurvePath):
@@ -363,19 +361,36 @@ def path_trajectory(robot: Robot, path: PaintPath,
                          "has corners (a polyline): a constant-speed trajectory would need "
                          "infinite acceleration; plan it by teach-in "
                           "(spraybench.models.paths.teach) instead")
+    curve = path
+    t = time_grid(curve.length / float(opt.speed), opt.dt)
+    kin = curve.kinematics(np.minimum(float(opt.speed) * t, curve.length), opt.lever(robot))
+
+    explicit = isinstance(opt.branch, Branch)  # advise another branch only then
+
+    def attempt(branch: Branch) -> tuple[SampledTrajectory, np.ndarray]:
+        tr = _trajectory_on_branch(robot, curve, opt, branch, t, kin, explicit)
+        return tr, tr.q
+
+    return select_branch(opt.branch, attempt, f"path {path.name!r}")
+
+
+def _trajectory_on_branch(robot: Robot, path: CurvePath, opt: PathTrajectoryOptions,
+                          branch: Branch, t: np.ndarray, kin: PathKinematics,
+                          explicit: bool) -> SampledTrajectory:
+    """The trajectory on one branch at sample times ``t`` with the path's kinematics ``kin``.
+
+    ``explicit``: the options named the branch (the errors advise another one).
+    """
     lever = opt.lever(robot)
     S = float(opt.speed)
-    duration = path.length / S
-    t = time_grid(duration, opt.dt)
     s = np.minimum(S * t, path.length)
-    kin = path.kinematics(s, lever)
     T6 = poses(kin.wrist, kin.t, kin.b, kin.n)
-    chk = check_branch(robot, T6, opt.branch)
+    chk = check_branch(robot, T6, branch)
     tols = opt.tolerances
 
     def fails_at(ss: np.ndarray) -> np.ndarray:
         k = path.kinematics(ss, lever)
-        return check_branch(robot, poses(k.wrist, k.t, k.b, k.n), opt.branch).failures(*tols)
+        return check_branch(robot, poses(k.wrist, k.t, k.b, k.n), branch).failures(*tols)
 
     bad = chk.failures(*tols)
     if bad.any():
@@ -392,9 +407,10 @@ def path_trajectory(robot: Robot, path: PaintPath,
         span = np.degrees(q[:, j].max() - q[:, j].min())
         k = int(np.argmax(q[:, j])) if q[:, j].max() > hi else int(np.argmin(q[:, j]))
         raise InputError(_where(float(s[k])),
-                         f"joint {j + 1} sweeps {span:.1f} deg on branch {opt.branch.label} "
-                         f"and cannot stay within its limits [{lo:g}, {hi:g}] deg; choose "
-                         "another branch or widen the limits in the robot file")
+                         f"joint {j + 1} sweeps {span:.1f} deg on branch {branch.label} "
+                         f"and cannot stay within its limits [{lo:g}, {hi:g}] deg; "
+                         + ("choose another branch or " if explicit else "")
+                         + "widen the limits in the robot file")
     V = S * np.concatenate([kin.wrist_s, kin.omega_s], axis=1)
     A = S * S * np.concatenate([kin.wrist_ss, kin.omega_ss], axis=1)
     qd, qdd, J = joint_rates(robot, q, V, A)
@@ -403,17 +419,18 @@ def path_trajectory(robot: Robot, path: PaintPath,
     if resid.max() > opt.jump_tol:
         k = int(np.argmax(resid > opt.jump_tol))
         raise InputError(_where(float(s[k])),
-                         f"the IK branch {opt.branch.label} jumps between samples (the step "
+                         f"the IK branch {branch.label} jumps between samples (the step "
                          f"disagrees with the joint rates by {resid[k]:.3g} rad > "
-                         f"{opt.jump_tol:g}); reduce dt or choose another branch")
+                         f"{opt.jump_tol:g}); reduce dt"
+                         + (" or choose another branch" if explicit else ""))
     cond = np.linalg.cond(J)
     m = margins(q, cond, s)
     meta = PathInfo(
         arc_length_m=path.length,
-        duration_s=duration,
+        duration_s=path.length / S,
         speed_m_s=S,
         dt_s=opt.dt,
-        branch=opt.branch.label,
+        branch=branch.label,
         standoff_m=opt.standoff_for(robot),
         tool_length_m=opt.tool_length_for(robot),
         min_abs_sin_q5=m.min_abs_sin_q5,
@@ -436,16 +453,16 @@ def path_trajectory(robot: Robot, path: PaintPath,
 
 
 __all__ = [
-    "DEFAULT_BRANCH",
+    "SEED_BRANCH",
     "BranchCheck",
     "PathMargins",
     "PathTrajectoryOptions",
     "check_branch",
-    "fit_limits",
     "jdot_qd_function",
     "joint_rates",
     "margins",
     "path_trajectory",
+    "path_trajectory_and_branch",
     "poses",
     "time_grid",
 ]

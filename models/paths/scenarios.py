@@ -7,7 +7,7 @@ Every module of the workbench uses these names::
     path = paint_path("teach-plate")                     # the raster the knots came from
 
 - ``line``, ``helix``: the seed's curves (:mod:`models.paths.curves`), spot speed 0.5 m/s, branch
-  front/elbow-/wrist+ (:data:`models.paths.path_trajectory.DEFAULT_BRANCH`).
+  front/elbow-/wrist+ (:data:`models.paths.path_trajectory.SEED_BRANCH`).
 - ``parabola``: the seed's curve, but the gun axis is turned by
   :data:`models.paths.seed_curves.PARABOLA_TILT_DEG` = 20° about the tangent (towards +z): with the
   seed's horizontal gun axis (``n = +N``) the path crosses the wrist singularity ``sin q5 = 0`` at
@@ -40,7 +40,7 @@ from spraybench.models.parts.plate import RectangularPlate, seed_plate
 from spraybench.models.paths.knots import KnotSet, knots_csv_text, read_knots, write_knots
 from spraybench.models.paths.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.path_trajectory import (
-    DEFAULT_BRANCH,
+    SEED_BRANCH,
     PathTrajectoryOptions,
     path_trajectory,
 )
@@ -80,7 +80,7 @@ class Scenario:
     name: str
     kind: str
     description: str
-    branch: Branch = DEFAULT_BRANCH
+    branch: Branch = SEED_BRANCH
 
 
 SCENARIOS: tuple[Scenario, ...] = (

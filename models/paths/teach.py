@@ -3,11 +3,14 @@
 The steps of the seed (Fig. 5.3), with the decisions it leaves open:
 
 1. **Knots** (:class:`models.paths.knots.KnotSet`): surface points with a tool frame ``[t b n]``.
-2. **IK at every knot** on one fixed branch (:func:`knot_joint_angles`). Branch continuity is
-   checked not only at the knots but along the straight chords between them (positions
-   interpolated linearly, frames normalised-linearly, ``chord_checks`` points per interval),
-   and the joint angles are unwrapped along that dense sequence, so consecutive knots never
-   land on different sheets of the IK.
+2. **IK at every knot** on one fixed branch (:func:`knot_joint_angles`): the one the options
+   name, or by default (``"auto"``) the best feasible one by the rule of
+   :mod:`models.paths.branch_choice` (:data:`models.paths.branch_choice.BRANCH_RULE`). Branch
+   continuity is checked not only at the knots but along the straight chords between them
+   (positions interpolated linearly, frames normalised-linearly, ``chord_checks`` points per
+   interval), and the joint angles are unwrapped along that dense sequence, so consecutive
+   knots never land on different sheets of the IK; each joint's history is then shifted by a
+   multiple of 2π into its limits where one fits.
 3. **Chord-length parameter** (5.11–5.13) and **time normalisation** (5.15–5.16) by a given
    total time or a given average speed (:func:`models.paths.knots.knot_times`).
 4. **Joint-space interpolation** of each joint through its knot values
@@ -39,12 +42,13 @@ evaluated exactly from the interpolant) with :meth:`TaughtTrajectory.sampled` gi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.branch_choice import BranchSelection, fit_limits, select_branch
 from spraybench.models.paths.joint_splines import (
     CubicSplineC2,
     OverlappedCubics,
@@ -56,7 +60,6 @@ from spraybench.models.paths.path_trajectory import (
     DEFAULT_DT,
     IKOptions,
     check_branch,
-    fit_limits,
     poses,
     raise_margin_error,
     time_grid,
@@ -113,8 +116,11 @@ class TeachOptions(IKOptions):
 
 
 def _knot_problem(robot: Robot, knots: KnotSet, k: int, T: np.ndarray, branch: Branch,
-                  tols: tuple[float, float, float]) -> InputError:
-    """The one-line error for knot ``k`` failing on ``branch`` (names the file and the row)."""
+                  tols: tuple[float, float, float], hint: bool) -> InputError:
+    """The one-line error for knot ``k`` failing on ``branch`` (names the file and the row).
+
+    ``hint``: name another branch that reaches the knot (when the options named this one).
+    """
     chk = check_branch(robot, T[k:k + 1], branch)
     sin_q5_tol, sin_q3_tol, axis_tol = tols
     if chk.outside_m[0] > REACH_TOL_M:
@@ -129,11 +135,13 @@ def _knot_problem(robot: Robot, knots: KnotSet, k: int, T: np.ndarray, branch: B
     else:
         msg = (f"knot at the elbow boundary on branch {branch.label}: |sin q3| = "
                f"{chk.sin_q3[0]:.3g} < {sin_q3_tol:g}")
+    if not hint:
+        return InputError(knots.where(k), msg)
     others = [br.label for br in ALL_BRANCHES if br != branch
               and not check_branch(robot, T[k:k + 1], br).failures(*tols)[0]]
-    hint = (f"; branch {others[0]} reaches it (choose it for all knots)" if others
-            else "; move the knot closer to the robot or reduce the standoff")
-    return InputError(knots.where(k), msg + hint)
+    advice = (f"; branch {others[0]} reaches it (choose it for all knots)" if others
+              else "; move the knot closer to the robot or reduce the standoff")
+    return InputError(knots.where(k), msg + advice)
 
 
 def chord_samples(knots: KnotSet, per_interval: int) -> tuple[np.ndarray, np.ndarray,
@@ -163,25 +171,41 @@ def knot_joint_angles(robot: Robot, knots: KnotSet, options: TeachOptions) -> np
     Args:
         robot: the robot.
         knots: the knots.
-        options: branch, tool geometry, tolerances, ``chord_checks``.
+        options: branch (or ``"auto"``), tool geometry, tolerances, ``chord_checks``.
 
     Returns:
         Joint angles at the knots (N, 6) [rad], unwrapped and shifted into the limits.
 
     Raises:
         InputError: a knot is out of reach (says by how many mm), singular, or a joint must
-            leave its limits; names the file and the row.
+            leave its limits; names the file and the row. With ``"auto"``: no branch is
+            feasible (lists each branch's reason).
         UnreachablePose, WristSingularity, ShoulderSingularity: a chord between two knots
             leaves the workspace or meets a singularity (names the two rows).
     """
+    hint = isinstance(options.branch, Branch)
+
+    def attempt(branch: Branch) -> tuple[np.ndarray, np.ndarray]:
+        q = _chord_motion(robot, knots, options, branch, hint)
+        return q, q
+
+    q = select_branch(options.branch, attempt, knots.label())[0]
+    return q[::options.chord_checks]
+
+
+def _chord_motion(robot: Robot, knots: KnotSet, options: TeachOptions, br: Branch,
+                  hint: bool) -> np.ndarray:
+    """IK on branch ``br`` at the knots and along the chords ((N−1)·chord_checks + 1, 6) [rad].
+
+    Unwrapped along the chords and shifted into the limits (see :func:`knot_joint_angles`).
+    """
     lever = options.lever(robot)
     tols = options.tolerances
-    br = options.branch
     b = np.cross(knots.normals, knots.tangents)
     T_knots = poses(knots.points - lever * knots.normals, knots.tangents, b, knots.normals)
     bad = check_branch(robot, T_knots, br).failures(*tols)
     if bad.any():
-        raise _knot_problem(robot, knots, int(np.argmax(bad)), T_knots, br, tols)
+        raise _knot_problem(robot, knots, int(np.argmax(bad)), T_knots, br, tols, hint)
     m = options.chord_checks
     p, t, n = chord_samples(knots, m)
     T = poses(p - lever * n, t, np.cross(n, t), n)
@@ -200,8 +224,9 @@ def knot_joint_angles(robot: Robot, knots: KnotSet, options: TeachOptions) -> np
         lo, hi = np.degrees(robot.params.limits[bad_joint])
         raise InputError(knots.label(), f"joint {bad_joint + 1} cannot stay within its limits "
                                         f"[{lo:g}, {hi:g}] deg over the knots on branch "
-                                        f"{br.label}; choose another branch")
-    return q[::m]
+                                        f"{br.label}" + ("; choose another branch" if hint
+                                                         else ""))
+    return q
 
 
 def _interpolant(t: np.ndarray, q: np.ndarray, scheme: str) -> PiecewiseInterpolant:
@@ -221,9 +246,10 @@ class TaughtTrajectory:
         knot_times: knot times (N,) [s] (5.15–5.16).
         knot_q: joint angles at the knots (N, 6) [rad].
         interpolant: the joint-space interpolant (columns = joints).
-        options: the options used.
+        options: the options used, with the chosen branch in place of ``"auto"``.
         lever: surface point to wrist point distance [m].
         standoff: nozzle-to-surface distance [m].
+        selection: which branch was chosen and why (``None`` before the choice).
     """
 
     name: str
@@ -235,6 +261,15 @@ class TaughtTrajectory:
     options: TeachOptions
     lever: float
     standoff: float
+    selection: BranchSelection | None = None
+
+    @property
+    def branch(self) -> Branch:
+        """The IK branch the knots were solved on."""
+        br = self.options.branch
+        if not isinstance(br, Branch):  # pragma: no cover - teach_trajectory resolves "auto"
+            raise InputError("branch", f"the trajectory was not planned on one branch: {br!r}")
+        return br
 
     @property
     def duration(self) -> float:
@@ -301,7 +336,7 @@ class TaughtTrajectory:
             knot_times_s=self.knot_times.copy(),
             max_junction_jump=self.junction_jumps(),
             scheme=self.options.scheme,
-            branch=self.options.branch.label,
+            branch=self.branch.label,
             speed_m_s=self.path_length / self.duration,
             standoff_m=self.standoff,
             min_abs_sin_q5=float(np.abs(np.sin(q[:, 4])).min()),
@@ -364,17 +399,38 @@ def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> Tau
     Args:
         robot: the robot (closed-form IK structure).
         knots: the knots (at least 2).
-        options: timing (speed or total time), scheme, branch, tool geometry, tolerances.
+        options: timing (speed or total time), scheme, branch (default ``"auto"``), tool
+            geometry, tolerances.
 
     Returns:
-        The :class:`TaughtTrajectory`.
+        The :class:`TaughtTrajectory`, with the chosen branch in its options and why in its
+        ``selection``.
 
     Raises:
-        InputError: a knot is unreachable or singular (names the row), or bad options.
+        InputError: a knot is unreachable or singular (names the row), or bad options; with
+            ``"auto"``, no branch is feasible (lists each branch's reason).
         UnreachablePose, WristSingularity: a chord between knots, or the interpolated joint
             trajectory itself, meets a singularity (names where).
     """
-    q_knots = knot_joint_angles(robot, knots, options)
+    hint = isinstance(options.branch, Branch)
+
+    def attempt(branch: Branch) -> tuple[TaughtTrajectory, np.ndarray]:
+        # mypy misses the keyword-only fields inherited from IKOptions in replace()
+        opt = replace(options, branch=branch)  # type: ignore[call-arg]
+        return _plan_on_branch(robot, knots, opt, hint)
+
+    traj, selection = select_branch(options.branch, attempt, knots.label())
+    return replace(traj, selection=selection)
+
+
+def _plan_on_branch(robot: Robot, knots: KnotSet, options: TeachOptions, hint: bool
+                    ) -> tuple[TaughtTrajectory, np.ndarray]:
+    """The trajectory on ``options.branch`` and its joint samples along the chords (scored)."""
+    br = options.branch
+    if not isinstance(br, Branch):  # pragma: no cover - teach_trajectory passes one branch
+        raise InputError("branch", f"must be one branch here, got {br!r}")
+    q_chords = _chord_motion(robot, knots, options, br, hint)
+    q_knots = q_chords[::options.chord_checks]
     u = knots.chord_parameter()
     tk = knot_times(u, total_time=options.total_time, speed=options.speed)
     interp = _interpolant(tk, q_knots, options.scheme)
@@ -383,7 +439,7 @@ def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> Tau
     # the executed joint path must keep the branch too (it deviates slightly from the chords)
     tt = np.union1d(traj.time_grid(min(options.dt, traj.duration / 200.0)), tk)
     q = traj.sample(tt)[0]
-    s5 = np.sin(q[:, 4]) * options.branch.wrist
+    s5 = np.sin(q[:, 4]) * br.wrist
     s3 = np.abs(np.sin(q[:, 2]))
     bad = (s5 < options.sin_q5_tol) | (s3 < options.sin_q3_tol)
     if bad.any():
@@ -393,7 +449,7 @@ def teach_trajectory(robot: Robot, knots: KnotSet, options: TeachOptions) -> Tau
             raise WristSingularity(float(s5[k]), options.sin_q5_tol, where)
         raise UnreachablePose(0.0, where, f"the elbow comes within tolerance of stretched or "
                                           f"folded, |sin q3| = {s3[k]:.3g}")
-    return traj
+    return traj, q_chords
 
 
 __all__ = [

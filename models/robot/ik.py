@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -80,6 +80,26 @@ class Branch(NamedTuple):
 ALL_BRANCHES: tuple[Branch, ...] = tuple(
     Branch(s, e, w) for s, e, w in itertools.product((0, 1), (1, -1), (1, -1))
 )
+#: The branch choice that tries every branch and keeps the best feasible one
+#: (:mod:`models.paths.branch_choice`).
+AUTO_BRANCH: Literal["auto"] = "auto"
+#: A branch choice: one branch, or :data:`AUTO_BRANCH`.
+BranchChoice = Branch | Literal["auto"]
+
+
+def parse_branch_choice(text: str) -> BranchChoice:
+    """Parse ``"auto"`` or a branch label (see :meth:`Branch.parse`).
+
+    Raises:
+        InputError: neither ``auto`` nor a branch label (names ``branch``).
+    """
+    if text.strip().lower() == AUTO_BRANCH:
+        return AUTO_BRANCH
+    try:
+        return Branch.parse(text)
+    except InputError:
+        raise InputError("branch", f"must be 'auto' or look like 'front/elbow-/wrist+' (or "
+                                   f"'0,-1,1'), got {text!r}") from None
 
 
 def wrap_angle(x: np.ndarray) -> np.ndarray:

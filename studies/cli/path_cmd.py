@@ -8,6 +8,7 @@ Both write ``trajectory.csv`` into ``--out DIR`` (atomically) with the header ``
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -15,11 +16,13 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.paths.branch_choice import BRANCH_RULE
 from spraybench.models.paths.knots import KnotSet, read_knots
 from spraybench.models.paths.path_trajectory import (
     DEFAULT_DT,
+    IKOptions,
     PathTrajectoryOptions,
-    path_trajectory,
+    path_trajectory_and_branch,
 )
 from spraybench.models.paths.scenarios import (
     SCENARIO_SPEED,
@@ -30,7 +33,7 @@ from spraybench.models.paths.scenarios import (
 )
 from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajectory
 from spraybench.models.paths.trajectory_info import path_info
-from spraybench.models.robot.ik import Branch
+from spraybench.models.robot.ik import BranchChoice, parse_branch_choice
 from spraybench.models.robot.model import load_robot
 from spraybench.studies.cli.common import add_common, positive_float, print_json
 from spraybench.studies.io import write_csv
@@ -41,12 +44,18 @@ TRAJECTORY_HEADER = (["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in
                      + [f"qdd{i}" for i in range(1, 7)])
 #: Significant digits of ``trajectory.csv``.
 CSV_DIGITS = 12
+#: The IK options' default branch choice (``"auto"``), read from the dataclass.
+DEFAULT_BRANCH_CHOICE: BranchChoice = next(
+    f.default for f in dataclasses.fields(IKOptions) if f.name == "branch")
+#: ``--branch`` help, shared by both commands.
+BRANCH_HELP = (f"IK branch such as front/elbow-/wrist+ (or 0,-1,1), or {BRANCH_RULE}; the JSON "
+               "says which (branch, branch_rule, branches_tried)")
 
 
-def branch_arg(text: str) -> Branch:
-    """An argparse type: a branch label such as ``front/elbow-/wrist+`` or ``0,-1,1``."""
+def branch_arg(text: str) -> BranchChoice:
+    """An argparse type: ``auto`` or a branch label such as ``front/elbow-/wrist+``."""
     try:
-        return Branch.parse(text)
+        return parse_branch_choice(text)
     except ValueError as e:
         raise argparse.ArgumentTypeError(str(e)) from None
 
@@ -81,7 +90,7 @@ def cmd_path(args: argparse.Namespace) -> int:
     opt = PathTrajectoryOptions(speed=args.speed, dt=args.dt,
                                 branch=args.branch if args.branch is not None else sc.branch,
                                 standoff=args.standoff)
-    tr = path_trajectory(robot, paint_path(sc.name), opt)
+    tr, selection = path_trajectory_and_branch(robot, paint_path(sc.name), opt)
     m = path_info(tr)
     csv = None
     if args.out:
@@ -94,7 +103,7 @@ def cmd_path(args: argparse.Namespace) -> int:
         "speed_m_s": m.speed_m_s,
         "dt_s": m.dt_s,
         "samples": int(tr.t.size),
-        "branch": m.branch,
+        **selection.summary(),
         "standoff_m": m.standoff_m,
         "tool_length_m": m.tool_length_m,
         "min_abs_sin_q5": m.min_abs_sin_q5,
@@ -138,11 +147,11 @@ def cmd_teach(args: argparse.Namespace) -> int:
     branch = args.branch
     if branch is None:
         branch = get_scenario(args.knots).branch if args.knots in TEACH_SCENARIOS else None
-    kw: dict[str, Any] = {"speed": args.speed, "total_time": args.time, "dt": args.dt,
-                          "scheme": args.scheme, "standoff": args.standoff}
-    if branch is not None:
-        kw["branch"] = branch
-    taught = teach_trajectory(robot, knots, TeachOptions(**kw))
+    taught = teach_trajectory(robot, knots, TeachOptions(
+        speed=args.speed, total_time=args.time, dt=args.dt, scheme=args.scheme,
+        standoff=args.standoff, branch=DEFAULT_BRANCH_CHOICE if branch is None else branch))
+    if taught.selection is None:  # pragma: no cover - teach_trajectory always sets it
+        raise InputError("teach", "the trajectory does not say its branch")
     t = taught.time_grid(args.dt)
     q, qd, qdd = taught.sample(t)
     csv = write_trajectory_csv(args.out, t, q, qd, qdd) if args.out else None
@@ -157,7 +166,7 @@ def cmd_teach(args: argparse.Namespace) -> int:
         "knot_times_s": taught.knot_times,
         "max_junction_jump": taught.junction_jumps(),
         "scheme": taught.options.scheme,
-        "branch": taught.options.branch.label,
+        **taught.selection.summary(),
         "dt_s": args.dt,
         "samples": int(t.size),
         "min_abs_sin_q5": float(s5.min()),
@@ -172,7 +181,7 @@ def cmd_teach(args: argparse.Namespace) -> int:
     jj = summary["max_junction_jump"]
     print(f"{knots.label()}: {len(knots)} knots, chord length {taught.path_length:.6f} m, "
           f"{taught.duration:.4f} s, scheme {taught.options.scheme}, branch "
-          f"{taught.options.branch.label}")
+          f"{taught.branch.label}")
     print(f"  junction jumps: position {jj['position']:.2e} rad, velocity "
           f"{jj['velocity']:.2e} rad/s, acceleration {jj['acceleration']:.2e} rad/s^2")
     print(f"  min |sin q5| {summary['min_abs_sin_q5']:.4f}, max cond(J) "
@@ -195,7 +204,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dt", type=positive_float("--dt"), default=DEFAULT_DT, metavar="DT",
                    help=f"sample interval [s] (default {DEFAULT_DT:g})")
     p.add_argument("--branch", type=branch_arg, default=None,
-                   help="IK branch, e.g. front/elbow-/wrist+ (default: the scenario's)")
+                   help=f"{BRANCH_HELP} (default: the scenario's own branch, the one the "
+                        "report uses)")
     p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
@@ -220,7 +230,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheme", choices=SCHEMES, default=SCHEMES[0],
                    help="joint-space interpolation (default: overlapped)")
     p.add_argument("--branch", type=branch_arg, default=None,
-                   help="IK branch (default front/elbow-/wrist+)")
+                   help=f"{BRANCH_HELP} (default {DEFAULT_BRANCH_CHOICE} for a knot file; a "
+                        "built-in set keeps its own branch, the one the report uses)")
     p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")

@@ -403,9 +403,13 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         key[f"{name.replace('-', '_')}_max_cond_jacobian"] = m.max_cond_jacobian
     seed_par_error = ""
     try:
-        from spraybench.models.paths.path_trajectory import path_trajectory
+        from spraybench.models.paths.path_trajectory import (
+            SEED_BRANCH,
+            PathTrajectoryOptions,
+            path_trajectory,
+        )
 
-        path_trajectory(robot, seed_parabola(0.0))
+        path_trajectory(robot, seed_parabola(0.0), PathTrajectoryOptions(branch=SEED_BRANCH))
     except SprayBenchError as e:  # the seed's horizontal gun axis is singular
         seed_par_error = str(e)
     tables.append(Table(

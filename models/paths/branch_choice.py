@@ -1,0 +1,230 @@
+"""The IK branch of a joint motion and each joint's 2π representative.
+
+**Branch.** A joint motion along poses (a path, or the chords between taught knots) keeps one
+closed-form IK branch (:class:`models.robot.ik.Branch`). The options name it, or say
+``"auto"`` (the default, :data:`models.robot.ik.AUTO_BRANCH`): then every branch of
+:data:`models.robot.ik.ALL_BRANCHES` is planned, the feasible ones are kept (reachable, away
+from the singularities by the options' tolerances, inside the joint limits) and one is picked by
+the rule :data:`BRANCH_RULE`:
+
+1. the largest smallest singularity margin ``min(|sin q5|, |sin q3|)`` over the checked samples
+   (the wrist and the elbow margins that the tolerances bound);
+2. among the branches within :data:`TIE_TOL` of that best margin, the smallest joint travel
+   ``Σ_j Σ_k |q_j,k+1 − q_j,k|`` [rad] over the same samples;
+3. among those within :data:`TIE_TOL` [rad] of that least travel, the first in the order of
+   :data:`models.robot.ik.ALL_BRANCHES` (front before back, elbow+ before elbow−, wrist+ before
+   wrist−).
+
+For the seed's wrist ``|sin q5|`` is the same on every branch (``q1`` and ``q1 + π`` give ``cos
+q5`` of opposite sign), so step 1 is decided by the elbow margin ``|sin q3|``. When no branch is
+feasible, one :class:`models.exceptions.InputError` lists every branch with its reason.
+
+**2π representative.** After unwrapping, each joint's whole history is shifted by the multiple
+of 2π that brings it into the joint's limits, if one does (:func:`fit_limits`): a continuous
+motion that fits the limits somewhere is placed there, whichever way it crosses ±180°.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+import numpy as np
+
+from spraybench.models.exceptions import (
+    InputError,
+    ShoulderSingularity,
+    UnreachablePose,
+    WristSingularity,
+)
+from spraybench.models.robot.ik import ALL_BRANCHES, AUTO_BRANCH, Branch, BranchChoice
+
+#: The selection rule of ``branch = "auto"``, as reported (``branch_rule`` in the JSON).
+BRANCH_RULE = ("auto: every branch is tried and, of the feasible ones, the one with the largest "
+               "smallest singularity margin min(|sin q5|, |sin q3|) is kept, then the one with "
+               "the smallest joint travel sum |dq| [rad], then the first in the order "
+               "front/back, elbow+/elbow-, wrist+/wrist-")
+#: The rule reported for a branch the options name (``--branch``, a built-in scenario's own).
+EXPLICIT_RULE = "named: the branch given, not chosen"
+#: Margins [-] and travels [rad] within this of the best count as equal (round-off).
+TIE_TOL = 1e-9
+#: The errors that make one branch infeasible (others, such as an unsupported robot, are not
+#: about the branch and propagate at once).
+BRANCH_ERRORS = (InputError, UnreachablePose, WristSingularity, ShoulderSingularity)
+
+R = TypeVar("R")
+
+
+def fit_limits(q: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, int | None]:
+    """Shift each joint's whole history by a multiple of 2π into its limits.
+
+    The smallest shift that lifts the history's minimum to the lower limit is the only
+    candidate: any larger shift raises the maximum further, any smaller one leaves the
+    minimum below the limit.
+
+    Args:
+        q: unwrapped joint histories (N, 6) [rad].
+        limits: (6, 2) lower and upper limits [rad].
+
+    Returns:
+        The shifted histories and ``None``, or the unshifted input and the index of the first
+        joint whose history does not fit its limits.
+    """
+    out = q.copy()
+    for j in range(6):
+        lo, hi = limits[j]
+        k = math.ceil((lo - out[:, j].min()) / (2.0 * math.pi) - 1e-12)
+        shifted = out[:, j] + 2.0 * math.pi * k
+        if shifted.max() > hi + 1e-9:
+            return q, j
+        out[:, j] = shifted
+    return out, None
+
+
+@dataclass(frozen=True)
+class BranchOutcome:
+    """How one branch fared.
+
+    Attributes:
+        branch: the branch.
+        reason: why it is infeasible (one line), ``None`` when feasible.
+        min_margin: smallest ``min(|sin q5|, |sin q3|)`` over the checked samples (feasible).
+        travel_rad: joint travel ``Σ_j Σ_k |Δq|`` over the checked samples [rad] (feasible).
+    """
+
+    branch: Branch
+    reason: str | None = None
+    min_margin: float | None = None
+    travel_rad: float | None = None
+
+    @property
+    def feasible(self) -> bool:
+        """The branch follows the whole motion."""
+        return self.reason is None
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON form: ``branch``, ``feasible``, ``min_margin``, ``joint_travel_rad``, ``reason``."""
+        return {"branch": self.branch.label, "feasible": self.feasible,
+                "min_margin": self.min_margin, "joint_travel_rad": self.travel_rad,
+                "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class BranchSelection:
+    """The branch a motion was planned on, and why.
+
+    Attributes:
+        branch: the chosen branch.
+        rule: :data:`BRANCH_RULE` or :data:`EXPLICIT_RULE`.
+        tried: every branch tried, in the order tried.
+    """
+
+    branch: Branch
+    rule: str
+    tried: tuple[BranchOutcome, ...]
+
+    def summary(self) -> dict[str, Any]:
+        """JSON keys ``branch``, ``branch_rule`` and ``branches_tried``."""
+        return {"branch": self.branch.label, "branch_rule": self.rule,
+                "branches_tried": [o.as_dict() for o in self.tried]}
+
+
+def motion_scores(q: np.ndarray) -> tuple[float, float]:
+    """``(min_margin, travel_rad)`` of joint samples ``q`` (N, 6) [rad] (the rule's keys)."""
+    margin = float(np.minimum(np.abs(np.sin(q[:, 4])), np.abs(np.sin(q[:, 2]))).min())
+    return margin, float(np.abs(np.diff(q, axis=0)).sum())
+
+
+def best_outcome(outcomes: tuple[BranchOutcome, ...]) -> BranchOutcome:
+    """The feasible outcome :data:`BRANCH_RULE` picks (``outcomes`` in the tie-break order).
+
+    Raises:
+        InputError: no outcome is feasible.
+    """
+    ok = [o for o in outcomes if o.feasible]
+    if not ok:
+        raise InputError("branch", "no feasible branch to choose from")
+    margin = max(float(o.min_margin or 0.0) for o in ok)
+    ok = [o for o in ok if float(o.min_margin or 0.0) >= margin - TIE_TOL]
+    travel = min(float(o.travel_rad or 0.0) for o in ok)
+    return next(o for o in ok if float(o.travel_rad or 0.0) <= travel + TIE_TOL)
+
+
+def _reason(err: Exception, where: str) -> str:
+    text = str(err)
+    return text[len(where) + 2:] if where and text.startswith(where + ": ") else text
+
+
+def failure_list(outcomes: tuple[BranchOutcome, ...]) -> str:
+    """Each failed branch's reason, ``"A: reason; B, C: reason"``, in the order of ``outcomes``.
+
+    Branches with the same reason are listed together; ``"every branch: reason"`` if all share
+    one.
+    """
+    groups: dict[str, list[str]] = {}
+    for o in outcomes:
+        if o.reason is not None:
+            groups.setdefault(o.reason, []).append(o.branch.label)
+    if len(groups) == 1 and len(next(iter(groups.values()))) == len(ALL_BRANCHES):
+        return f"every branch: {next(iter(groups))}"
+    return "; ".join(f"{', '.join(labels)}: {reason}" for reason, labels in groups.items())
+
+
+def select_branch(choice: BranchChoice, attempt: Callable[[Branch], tuple[R, np.ndarray]],
+                  where: str) -> tuple[R, BranchSelection]:
+    """Plan a motion on the branch the options name, or on the best of all (``"auto"``).
+
+    Args:
+        choice: a :class:`Branch`, or :data:`models.robot.ik.AUTO_BRANCH`.
+        attempt: plans the motion on one branch and returns the result and the joint samples
+            (N, 6) [rad] the rule scores; raises one of :data:`BRANCH_ERRORS` when the branch
+            cannot follow the motion.
+        where: what the motion is (a knot file, a path), for the error.
+
+    Returns:
+        The chosen branch's result and the :class:`BranchSelection`.
+
+    Raises:
+        InputError: ``"auto"`` and no branch is feasible: one line listing each branch and its
+            reason.
+        UnreachablePose, WristSingularity, ShoulderSingularity, InputError: the named branch
+            fails (its own error, unchanged).
+    """
+    if isinstance(choice, Branch):
+        result, q = attempt(choice)
+        margin, travel = motion_scores(q)
+        return result, BranchSelection(choice, EXPLICIT_RULE,
+                                       (BranchOutcome(choice, None, margin, travel),))
+    if choice != AUTO_BRANCH:
+        raise InputError("branch", f"must be a Branch or {AUTO_BRANCH!r}, got {choice!r}")
+    outcomes: list[BranchOutcome] = []
+    results: dict[Branch, R] = {}
+    for br in ALL_BRANCHES:
+        try:
+            result, q = attempt(br)
+        except BRANCH_ERRORS as e:
+            outcomes.append(BranchOutcome(br, _reason(e, where)))
+            continue
+        results[br] = result
+        outcomes.append(BranchOutcome(br, None, *motion_scores(q)))
+    tried = tuple(outcomes)
+    if not results:
+        raise InputError(where, "no IK branch is feasible: " + failure_list(tried))
+    best = best_outcome(tried)
+    return results[best.branch], BranchSelection(best.branch, BRANCH_RULE, tried)
+
+
+__all__ = [
+    "BRANCH_RULE",
+    "EXPLICIT_RULE",
+    "TIE_TOL",
+    "BranchOutcome",
+    "BranchSelection",
+    "best_outcome",
+    "failure_list",
+    "fit_limits",
+    "motion_scores",
+    "select_branch",
+]
