@@ -8,10 +8,12 @@ import json
 import numpy as np
 import pytest
 
-from spraybench.models.paths.knots import KNOT_HEADER
+from spraybench.models.paths.branch_choice import BRANCH_RULE, EXPLICIT_RULE
+from spraybench.models.paths.knots import KNOT_HEADER, write_knots
 from spraybench.models.paths.scenarios import paint_path
 from spraybench.studies.cli import main
-from spraybench.studies.cli.path_cmd import TRAJECTORY_HEADER
+from spraybench.studies.cli.path_cmd import DEFAULT_BRANCH_CHOICE, TRAJECTORY_HEADER
+from tests.test_teach import tilted_raster_knots
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -125,3 +127,33 @@ def test_bad_options_exit_2_with_one_line(capsys, argv) -> None:
     rc, out, err = run(capsys, *argv)
     assert rc == 2 and out == ""
     assert err.count("\n") == 1 and "error" in err
+
+
+def test_teach_picks_a_branch_for_the_tilted_raster_and_says_why(capsys, tmp_path) -> None:
+    f = tmp_path / "tilted.csv"
+    write_knots(f, tilted_raster_knots())
+    rc, out, err = run(capsys, "teach", "--knots", str(f), "--speed", "0.5", "--json")
+    assert rc == 0, err
+    data = json.loads(out)
+    assert data["branch_rule"] == BRANCH_RULE and DEFAULT_BRANCH_CHOICE == "auto"
+    tried = {o["branch"]: o for o in data["branches_tried"]}
+    assert len(tried) == 8 and tried[data["branch"]]["feasible"]
+    seed = tried["front/elbow-/wrist+"]
+    assert not seed["feasible"] and "joint 6 cannot stay within its limits" in seed["reason"]
+    for key in ("scheme", "samples", "min_abs_sin_q5", "max_junction_jump"):  # kept
+        assert key in data
+    rc, _, err = run(capsys, "teach", "--knots", str(f), "--speed", "0.5", "--branch",
+                     "front/elbow-/wrist+")
+    assert rc == 2 and err.count("\n") == 1 and "joint 6 cannot stay within its limits" in err
+
+
+def test_builtin_scenarios_keep_their_branch_unless_told(capsys) -> None:
+    rc, out, _ = run(capsys, "path", "helix", "--json", "--dt", "0.02")
+    data = json.loads(out)
+    assert rc == 0 and data["branch"] == "front/elbow-/wrist+"
+    assert data["branch_rule"] == EXPLICIT_RULE and len(data["branches_tried"]) == 1
+    rc, out, _ = run(capsys, "path", "helix", "--json", "--dt", "0.02", "--branch", "auto")
+    data = json.loads(out)
+    assert rc == 0 and data["branch_rule"] == BRANCH_RULE and len(data["branches_tried"]) == 8
+    rc, out, _ = run(capsys, "teach", "--knots", "teach-plate", "--speed", "0.5", "--json")
+    assert rc == 0 and json.loads(out)["branch"] == "front/elbow-/wrist+"

@@ -12,6 +12,7 @@ import pytest
 from scipy.optimize import brentq
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
+from spraybench.models.paths.branch_choice import BRANCH_RULE, fit_limits
 from spraybench.models.paths.curves import FixedHand, SpaceCurve
 from spraybench.models.paths.paint_path import CurvePath
 from spraybench.models.paths.path_trajectory import (
@@ -20,11 +21,12 @@ from spraybench.models.paths.path_trajectory import (
     check_branch,
     joint_rates,
     path_trajectory,
+    path_trajectory_and_branch,
     poses,
     time_grid,
 )
 from spraybench.models.paths.scenarios import SCENARIOS, paint_path, reference_trajectory
-from spraybench.models.paths.seed_curves import seed_parabola
+from spraybench.models.paths.seed_curves import PARABOLA_TILT_DEG, seed_parabola
 from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import ALL_BRANCHES, Branch
 from spraybench.models.robot.model import Robot
@@ -257,3 +259,63 @@ def test_joint_limits_are_enforced(seed_robot) -> None:
 def test_bad_options(kwargs, match) -> None:
     with pytest.raises(InputError, match=match):
         PathTrajectoryOptions(**kwargs)
+
+
+# ---- the IK branch: "auto" by default (issue 12, item 7)
+
+def test_a_history_crossing_180_deg_is_shifted_by_2pi_into_its_limits() -> None:
+    """A roll from −170° down to −190° (unwrapped) fits [−90°, 270°] once shifted by +360°;
+    it fits no shift of [−180°, 180°]."""
+    q = np.zeros((21, 6))
+    q[:, 5] = np.radians(np.linspace(-170.0, -190.0, 21))
+    wide = np.tile(np.radians([-180.0, 180.0]), (6, 1))
+    shifted = wide.copy()
+    shifted[5] = np.radians([-90.0, 270.0])
+    out, bad = fit_limits(q, shifted)
+    assert bad is None
+    np.testing.assert_allclose(out[:, 5], q[:, 5] + 2.0 * math.pi, atol=1e-15)
+    np.testing.assert_array_equal(out[:, :5], q[:, :5])
+    out, bad = fit_limits(q, wide)
+    assert bad == 5 and out is q
+
+
+def test_the_default_branch_is_chosen_among_the_feasible_ones(seed_robot) -> None:
+    """The tilted parabola runs only on front/elbow-/wrist- (the scenario's branch): the default
+    finds it, and its samples equal the explicit branch's."""
+    path = seed_parabola(PARABOLA_TILT_DEG)
+    tr, sel = path_trajectory_and_branch(seed_robot, path, PathTrajectoryOptions(dt=0.02))
+    assert sel.rule == BRANCH_RULE and sel.branch == Branch(0, -1, -1)
+    assert [o.feasible for o in sel.tried] == [br == Branch(0, -1, -1) for br in ALL_BRANCHES]
+    assert tr.meta.branch == "front/elbow-/wrist-"
+    ref = path_trajectory(seed_robot, path, PathTrajectoryOptions(dt=0.02, branch=sel.branch))
+    np.testing.assert_array_equal(tr.q, ref.q)
+
+
+def test_no_feasible_branch_along_a_path_lists_the_reasons(seed_robot) -> None:
+    with pytest.raises(InputError) as exc:
+        path_trajectory(seed_robot, seed_parabola(0.0))
+    msg = str(exc.value)
+    assert msg.startswith("path 'parabola': no IK branch is feasible: ") and "\n" not in msg
+    # the same reason on all eight branches is said once
+    assert "no IK branch is feasible: every branch: wrist singularity at arc length s = " in msg
+
+
+def test_the_path_choice_is_the_stated_rule(seed_robot) -> None:
+    """Brute force over the branches on the helix: each planned explicitly, scored by hand."""
+    path = paint_path("helix")
+    scores = {}
+    for br in ALL_BRANCHES:
+        try:
+            q = path_trajectory(seed_robot, path, PathTrajectoryOptions(dt=0.02, branch=br)).q
+        except (InputError, UnreachablePose, WristSingularity):
+            continue
+        margin = np.minimum(np.abs(np.sin(q[:, 4])), np.abs(np.sin(q[:, 2]))).min()
+        scores[br] = (float(margin), float(np.abs(np.diff(q, axis=0)).sum()))
+    best = max(m for m, _ in scores.values())
+    tied = [br for br in ALL_BRANCHES if br in scores and scores[br][0] >= best - 1e-9]
+    least = min(scores[br][1] for br in tied)
+    expected = next(br for br in tied if scores[br][1] <= least + 1e-9)
+    runs = [path_trajectory_and_branch(seed_robot, path, PathTrajectoryOptions(dt=0.02))[1]
+            for _ in range(2)]
+    assert runs[0].branch == expected and runs[0].summary() == runs[1].summary()
+    assert {o.branch for o in runs[0].tried if o.feasible} == set(scores)
