@@ -8,7 +8,6 @@ Both write ``trajectory.csv`` into ``--out DIR`` (atomically) with the header ``
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -45,8 +44,7 @@ TRAJECTORY_HEADER = (["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in
 #: Significant digits of ``trajectory.csv``.
 CSV_DIGITS = 12
 #: The IK options' default branch choice (``"auto"``), read from the dataclass.
-DEFAULT_BRANCH_CHOICE: BranchChoice = next(
-    f.default for f in dataclasses.fields(IKOptions) if f.name == "branch")
+DEFAULT_BRANCH_CHOICE: BranchChoice = IKOptions().branch
 #: ``--branch`` help, shared by both commands.
 BRANCH_HELP = (f"IK branch such as front/elbow-/wrist+ (or 0,-1,1), or {BRANCH_RULE}; the JSON "
                "says which (branch, branch_rule, branches_tried)")
