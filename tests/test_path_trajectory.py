@@ -12,13 +12,12 @@ import pytest
 from scipy.optimize import brentq
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
-from spraybench.models.paths.branch_choice import BRANCH_RULE, fit_limits
+from spraybench.models.paths.branch_choice import BRANCH_RULE, check_branch, fit_limits
 from spraybench.models.paths.curves import FixedHand, SpaceCurve
 from spraybench.models.paths.paint_path import CurvePath
 from spraybench.models.paths.path_trajectory import (
     SEED_BRANCH,
     PathTrajectoryOptions,
-    check_branch,
     joint_rates,
     path_trajectory,
     path_trajectory_and_branch,

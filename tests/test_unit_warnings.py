@@ -165,7 +165,7 @@ def test_inner_void_advice() -> None:
 
 def test_inner_void_advice_along_a_path(seed_robot) -> None:
     """One branch along a path: its wrist point can fall in the inner void."""
-    from spraybench.models.paths.path_trajectory import check_branch, raise_margin_error
+    from spraybench.models.paths.branch_choice import check_branch, raise_margin_error
     from spraybench.models.robot.ik import Branch
 
     q = np.array([0.2, 0.4, np.pi, 0.3, 0.9, 0.1])  # folded elbow: on the inner boundary

@@ -1,4 +1,8 @@
-"""The IK branch of a joint motion and each joint's 2π representative.
+"""The IK branch of a joint motion: its checks, its choice, each joint's 2π representative.
+
+**Checks.** :func:`check_branch` solves one branch at a batch of poses and collects its
+margins (:class:`BranchCheck`); :func:`raise_margin_error` and :func:`knot_problem` make the
+error of a violated one.
 
 **Branch.** A joint motion along poses (a path, or the chords between taught knots) keeps one
 closed-form IK branch (:class:`models.robot.ik.Branch`). The options name it, or say
@@ -39,7 +43,14 @@ from spraybench.models.exceptions import (
     UnreachablePose,
     WristSingularity,
 )
-from spraybench.models.robot.ik import ALL_BRANCHES, AUTO_BRANCH, Branch, BranchChoice
+from spraybench.models.robot.ik import (
+    ALL_BRANCHES,
+    AUTO_BRANCH,
+    REACH_TOL_M,
+    Branch,
+    BranchChoice,
+)
+from spraybench.models.robot.model import Robot
 
 #: The selection rule of ``branch = "auto"``, as reported (``branch_rule`` in the JSON).
 BRANCH_RULE = ("auto: every branch is tried and, of the feasible ones, the one with the largest "
@@ -81,6 +92,97 @@ def fit_limits(q: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, int | Non
             return q, j
         out[:, j] = shifted
     return out, None
+
+
+@dataclass(frozen=True)
+class BranchCheck:
+    """Margins of one IK branch at a batch of poses (from :func:`models.robot.ik.branch_solution`).
+
+    Attributes:
+        q: wrapped joint angles (N, 6) [rad].
+        sin_q5: signed ``sin q5``, (N,).
+        sin_q3: ``|sin q3|``, (N,) (0 outside the workspace).
+        outside_m: distance outside the reachable annulus [m] (<= 0 inside), (N,).
+        radius_m: wrist point distance from the base axis [m], (N,).
+        inner: the wrist point lies in the annulus's inner void (too near), (N,) bool.
+    """
+
+    q: np.ndarray
+    sin_q5: np.ndarray
+    sin_q3: np.ndarray
+    outside_m: np.ndarray
+    radius_m: np.ndarray
+    inner: np.ndarray | None = None
+
+    def failures(self, sin_q5_tol: float, sin_q3_tol: float, axis_tol: float) -> np.ndarray:
+        """Boolean (N,): the sample violates a margin."""
+        return ((self.outside_m > REACH_TOL_M) | (np.abs(self.sin_q5) < sin_q5_tol)
+                | (self.sin_q3 < sin_q3_tol) | (self.radius_m < axis_tol))
+
+
+def check_branch(robot: Robot, T: np.ndarray, branch: Branch) -> BranchCheck:
+    """Solve one branch at a batch of frame-6 poses and collect its margins."""
+    res = robot.ik_branch(T, branch)
+    c3 = res["cos_q3"]
+    s3 = np.sqrt(np.maximum(0.0, 1.0 - np.minimum(c3 * c3, 1.0)))
+    return BranchCheck(res["q"], res["sin_q5"], s3, res["outside_m"], res["radius_m"], c3 < -1.0)
+
+
+def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
+                       sin_q3_tol: float, axis_tol: float) -> None:
+    """Raise the error for the first violated margin of sample ``k``.
+
+    Raises:
+        UnreachablePose, WristSingularity, ShoulderSingularity: always.
+    """
+    if chk.outside_m[k] > REACH_TOL_M:
+        far = float(chk.outside_m.max())
+        raise UnreachablePose(float(chk.outside_m[k]), where,
+                              f"the path leaves the workspace here; it goes up to "
+                              f"{far * 1000:.1f} mm outside",
+                              inner=chk.inner is not None and bool(chk.inner[k]))
+    if chk.radius_m[k] < axis_tol:
+        raise ShoulderSingularity(float(chk.radius_m[k]), where)
+    if abs(chk.sin_q5[k]) < sin_q5_tol:
+        raise WristSingularity(float(chk.sin_q5[k]), sin_q5_tol, where)
+    raise UnreachablePose(0.0, where, f"it reaches the boundary: the elbow is within tolerance "
+                                      f"of stretched or folded, |sin q3| = {chk.sin_q3[k]:.3g} "
+                                      f"< {sin_q3_tol:.3g}")
+
+
+def knot_problem(robot: Robot, T: np.ndarray, branch: Branch, tols: tuple[float, float, float],
+                 where: str, hint: bool) -> InputError:
+    """The one-line error for a taught knot's frame-6 pose ``T`` (4, 4) failing on ``branch``.
+
+    Args:
+        robot: the robot.
+        T: the knot's frame-6 pose.
+        branch: the branch it fails on.
+        tols: ``(sin_q5_tol, sin_q3_tol, axis_tol)``.
+        where: the file and the row.
+        hint: name another branch that reaches the knot (when the options named this one).
+    """
+    chk = check_branch(robot, T[None], branch)
+    sin_q5_tol, sin_q3_tol, axis_tol = tols
+    if chk.outside_m[0] > REACH_TOL_M:
+        msg = (f"knot out of reach on branch {branch.label}: its wrist point is "
+               f"{chk.outside_m[0] * 1000:.1f} mm outside the workspace")
+    elif chk.radius_m[0] < axis_tol:
+        msg = (f"knot puts the wrist point {chk.radius_m[0] * 1000:.3g} mm from the base axis "
+               f"(q1 undetermined)")
+    elif abs(chk.sin_q5[0]) < sin_q5_tol:
+        msg = (f"knot at the wrist singularity: |sin q5| = {abs(chk.sin_q5[0]):.3g} < "
+               f"{sin_q5_tol:g}; tilt its gun axis")
+    else:
+        msg = (f"knot at the elbow boundary on branch {branch.label}: |sin q3| = "
+               f"{chk.sin_q3[0]:.3g} < {sin_q3_tol:g}")
+    if not hint:
+        return InputError(where, msg)
+    others = [br.label for br in ALL_BRANCHES if br != branch
+              and not check_branch(robot, T[None], br).failures(*tols)[0]]
+    advice = (f"; branch {others[0]} reaches it (choose it for all knots)" if others
+              else "; move the knot closer to the robot or reduce the standoff")
+    return InputError(where, msg + advice)
 
 
 @dataclass(frozen=True)
@@ -220,11 +322,15 @@ __all__ = [
     "BRANCH_RULE",
     "EXPLICIT_RULE",
     "TIE_TOL",
+    "BranchCheck",
     "BranchOutcome",
     "BranchSelection",
     "best_outcome",
+    "check_branch",
     "failure_list",
     "fit_limits",
+    "knot_problem",
     "motion_scores",
+    "raise_margin_error",
     "select_branch",
 ]

@@ -46,14 +46,17 @@ import numpy as np
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import (
     InputError,
-    ShoulderSingularity,
-    UnreachablePose,
-    WristSingularity,
 )
-from spraybench.models.paths.branch_choice import BranchSelection, fit_limits, select_branch
+from spraybench.models.paths.branch_choice import (
+    BranchSelection,
+    check_branch,
+    fit_limits,
+    raise_margin_error,
+    select_branch,
+)
 from spraybench.models.paths.paint_path import CurvePath, PaintPath, PathKinematics
 from spraybench.models.paths.trajectory_info import PathInfo
-from spraybench.models.robot.ik import AUTO_BRANCH, REACH_TOL_M, Branch, BranchChoice
+from spraybench.models.robot.ik import AUTO_BRANCH, Branch, BranchChoice
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.models.validate import positive
@@ -175,62 +178,6 @@ def poses(p_wrist: np.ndarray, t: np.ndarray, b: np.ndarray, n: np.ndarray) -> n
     T[:, :3, 0], T[:, :3, 1], T[:, :3, 2], T[:, :3, 3] = t, b, n, p_wrist
     T[:, 3, 3] = 1.0
     return T
-
-
-@dataclass(frozen=True)
-class BranchCheck:
-    """Margins of one IK branch at a batch of poses (from :func:`models.robot.ik.branch_solution`).
-
-    Attributes:
-        q: wrapped joint angles (N, 6) [rad].
-        sin_q5: signed ``sin q5``, (N,).
-        sin_q3: ``|sin q3|``, (N,) (0 outside the workspace).
-        outside_m: distance outside the reachable annulus [m] (<= 0 inside), (N,).
-        radius_m: wrist point distance from the base axis [m], (N,).
-        inner: the wrist point lies in the annulus's inner void (too near), (N,) bool.
-    """
-
-    q: np.ndarray
-    sin_q5: np.ndarray
-    sin_q3: np.ndarray
-    outside_m: np.ndarray
-    radius_m: np.ndarray
-    inner: np.ndarray | None = None
-
-    def failures(self, sin_q5_tol: float, sin_q3_tol: float, axis_tol: float) -> np.ndarray:
-        """Boolean (N,): the sample violates a margin."""
-        return ((self.outside_m > REACH_TOL_M) | (np.abs(self.sin_q5) < sin_q5_tol)
-                | (self.sin_q3 < sin_q3_tol) | (self.radius_m < axis_tol))
-
-
-def check_branch(robot: Robot, T: np.ndarray, branch: Branch) -> BranchCheck:
-    """Solve one branch at a batch of frame-6 poses and collect its margins."""
-    res = robot.ik_branch(T, branch)
-    c3 = res["cos_q3"]
-    s3 = np.sqrt(np.maximum(0.0, 1.0 - np.minimum(c3 * c3, 1.0)))
-    return BranchCheck(res["q"], res["sin_q5"], s3, res["outside_m"], res["radius_m"], c3 < -1.0)
-
-
-def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
-                       sin_q3_tol: float, axis_tol: float) -> None:
-    """Raise the error for the first violated margin of sample ``k``.
-
-    Raises:
-        UnreachablePose, WristSingularity, ShoulderSingularity: always.
-    """
-    if chk.outside_m[k] > REACH_TOL_M:
-        far = float(chk.outside_m.max())
-        raise UnreachablePose(float(chk.outside_m[k]), where,
-                              f"the path leaves the workspace here; it goes up to "
-                              f"{far * 1000:.1f} mm outside",
-                              inner=chk.inner is not None and bool(chk.inner[k]))
-    if chk.radius_m[k] < axis_tol:
-        raise ShoulderSingularity(float(chk.radius_m[k]), where)
-    if abs(chk.sin_q5[k]) < sin_q5_tol:
-        raise WristSingularity(float(chk.sin_q5[k]), sin_q5_tol, where)
-    raise UnreachablePose(0.0, where, f"it reaches the boundary: the elbow is within tolerance "
-                                      f"of stretched or folded, |sin q3| = {chk.sin_q3[k]:.3g} "
-                                      f"< {sin_q3_tol:.3g}")
 
 
 def locate_first_failure(fails_at: Callable[[np.ndarray], np.ndarray], lo: float, hi: float
@@ -454,10 +401,8 @@ def _trajectory_on_branch(robot: Robot, path: CurvePath, opt: PathTrajectoryOpti
 
 __all__ = [
     "SEED_BRANCH",
-    "BranchCheck",
     "PathMargins",
     "PathTrajectoryOptions",
-    "check_branch",
     "jdot_qd_function",
     "joint_rates",
     "margins",

@@ -48,7 +48,14 @@ from typing import Any, Literal
 import numpy as np
 
 from spraybench.models.exceptions import InputError, UnreachablePose, WristSingularity
-from spraybench.models.paths.branch_choice import BranchSelection, fit_limits, select_branch
+from spraybench.models.paths.branch_choice import (
+    BranchSelection,
+    check_branch,
+    fit_limits,
+    knot_problem,
+    raise_margin_error,
+    select_branch,
+)
 from spraybench.models.paths.joint_splines import (
     CubicSplineC2,
     OverlappedCubics,
@@ -59,13 +66,11 @@ from spraybench.models.paths.paint_path import PaintPath
 from spraybench.models.paths.path_trajectory import (
     DEFAULT_DT,
     IKOptions,
-    check_branch,
     poses,
-    raise_margin_error,
     time_grid,
 )
 from spraybench.models.paths.trajectory_info import TrajectoryInfo, info_of
-from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M, Branch
+from spraybench.models.robot.ik import Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.models.validate import positive
@@ -113,35 +118,6 @@ class TeachOptions(IKOptions):
         if not isinstance(self.chord_checks, int) or self.chord_checks < 1:
             raise InputError("chord_checks", f"must be an integer >= 1, got "
                                              f"{self.chord_checks!r}")
-
-
-def _knot_problem(robot: Robot, knots: KnotSet, k: int, T: np.ndarray, branch: Branch,
-                  tols: tuple[float, float, float], hint: bool) -> InputError:
-    """The one-line error for knot ``k`` failing on ``branch`` (names the file and the row).
-
-    ``hint``: name another branch that reaches the knot (when the options named this one).
-    """
-    chk = check_branch(robot, T[k:k + 1], branch)
-    sin_q5_tol, sin_q3_tol, axis_tol = tols
-    if chk.outside_m[0] > REACH_TOL_M:
-        msg = (f"knot out of reach on branch {branch.label}: its wrist point is "
-               f"{chk.outside_m[0] * 1000:.1f} mm outside the workspace")
-    elif chk.radius_m[0] < axis_tol:
-        msg = (f"knot puts the wrist point {chk.radius_m[0] * 1000:.3g} mm from the base axis "
-               f"(q1 undetermined)")
-    elif abs(chk.sin_q5[0]) < sin_q5_tol:
-        msg = (f"knot at the wrist singularity: |sin q5| = {abs(chk.sin_q5[0]):.3g} < "
-               f"{sin_q5_tol:g}; tilt its gun axis")
-    else:
-        msg = (f"knot at the elbow boundary on branch {branch.label}: |sin q3| = "
-               f"{chk.sin_q3[0]:.3g} < {sin_q3_tol:g}")
-    if not hint:
-        return InputError(knots.where(k), msg)
-    others = [br.label for br in ALL_BRANCHES if br != branch
-              and not check_branch(robot, T[k:k + 1], br).failures(*tols)[0]]
-    advice = (f"; branch {others[0]} reaches it (choose it for all knots)" if others
-              else "; move the knot closer to the robot or reduce the standoff")
-    return InputError(knots.where(k), msg + advice)
 
 
 def chord_samples(knots: KnotSet, per_interval: int) -> tuple[np.ndarray, np.ndarray,
@@ -205,7 +181,8 @@ def _chord_motion(robot: Robot, knots: KnotSet, options: TeachOptions, br: Branc
     T_knots = poses(knots.points - lever * knots.normals, knots.tangents, b, knots.normals)
     bad = check_branch(robot, T_knots, br).failures(*tols)
     if bad.any():
-        raise _knot_problem(robot, knots, int(np.argmax(bad)), T_knots, br, tols, hint)
+        k = int(np.argmax(bad))
+        raise knot_problem(robot, T_knots[k], br, tols, knots.where(k), hint)
     m = options.chord_checks
     p, t, n = chord_samples(knots, m)
     T = poses(p - lever * n, t, np.cross(n, t), n)
