@@ -22,7 +22,12 @@ from spraybench.models.paths.geometry.seed_curves import (
     SEED_PARABOLA_RANGE,
     seed_parabola,
 )
-from spraybench.models.paths.path_trajectory import DEFAULT_DT, path_trajectory
+from spraybench.models.paths.path_trajectory import (
+    DEFAULT_DT,
+    SEED_BRANCH,
+    PathTrajectoryOptions,
+    path_trajectory,
+)
 from spraybench.models.paths.scenarios import SCENARIO_SPEED, get_scenario, paint_path
 from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
@@ -118,7 +123,7 @@ def arc_length_table() -> tuple[Table, dict[str, float]]:
 def _seed_parabola_error(robot: Robot) -> str:
     """The error of the seed's own parabola (its horizontal gun axis is singular)."""
     try:
-        path_trajectory(robot, seed_parabola(0.0))
+        path_trajectory(robot, seed_parabola(0.0), PathTrajectoryOptions(branch=SEED_BRANCH))
     except SprayBenchError as e:
         return str(e)
     return ""
