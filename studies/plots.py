@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -19,6 +20,21 @@ from spraybench.ocp.control.simulate import SimResult
 from spraybench.studies.io import save_figure
 
 COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+
+
+def label_axes(ax: Any, *, xlabel: str = "", ylabel: str = "", title: str = "",
+               title_size: float | None = None, legend_size: float | None = None,
+               ncol: int = 1, which: str = "major") -> None:
+    """The house finish of a plot: axis labels, a title, a light grid and the legend."""
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, **({} if title_size is None else {"fontsize": title_size}))
+    ax.grid(True, which=which, alpha=0.3)
+    ax.legend(**({} if legend_size is None else {"fontsize": legend_size}),
+              **({} if ncol == 1 else {"ncol": ncol}))
 
 
 def joint_series_figure(t: np.ndarray, y: np.ndarray, *, title: str, ylabel: str,

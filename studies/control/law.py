@@ -44,6 +44,7 @@ from spraybench.ocp.control.tuning import (
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.defaults import keyword_default
 from spraybench.studies.io import save_figure
+from spraybench.studies.plots import label_axes
 
 #: The control weights over which the gains are checked to be independent of ρ [-].
 RHOS: tuple[float, ...] = keyword_default(verify_gain_constants, "rhos")
@@ -243,11 +244,8 @@ def _figure_discretisation(grid: np.ndarray, limit: float, wd_max: float,
         if k == 0:
             ax2.plot(c.t, 1.0 - c.e_continuous, "k", lw=1.5, label="continuous")
         ax2.plot(c.t, 1.0 - c.e_sampled, lw=1.0, label=f"sampled, h/T = {s:g}")
-    ax2.set_xlabel("t/T")
-    ax2.set_ylabel("position 1 − e [rad]")
-    ax2.set_title("Response to a unit initial error")
-    ax2.grid(True, alpha=0.3)
-    ax2.legend(fontsize=8)
+    label_axes(ax2, xlabel="t/T", ylabel="position 1 − e [rad]",
+               title="Response to a unit initial error", legend_size=8)
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -263,11 +261,8 @@ def _figure_tuning(table_rows: list[tuple[float, LoopMetrics]], path: Path) -> N
              label="(kd s + kp)/(s² + kd s + kp)")
     ax1.plot(t / STUDY_HORIZON, np.asarray(resp_nk.outputs).ravel(),
              label="kp/(s² + kd s + kp) (no kick)")
-    ax1.set_xlabel("t/T")
-    ax1.set_ylabel("position [rad]")
-    ax1.set_title("Step responses (any T, in t/T)")
-    ax1.grid(True, alpha=0.3)
-    ax1.legend(fontsize=8)
+    label_axes(ax1, xlabel="t/T", ylabel="position [rad]",
+               title="Step responses (any T, in t/T)", legend_size=8)
     T = np.array([r[0] for r in table_rows])
     ax2.loglog(T, [r[1].bandwidth for r in table_rows], "o-", label="−3 dB bandwidth [rad/s]")
     ax2.loglog(T, [r[1].omega_n for r in table_rows], "s-", label="ωn [rad/s]")
@@ -296,11 +291,8 @@ def _figure_design_plane(rows: list[ComparisonRow], path: Path) -> None:
                    label=fam, zorder=3 if fam == "min-energy" else 2)
     ax.axhline(1.0 / math.sqrt(2.0), color="k", ls=":", lw=0.8,
                label="ζ = 1/√2 (Ms > 1 below)")
-    ax.set_xlabel("ωn·T [-]")
-    ax.set_ylabel("ζ [-]")
-    ax.set_title("Designs in the ζ–ωn plane")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    label_axes(ax, xlabel="ωn·T [-]", ylabel="ζ [-]", title="Designs in the ζ–ωn plane",
+               legend_size=8, which="both")
     fig.tight_layout()
     save_figure(fig, path)
 

@@ -18,6 +18,7 @@ from spraybench.ocp.control.simulate import SimConfig, Simulator
 from spraybench.ocp.control.strata import Strata, StrataRule, derive_strata, trace_profile
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.io import save_figure
+from spraybench.studies.plots import label_axes
 
 POLICY_SCENARIOS = ("helix", "line", "teach-plate")
 HORIZON_S = 0.05
@@ -32,11 +33,10 @@ def _trace_figures(robot: Robot, out_dir: Path) -> tuple[list[Figure], Strata, S
     for el_deg in (-30.0, 0.0, 30.0):
         p = trace_profile(robot, StrataRule(elevation_rad=np.radians(el_deg)))
         ax.plot(p.radius_m, p.trace, lw=1.5, label=f"elevation {el_deg:+.0f}°")
-    ax.set_xlabel("shoulder-to-wrist distance r [m] (extended → contracted: right → left)")
-    ax.set_ylabel("trace J(q) [kg m²]")
-    ax.set_title("trace of the inertia matrix along a radial line (seed Fig. 4.1)", fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    label_axes(ax, xlabel="shoulder-to-wrist distance r [m] (extended → contracted: right → "
+               "left)", ylabel="trace J(q) [kg m²]",
+               title="trace of the inertia matrix along a radial line (seed Fig. 4.1)",
+               title_size=10, legend_size=8)
     fig.tight_layout()
     save_figure(fig, out_dir / "figures" / "strata_trace.png")
     plt.close(fig)
@@ -52,11 +52,9 @@ def _trace_figures(robot: Robot, out_dir: Path) -> tuple[list[Figure], Strata, S
             inside = (prof.radius_m >= lo) & (prof.radius_m <= hi)
             levels.append(prof.trace[inside].max())
         ax.step(edges, [*levels, levels[-1]], where="post", color=color, lw=1.2, label=label)
-    ax.set_xlabel("shoulder-to-wrist distance r [m]")
-    ax.set_ylabel("trace J(q) [kg m²]")
-    ax.set_title("step approximation: concentric strata (seed Fig. 4.2/4.3)", fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    label_axes(ax, xlabel="shoulder-to-wrist distance r [m]", ylabel="trace J(q) [kg m²]",
+               title="step approximation: concentric strata (seed Fig. 4.2/4.3)",
+               title_size=10, legend_size=8)
     fig.tight_layout()
     save_figure(fig, out_dir / "figures" / "strata_steps.png")
     plt.close(fig)

@@ -10,6 +10,7 @@ from matplotlib.figure import Figure as MplFigure
 from spraybench.ocp.robot.transfer import TRANSFER_RATE_LIMIT, TransferResult
 from spraybench.studies.base import Figure
 from spraybench.studies.io import save_figure
+from spraybench.studies.plots import label_axes
 
 
 def _figure_limited(lim: TransferResult, path: Path) -> None:
@@ -25,11 +26,8 @@ def _figure_limited(lim: TransferResult, path: Path) -> None:
         for j, color in ((0, "C0"), (1, "C1")):
             ax1.axhline(limits[j], color=color, lw=0.6, ls=":")
             ax1.axhline(-limits[j], color=color, lw=0.6, ls=":")
-    ax1.set_xlabel("t [s]")
-    ax1.set_ylabel("torque [N m]")
-    ax1.set_title("Torque-limited transfer, joints 1–2 (limits dotted)")
-    ax1.grid(True, alpha=0.3)
-    ax1.legend(fontsize=7)
+    label_axes(ax1, xlabel="t [s]", ylabel="torque [N m]",
+               title="Torque-limited transfer, joints 1–2 (limits dotted)", legend_size=7)
     qr = lim.problem.reference_samples
     for data, style in ((lim.law, "--"), (lim.ocp, "-")):
         order = np.argsort(data.t)
@@ -37,11 +35,8 @@ def _figure_limited(lim: TransferResult, path: Path) -> None:
         for j in range(3):
             ax2.plot(data.t[order], e[:, j], style, color=f"C{j}",
                      label=f"{'law' if style == '--' else 'OCP'} e{j + 1}")
-    ax2.set_xlabel("t [s]")
-    ax2.set_ylabel("e = q_d − q [rad]")
-    ax2.set_title("Tracking error during the transfer")
-    ax2.grid(True, alpha=0.3)
-    ax2.legend(fontsize=7, ncol=2)
+    label_axes(ax2, xlabel="t [s]", ylabel="e = q_d − q [rad]",
+               title="Tracking error during the transfer", legend_size=7, ncol=2)
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -56,10 +51,8 @@ def _figure_coincidence(Ns: tuple[int, ...], series: dict[str, list[float]], pat
               label="FOH: max |q_OCP − q_law|")
     ref = series["zoh_gap"][0] * (np.asarray(Ns, dtype=float) / Ns[0]) ** -2.0
     ax.loglog(Ns, ref, "k:", lw=0.8, label="slope −2")
-    ax.set_xlabel("N")
-    ax.set_title("∫uᵀu without limits: OCP → law")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    label_axes(ax, xlabel="N", title="∫uᵀu without limits: OCP → law", legend_size=8,
+               which="both")
     fig.tight_layout()
     save_figure(fig, path)
 
@@ -75,18 +68,13 @@ def _figure_tau(tau: TransferResult, path: Path) -> None:
         for j in range(3, 6):
             ax2.plot(data.t[order], data.qd[order, j], style, color=f"C{j}",
                      label=f"{name} q̇{j + 1}")
-    ax1.set_xlabel("t [s]")
-    ax1.set_ylabel("torque [N m]")
-    ax1.set_title("Joints 1–3: torques of the ∫τᵀτ optimum and the law")
-    ax1.grid(True, alpha=0.3)
-    ax1.legend(fontsize=7, ncol=2)
+    label_axes(ax1, xlabel="t [s]", ylabel="torque [N m]",
+               title="Joints 1–3: torques of the ∫τᵀτ optimum and the law", legend_size=7,
+               ncol=2)
     ax2.axhline(TRANSFER_RATE_LIMIT, color="k", lw=0.6, ls=":")
     ax2.axhline(-TRANSFER_RATE_LIMIT, color="k", lw=0.6, ls=":")
-    ax2.set_xlabel("t [s]")
-    ax2.set_ylabel("rate [rad/s]")
-    ax2.set_title("Wrist rates (limit dotted)")
-    ax2.grid(True, alpha=0.3)
-    ax2.legend(fontsize=7, ncol=2)
+    label_axes(ax2, xlabel="t [s]", ylabel="rate [rad/s]", title="Wrist rates (limit dotted)",
+               legend_size=7, ncol=2)
     fig.tight_layout()
     save_figure(fig, path)
 
