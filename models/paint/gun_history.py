@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.frozen import freeze
 
 #: Tolerance on the unit length of axes and on axis ⊥ pattern-axis [-].
 UNIT_TOL = 1e-6
@@ -108,14 +109,7 @@ class GunHistory:
             if np.any((trig < 0.0) | (trig > 1.0)):
                 raise InputError("gun history trigger", "must lie in [0, 1] (fraction of the "
                                  "nominal flow)")
-        for frozen in (t, p, a, e1, trig):
-            if frozen is not None:
-                frozen.setflags(write=False)
-        object.__setattr__(self, "times", t)
-        object.__setattr__(self, "nozzle_positions", p)
-        object.__setattr__(self, "axes", a)
-        object.__setattr__(self, "pattern_axes", e1)
-        object.__setattr__(self, "trigger", trig)
+        freeze(self, times=t, nozzle_positions=p, axes=a, pattern_axes=e1, trigger=trig)
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.frozen import freeze
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,13 +77,7 @@ class SurfaceSamples:
             raise InputError("surface samples", "interior samples must lie on the part")
         if not np.any(part):
             raise InputError("surface samples", "no sample is on the part")
-        for arr in (pts, nrm, w, part, inner):
-            arr.setflags(write=False)
-        object.__setattr__(self, "points", pts)
-        object.__setattr__(self, "normals", nrm)
-        object.__setattr__(self, "weights", w)
-        object.__setattr__(self, "on_part", part)
-        object.__setattr__(self, "interior", inner)
+        freeze(self, points=pts, normals=nrm, weights=w, on_part=part, interior=inner)
 
     @property
     def n_samples(self) -> int:
