@@ -44,3 +44,86 @@ MAX_PLAUSIBLE_LENGTH_M = 10.0
 #: A mass field over this warns that grams were given [kg]: no link of a painting robot
 #: weighs 10 t.
 MAX_PLAUSIBLE_MASS_KG = 1e4
+
+
+# ---- the named-tolerance sweep (issue 11, item 2): thresholds that were inline literals
+
+# geometry: frames, points, arc lengths
+#: Largest ``|‖v‖ − 1|`` and ``|a·b|`` accepted for the unit and orthogonal vectors of a
+#: user-given frame (a fixed hand, a polyline's normal and tangent, a plate's edges) [-]:
+#: round-off, not a user's rounding.
+FRAME_TOL = 1e-9
+#: Curvature below which a curve counts as straight and N, B, torsion are undefined [1/m].
+STRAIGHT_KAPPA = 1e-12
+#: Two consecutive polyline vertices closer than this coincide [m]: round-off of O(1) m
+#: coordinates.
+POINT_COINCIDENCE_TOL_M = 1e-12
+#: Round-off accepted beyond the ends ``[0, length]`` of an arc-length argument [m]; the
+#: argument is then clipped.
+ARC_LENGTH_SLACK_M = 1e-9
+#: Largest residual ``|s(u) − s|`` of the arc-length inversion that counts as converged [m]
+#: (the iteration itself stops at 1e-14 m; this only flags an irregular curve).
+ARC_LENGTH_INVERSION_TOL_M = 1e-9
+
+# joint angles
+#: Slack of the joint-angle wraps into the joint range: the number of 2π turns is rounded
+#: up with this slack [-] (an angle on the lower limit is not shifted a turn up).
+WRAP_TURN_SLACK = 1e-12
+#: A wrapped joint angle at most this above its upper limit counts as within it [rad]:
+#: the round-off of the 2π shift.
+WRAP_LIMIT_SLACK_RAD = 1e-12
+#: A DH angle's cosine or sine within this of 0 or ±1 is snapped to it, so the symbolic
+#: kinematics stays sparse (``cos(π/2) = 6e-17``) [-].
+TRIG_SNAP_TOL = 1e-14
+
+# painting: gun poses, sampled surfaces, deposition
+#: Largest ``|‖v‖ − 1|`` and ``|a·b|`` accepted for unit and orthogonal vectors handed in as
+#: sample arrays (a gun-pose history's axes, a sampled surface's normals) [-]: data written
+#: with about 7 significant digits passes.
+SAMPLED_UNIT_TOL = 1e-6
+#: Angle below which two unit vectors are interpolated linearly instead of by slerp [rad]:
+#: ``sin`` of it would divide round-off.
+SLERP_SMALL_ANGLE_RAD = 1e-9
+#: Slack of the conservative bin culling of the deposition: a bin this far outside the
+#: spray cone (plus the bin's own angular radius) is still kept [rad]: round-off of arccos.
+CONE_CULL_SLACK_RAD = 1e-9
+#: Shortest trigger-off transit between two strokes [s]: keeps the gun-pose times strictly
+#: increasing when two strokes meet (a zero-length transit).
+MIN_TRANSIT_S = 1e-3
+#: An overlap optimum within this fraction of the scanned range from one of its ends is
+#: "at the bound" [-]: well above the bounded minimiser's ``xatol`` (1e-7).
+AT_BOUND_REL = 1e-4
+
+# guards against zero
+#: Floor of a quantity that must be nonzero (under a square root, a logarithm, a division)
+#: [the quantity's unit]: anything above it is a real value, below it an exact zero.
+NONZERO_FLOOR = 1e-300
+
+# control: the sampled loop
+#: Spectral radii within this of 1 count as marginal, i.e. not (asymptotically) stable [-].
+STABILITY_TOL = 1e-9
+#: A Taylor coefficient of a Jury quantity larger than this, relative to the largest
+#: coefficient (or to 1), is nonzero; the quantity is then not a polynomial of the assumed
+#: degree [-].
+POLY_COEFF_TOL_REL = 1e-9
+#: A polynomial root whose imaginary part is below this counts as real [-]: ``np.roots``'
+#: round-off on real roots.
+ROOT_IMAG_TOL = 1e-9
+#: A real root at most this counts as σ = 0, not as a positive breakpoint [-].
+ROOT_POSITIVE_MIN = 1e-12
+#: A strata ray point counts as reachable if at most this far outside the workspace [m]:
+#: round-off only, stricter than the IK's reach tolerance.
+SWEEP_REACH_TOL_M = 1e-12
+
+# NLPs
+#: A collocation quadrature weight below this is zero and its stage cost is dropped [-]:
+#: the weight of the point at τ = 0 is zero up to round-off.
+QUADRATURE_ZERO_WEIGHT = 1e-14
+#: A point is "feasible" for the transfer's invariant if no row is violated by more than this,
+#: relative to the row's scale [-].
+FEASIBLE_RTOL = 1e-9
+#: The transfer OCP's optimum may exceed the cost of a feasible point by this much, per unit
+#: of the solver's tolerance, relative to that cost [-]: the NLP objective is scaled to O(1)
+#: by that cost, and the solver stops with a scaled KKT error ≤ tol (1e-8), so its objective
+#: is within ~tol of a local optimum; a factor of 10 leaves room for the complementarity term.
+INVARIANT_RTOL_PER_TOL = 10.0

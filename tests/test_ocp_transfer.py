@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import SolveFailed
+from spraybench.models.tolerances import INVARIANT_RTOL_PER_TOL
 from spraybench.ocp.nlp.solution import InvariantViolated, OCPSolution
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.nlp.trajectory_eval import reconstruct
 from spraybench.ocp.nlp.transcription import TranscriptionOptions
 from spraybench.ocp.robot.forms import guess_from_motion
 from spraybench.ocp.robot.transfer import (
-    INVARIANT_RTOL_PER_TOL,
     TransferConfig,
     binding_torque_limits,
     check_not_above_law,

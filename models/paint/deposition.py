@@ -32,6 +32,7 @@ from spraybench.models.paint.rate import rate_matrix
 from spraybench.models.paint.rays import pattern_fraction
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.parts.surface import SurfaceSamples
+from spraybench.models.tolerances import CONE_CULL_SLACK_RAD
 
 #: Largest number of (point, pose) pairs evaluated in one block. Small blocks stay in the
 #: CPU cache (about 3x faster than large ones); ~10 such float64 arrays are alive at once.
@@ -85,7 +86,7 @@ class _Bins:
         d_safe = np.where(near, 1.0, d)
         ang = np.arccos(np.clip(v_dot_a / d_safe, -1.0, 1.0))
         slack = np.arcsin(np.clip(self.radius / d_safe, 0.0, 1.0))
-        hit = near | (ang <= half_angle + slack + 1e-9)
+        hit = near | (ang <= half_angle + slack + CONE_CULL_SLACK_RAD)
         bins = np.flatnonzero(hit.any(axis=1))
         if len(bins) == 0:
             return np.zeros(0, dtype=np.int64)

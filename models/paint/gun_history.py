@@ -25,9 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-
-#: Tolerance on the unit length of axes and on axis ⊥ pattern-axis [-].
-UNIT_TOL = 1e-6
+from spraybench.models.tolerances import SAMPLED_UNIT_TOL, SLERP_SMALL_ANGLE_RAD
 
 
 def _as_array(name: str, value: np.ndarray, shape_tail: tuple[int, ...]) -> np.ndarray:
@@ -79,7 +77,7 @@ class GunHistory:
             if len(arr) != m:
                 raise InputError(f"gun history {name}", f"has {len(arr)} samples, times has {m}")
         norm = np.linalg.norm(a, axis=1)
-        if np.any(np.abs(norm - 1.0) > UNIT_TOL):
+        if np.any(np.abs(norm - 1.0) > SAMPLED_UNIT_TOL):
             k = int(np.argmax(np.abs(norm - 1.0)))
             raise InputError("gun history axes",
                              f"sample {k} has length {norm[k]:.9g}, not 1; normalise the axes")
@@ -92,7 +90,7 @@ class GunHistory:
                                  f"has {len(e1)} samples, times has {m}")
             dots = np.einsum("ij,ij->i", e1, a)
             n1 = np.linalg.norm(e1, axis=1)
-            bad = (np.abs(n1 - 1.0) > UNIT_TOL) | (np.abs(dots) > UNIT_TOL)
+            bad = (np.abs(n1 - 1.0) > SAMPLED_UNIT_TOL) | (np.abs(dots) > SAMPLED_UNIT_TOL)
             if np.any(bad):
                 k = int(np.argmax(bad))
                 raise InputError("gun history pattern_axes",
@@ -224,7 +222,7 @@ class GunHistory:
         def slerp(x: np.ndarray) -> np.ndarray:
             x0, x1 = x[idx], x[idx + 1]
             ang = np.arccos(np.clip(np.einsum("ij,ij->i", x0, x1), -1.0, 1.0))
-            small = ang < 1e-9
+            small = ang < SLERP_SMALL_ANGLE_RAD
             s = np.where(small, 1.0, np.sin(ang))
             c0 = np.where(small, 1.0 - frac, np.sin((1.0 - frac) * ang) / s)
             c1 = np.where(small, frac, np.sin(frac * ang) / s)

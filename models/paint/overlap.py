@@ -30,6 +30,7 @@ import numpy as np
 from scipy import optimize
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.tolerances import AT_BOUND_REL, ROUNDOFF_REL
 
 #: Default number of quadrature nodes per raster period.
 DEFAULT_SAMPLES = 512
@@ -94,7 +95,7 @@ def period_quadrature(overlap: float, samples: int) -> tuple[np.ndarray, np.ndar
     brk = np.unique(np.concatenate([[0.0, d], brk[(brk >= 0.0) & (brk <= d)]]))
     ys, ws = [], []
     for a, b in itertools.pairwise(brk):
-        if b - a <= 1e-12 * d:
+        if b - a <= ROUNDOFF_REL * d:
             continue
         m = max(4, round(samples * (b - a) / d))
         t = (np.arange(m) + 0.5) / m
@@ -178,7 +179,7 @@ def optimal_overlap(beta: float, *, lower: float = 0.05, upper: float = 0.5,
                                    options={"xatol": 1e-7})
     best_o, best_cv = (float(res.x), float(res.fun)) if res.fun < cvs[i] else (
         float(grid[i]), float(cvs[i]))
-    tol = 1e-4 * (upper - lower)
+    tol = AT_BOUND_REL * (upper - lower)
     return OverlapOptimum(beta=beta, overlap=best_o, cv=best_cv,
                           cv_at_50pct=raster_cv(beta, 0.5, samples=samples),
                           lower=lower, upper=upper,

@@ -35,6 +35,7 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory, concatenate
 from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.tolerances import MIN_TRANSIT_S
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,7 @@ def _transit(a: GunHistory, b: GunHistory, speed: float, step: float) -> GunHist
     n = max(2, math.ceil(dist / step) + 1)
     f = np.linspace(0.0, 1.0, n)
     t_end = float(a.times[-1])
-    times = t_end + f * max(dist / speed, 1e-3)
+    times = t_end + f * max(dist / speed, MIN_TRANSIT_S)
     pos = (1.0 - f)[:, None] * p0 + f[:, None] * p1
     a0, a1 = a.axes[-1], b.axes[0]
     axes = (1.0 - f)[:, None] * a0 + f[:, None] * a1

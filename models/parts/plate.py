@@ -33,6 +33,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.parts.surface import SurfaceSamples
+from spraybench.models.tolerances import COUNT_SLACK, FRAME_TOL
 from spraybench.models.validate import positive, unit_vector
 
 Vec3 = tuple[float, float, float]
@@ -84,7 +85,7 @@ class RectangularPlate:
     def __post_init__(self) -> None:
         eu = unit_vector(self.edge_u, "plate edge_u")
         ev = unit_vector(self.edge_v, "plate edge_v")
-        if abs(float(eu @ ev)) > 1e-9:
+        if abs(float(eu @ ev)) > FRAME_TOL:
             raise InputError("plate edge_v", f"must be ⊥ edge_u (edge_u·edge_v = {eu @ ev:.3g})")
         o = np.asarray(self.origin, dtype=float)
         if o.shape != (3,) or not np.all(np.isfinite(o)):
@@ -174,8 +175,8 @@ class RectangularPlate:
     @property
     def cells(self) -> tuple[int, int]:
         """Number of part cells ``(n_u, n_v)``."""
-        return (max(1, math.ceil(self.size_u / self.resolution - 1e-9)),
-                max(1, math.ceil(self.size_v / self.resolution - 1e-9)))
+        return (max(1, math.ceil(self.size_u / self.resolution - COUNT_SLACK)),
+                max(1, math.ceil(self.size_v / self.resolution - COUNT_SLACK)))
 
     @property
     def cell_size(self) -> tuple[float, float]:
@@ -187,7 +188,8 @@ class RectangularPlate:
     def margin_cells(self) -> tuple[int, int]:
         """Margin width in cells ``(m_u, m_v)``."""
         du, dv = self.cell_size
-        return (math.ceil(self.margin / du - 1e-9), math.ceil(self.margin / dv - 1e-9))
+        return (math.ceil(self.margin / du - COUNT_SLACK),
+                math.ceil(self.margin / dv - COUNT_SLACK))
 
     @property
     def sampled_extent(self) -> tuple[float, float, float, float]:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.tolerances import NONZERO_FLOOR, SAMPLED_UNIT_TOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,7 +71,7 @@ class SurfaceSamples:
         if np.any(w < 0.0):
             raise InputError("surface samples", "area weights must be >= 0")
         nn = np.linalg.norm(nrm, axis=1)
-        if np.any(np.abs(nn - 1.0) > 1e-6):
+        if np.any(np.abs(nn - 1.0) > SAMPLED_UNIT_TOL):
             raise InputError("surface samples", "normals must be unit vectors")
         if np.any(inner & ~part):
             raise InputError("surface samples", "interior samples must lie on the part")
@@ -97,7 +98,7 @@ class SurfaceSamples:
     @property
     def spacing(self) -> float:
         """Typical sample spacing, ``sqrt(mean area weight)`` [m]."""
-        return float(math.sqrt(max(float(self.weights.mean()), 1e-300)))
+        return float(math.sqrt(max(float(self.weights.mean()), NONZERO_FLOOR)))
 
 
 def parametric_surface(surface: Callable[[np.ndarray, np.ndarray], np.ndarray],

@@ -12,9 +12,10 @@ import math
 import casadi as ca
 
 from spraybench.models.robot.robot_file import LinkParams, RobotParams
+from spraybench.models.tolerances import TRIG_SNAP_TOL
 
 
-def _clean(x: float, tol: float = 1e-14) -> float:
+def _clean(x: float, tol: float = TRIG_SNAP_TOL) -> float:
     """Snap values like ``cos(pi/2) = 6e-17`` to exact zeros/ones so SX stays sparse."""
     for exact in (0.0, 1.0, -1.0):
         if abs(x - exact) < tol:

@@ -33,6 +33,7 @@ from spraybench.models.robot.ik import (
 )
 from spraybench.models.robot.kinematics import build_kinematics
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
+from spraybench.models.tolerances import WRAP_LIMIT_SLACK_RAD, WRAP_TURN_SLACK
 from spraybench.models.validate import (
     batch_size,
     pose_matrix,
@@ -209,9 +210,9 @@ class Robot:
             q = res["q"]
             ok = (res["outside_m"] <= REACH_TOL_M) & (np.abs(res["sin_q5"]) >= self.sin_q5_tol)
             if respect_limits:
-                shift = 2.0 * np.pi * np.ceil((lim[:, 0] - q) / (2.0 * np.pi) - 1e-12)
+                shift = 2.0 * np.pi * np.ceil((lim[:, 0] - q) / (2.0 * np.pi) - WRAP_TURN_SLACK)
                 q = q + shift
-                ok &= np.all(q <= lim[:, 1] + 1e-12, axis=1)
+                ok &= np.all(q <= lim[:, 1] + WRAP_LIMIT_SLACK_RAD, axis=1)
             out[ok, k] = q[ok]
         return out
 

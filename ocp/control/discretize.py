@@ -22,6 +22,14 @@ import numpy as np
 from scipy.optimize import brentq
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.tolerances import (
+    NONZERO_FLOOR,
+    POLY_COEFF_TOL_REL,
+    ROOT_IMAG_TOL,
+    ROOT_POSITIVE_MIN,
+    ROUNDOFF_REL,
+    STABILITY_TOL,
+)
 from spraybench.ocp.control.law import (
     MinEnergyLaw,
     characteristic_polynomial,
@@ -173,14 +181,10 @@ def equivalent_damping(poles: np.ndarray, h: float) -> np.ndarray:
     """
     z = np.asarray(poles, dtype=complex)
     out = np.ones(z.shape)
-    nz = np.abs(z) > 1e-300
+    nz = np.abs(z) > NONZERO_FLOOR
     s = np.log(z[nz]) / h
     out[nz] = -s.real / np.abs(s)
     return out
-
-
-#: Spectral radii within this of 1 count as marginal, i.e. not (asymptotically) stable [-].
-STABILITY_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -284,9 +288,9 @@ def jury_analysis() -> JuryAnalysis:
     for name, q in quantities.items():
         q1 = ca.substitute(q, law.T, ca.SX(1.0))
         c = _taylor_coefficients(q1, sigma, 5)
-        if abs(c[5]) > 1e-9 * max(1.0, float(np.abs(c).max())):
+        if abs(c[5]) > POLY_COEFF_TOL_REL * max(1.0, float(np.abs(c).max())):
             raise InputError("jury_analysis", f"{name} is not a polynomial of degree ≤ 4 in h/T")
-        c = np.where(np.abs(c) < 1e-12 * max(1.0, float(np.abs(c).max())), 0.0, c)
+        c = np.where(np.abs(c) < ROUNDOFF_REL * max(1.0, float(np.abs(c).max())), 0.0, c)
         polys[name] = tuple(float(v) for v in c[:5])
     # Breakpoints: real positive roots of every Jury polynomial.
     roots: list[float] = []
@@ -294,7 +298,7 @@ def jury_analysis() -> JuryAnalysis:
         coeffs = np.trim_zeros(np.array(low_first[::-1]), "f")
         if coeffs.size > 1:
             roots += [float(r.real) for r in np.roots(coeffs)
-                      if abs(r.imag) < 1e-9 and r.real > 1e-12]
+                      if abs(r.imag) < ROOT_IMAG_TOL and r.real > ROOT_POSITIVE_MIN]
     roots = sorted(set(roots))
 
     def stable_at(s: float) -> bool:

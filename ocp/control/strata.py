@@ -29,6 +29,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.robot.ik import Branch
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import SWEEP_REACH_TOL_M
 
 
 @dataclass(frozen=True)
@@ -134,7 +135,7 @@ def trace_profile(robot: Robot, rule: StrataRule = StrataRule()) -> TraceProfile
     T[:, :3, 1] = np.cross(ray, tangent)
     T[:, :3, 3] = shoulder(robot) + radii[:, None] * ray
     res = robot.ik_branch(T, rule.branch)
-    ok = res["outside_m"] <= 1e-12
+    ok = res["outside_m"] <= SWEEP_REACH_TOL_M
     if not np.all(ok):
         bad = radii[~ok]
         raise InputError("strata sweep", f"radii {bad.min():.3f}–{bad.max():.3f} m are out "

@@ -29,6 +29,7 @@ from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.robot.model import Robot
 from spraybench.models.robot.spot import spot_kinematics
+from spraybench.models.tolerances import COUNT_SLACK, TIME_ROUNDOFF_S
 from spraybench.models.trajectory import HoldsMotion, JointMotion
 from spraybench.ocp.nlp.layout import JERK_STATE
 
@@ -81,7 +82,7 @@ class DenseMotion(HoldsMotion):
         """Boolean mask (M,) of the samples inside a painting window."""
         mask = np.zeros(self.t.size, dtype=bool)
         for w in self.windows:
-            mask |= (self.t >= w.t0 - 1e-12) & (self.t <= w.t1 + 1e-12)
+            mask |= (self.t >= w.t0 - TIME_ROUNDOFF_S) & (self.t <= w.t1 + TIME_ROUNDOFF_S)
         return mask
 
     def peak_torque(self, mask: np.ndarray | None = None) -> np.ndarray:
@@ -133,7 +134,7 @@ def path_measures(robot: Robot, path: PaintPath, speed: float, motion: DenseMoti
     lo = np.empty(t.size)
     hi = np.empty(t.size)
     for w in motion.windows:
-        inside = (t >= w.t0 - 1e-12) & (t <= w.t1 + 1e-12)
+        inside = (t >= w.t0 - TIME_ROUNDOFF_S) & (t <= w.t1 + TIME_ROUNDOFF_S)
         s_guess[inside] = w.planned_s(t[inside])
         lo[inside], hi[inside] = min(w.s0, w.s1), max(w.s0, w.s1)
     s = project(path, spot, s_guess, lo, hi)
@@ -176,7 +177,7 @@ def gauss_panels(t_nodes: np.ndarray, points: int = GAUSS_POINTS,
     xi, wi = np.polynomial.legendre.leggauss(points)
     ts, ws = [], []
     for a, b in itertools.pairwise(t_nodes):
-        m = max(1, int(np.ceil((b - a) / max_panel - 1e-9)))
+        m = max(1, int(np.ceil((b - a) / max_panel - COUNT_SLACK)))
         edges = np.linspace(a, b, m + 1)
         half = 0.5 * np.diff(edges)[:, None]
         mid = 0.5 * (edges[:-1] + edges[1:])[:, None]

@@ -39,6 +39,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import FEASIBLE_RTOL, INVARIANT_RTOL_PER_TOL
 from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
@@ -72,13 +73,6 @@ DEFAULT_INTERVALS = 100
 #: It never binds under ∫uᵀu; under ∫τᵀτ it keeps the nearly cost-free wrist from running to
 #: its joint limits (without it the ∫τᵀτ optimum spins joints 4–6 at up to ~90 rad/s).
 TRANSFER_RATE_LIMIT = 2.0
-#: The OCP's optimum may exceed the cost of a feasible point by this much, relative to that
-#: cost: the NLP objective is scaled to O(1) by that cost, and the solver stops with a scaled
-#: KKT error ≤ tol (1e-8), so its objective is within ~tol of a local optimum; a factor of 10
-#: leaves room for the complementarity term.
-INVARIANT_RTOL_PER_TOL = 10.0
-#: A point is "feasible" for the invariant if no row is violated by more than this (relative).
-FEASIBLE_RTOL = 1e-9
 
 
 def default_reference() -> JointTrajectory:

@@ -34,6 +34,12 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import InputError
+from spraybench.models.tolerances import (
+    ARC_LENGTH_INVERSION_TOL_M,
+    ARC_LENGTH_SLACK_M,
+    FRAME_TOL,
+    STRAIGHT_KAPPA,
+)
 from spraybench.models.validate import unit_vector
 
 #: Panels of the composite Gauss–Legendre arc-length rule (the error estimate uses half).
@@ -43,10 +49,6 @@ GL_ORDER = 8
 #: Newton iterations of ``u(s)`` before giving up, and the convergence threshold [m].
 NEWTON_MAX_ITER = 30
 NEWTON_TOL_M = 1e-14
-#: Curvature below which a curve counts as straight and N, B, torsion are undefined [1/m].
-STRAIGHT_KAPPA = 1e-12
-#: Tolerance of "unit" and "orthogonal" for user-given frames (absolute, dimensionless).
-FRAME_TOL = 1e-9
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -194,10 +196,12 @@ class SpaceCurve:
         the table of panel ends, stopped at ``|s(u) − s| <=`` :data:`NEWTON_TOL_M` for all.
 
         Raises:
-            InputError: an ``s`` outside ``[0, length]`` (beyond 1e-9 m of round-off).
+            InputError: an ``s`` outside ``[0, length]`` (beyond
+                :data:`models.tolerances.ARC_LENGTH_SLACK_M` of round-off).
         """
         ss = _as_batch(s)
-        if ss.size and (ss.min() < -1e-9 or ss.max() > self.length + 1e-9):
+        if ss.size and (ss.min() < -ARC_LENGTH_SLACK_M
+                        or ss.max() > self.length + ARC_LENGTH_SLACK_M):
             raise InputError(f"curve {self.name!r}",
                              f"arc length must lie in [0, {self.length:.6f}] m, got "
                              f"[{ss.min():.6g}, {ss.max():.6g}]")
@@ -212,7 +216,8 @@ class SpaceCurve:
                 return u
             u = u_new
         worst = float(np.abs(self.s_of_u(u) - ss).max())
-        if worst > 1e-9:  # pragma: no cover - a regular curve converges in a few steps
+        # not covered: a regular curve converges in a few steps
+        if worst > ARC_LENGTH_INVERSION_TOL_M:  # pragma: no cover
             raise InputError(f"curve {self.name!r}", f"arc-length inversion did not converge "
                                                      f"(residual {worst:.3g} m); check that "
                                                      "the curve is regular")
@@ -316,7 +321,6 @@ class FixedHand(HandFrameRule):
 
 
 __all__ = [
-    "FRAME_TOL",
     "FixedHand",
     "FrenetFrame",
     "FrenetHand",

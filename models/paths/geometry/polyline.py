@@ -8,8 +8,9 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paths.geometry.curves import FRAME_TOL, _as_batch, _safe
+from spraybench.models.paths.geometry.curves import _as_batch, _safe
 from spraybench.models.paths.geometry.paint_path import CasadiPathFrame, PaintPath, PathFrame
+from spraybench.models.tolerances import FRAME_TOL, POINT_COINCIDENCE_TOL_M
 from spraybench.models.validate import unit_vector
 
 
@@ -35,7 +36,7 @@ class PolylinePath(PaintPath):
             raise InputError(f"polyline {name!r}", "vertices must be (M, 3) finite, M >= 2")
         seg = np.diff(v, axis=0)
         lengths = np.linalg.norm(seg, axis=1)
-        if lengths.min() <= 1e-12:
+        if lengths.min() <= POINT_COINCIDENCE_TOL_M:
             k = int(np.argmin(lengths))
             raise InputError(f"polyline {name!r}", f"vertices {k} and {k + 1} coincide")
         self.name = name

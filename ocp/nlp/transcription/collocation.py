@@ -18,6 +18,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from spraybench.models.tolerances import QUADRATURE_ZERO_WEIGHT
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.transcription.base import TranscribedOCP
 
@@ -72,7 +73,7 @@ class Collocation(TranscribedOCP):
             residuals.append(slope - h * m.ode(pts[r], w, R[:, r]))
         x_end = sum(D[j] * pts[j] for j in range(d + 1))
         cost = sum(h * B[j] * m.lagrange(pts[j], w, R[:, j]) for j in range(d + 1)
-                   if abs(B[j]) > 1e-14)
+                   if abs(B[j]) > QUADRATURE_ZERO_WEIGHT)
         F = ca.Function("collocation_interval", [x, w, Z, R],
                         [x_end, ca.vertcat(*residuals), cost], ["x", "w", "Z", "R"],
                         ["x_end", "residual", "cost"], self._jit("collocation_interval"))
