@@ -21,15 +21,8 @@ import control
 import numpy as np
 from scipy.optimize import brentq
 
+from spraybench.models import tolerances as tol
 from spraybench.models.exceptions import InputError
-from spraybench.models.tolerances import (
-    NONZERO_FLOOR,
-    POLY_COEFF_TOL_REL,
-    ROOT_IMAG_TOL,
-    ROOT_POSITIVE_MIN,
-    ROUNDOFF_REL,
-    STABILITY_TOL,
-)
 from spraybench.ocp.control.law import (
     MinEnergyLaw,
     characteristic_polynomial,
@@ -181,7 +174,7 @@ def equivalent_damping(poles: np.ndarray, h: float) -> np.ndarray:
     """
     z = np.asarray(poles, dtype=complex)
     out = np.ones(z.shape)
-    nz = np.abs(z) > NONZERO_FLOOR
+    nz = np.abs(z) > tol.NONZERO_FLOOR
     s = np.log(z[nz]) / h
     out[nz] = -s.real / np.abs(s)
     return out
@@ -196,8 +189,8 @@ class SampledLoopPoint:
         poles: eigenvalues of Φ + ΓK [-].
         spectral_radius: max |z| [-].
         zeta_equivalent: smallest equivalent damping ratio of the poles [-].
-        stable: spectral radius < 1 − ``STABILITY_TOL`` (a pole on the unit circle, as at
-            σ = 1/2, is marginal and counts as not stable).
+        stable: spectral radius < 1 − :data:`models.tolerances.STABILITY_TOL` (a pole on the
+            unit circle, as at σ = 1/2, is marginal and counts as not stable).
         well_damped: stable and ζ ≥ the criterion's ``zeta_min``.
     """
 
@@ -227,7 +220,7 @@ def analyse_sampled_loop(h_over_T: float, *, criterion: DampingCriterion | None 
     poles = poles[np.lexsort((poles.imag, poles.real))]
     rho = float(np.abs(poles).max())
     zeta = float(equivalent_damping(poles, sigma * horizon).min())
-    stable = rho < 1.0 - STABILITY_TOL
+    stable = rho < 1.0 - tol.STABILITY_TOL
     return SampledLoopPoint(h_over_T=sigma, poles=tuple(complex(p) for p in poles),
                             spectral_radius=rho, zeta_equivalent=zeta, stable=stable,
                             well_damped=stable and zeta >= crit.zeta_min)
@@ -288,9 +281,9 @@ def jury_analysis() -> JuryAnalysis:
     for name, q in quantities.items():
         q1 = ca.substitute(q, law.T, ca.SX(1.0))
         c = _taylor_coefficients(q1, sigma, 5)
-        if abs(c[5]) > POLY_COEFF_TOL_REL * max(1.0, float(np.abs(c).max())):
+        if abs(c[5]) > tol.POLY_COEFF_TOL_REL * max(1.0, float(np.abs(c).max())):
             raise InputError("jury_analysis", f"{name} is not a polynomial of degree ≤ 4 in h/T")
-        c = np.where(np.abs(c) < ROUNDOFF_REL * max(1.0, float(np.abs(c).max())), 0.0, c)
+        c = np.where(np.abs(c) < tol.ROUNDOFF_REL * max(1.0, float(np.abs(c).max())), 0.0, c)
         polys[name] = tuple(float(v) for v in c[:5])
     # Breakpoints: real positive roots of every Jury polynomial.
     roots: list[float] = []
@@ -298,7 +291,7 @@ def jury_analysis() -> JuryAnalysis:
         coeffs = np.trim_zeros(np.array(low_first[::-1]), "f")
         if coeffs.size > 1:
             roots += [float(r.real) for r in np.roots(coeffs)
-                      if abs(r.imag) < ROOT_IMAG_TOL and r.real > ROOT_POSITIVE_MIN]
+                      if abs(r.imag) < tol.ROOT_IMAG_TOL and r.real > tol.ROOT_POSITIVE_MIN]
     roots = sorted(set(roots))
 
     def stable_at(s: float) -> bool:
