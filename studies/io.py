@@ -62,3 +62,55 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 110) -> Path:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     return atomic_write_bytes(path, buf.getvalue())
+
+
+# ------------------------------------------------------------------ round-off residuals
+
+#: Below this magnitude a residual or difference is round-off: its digits depend on the
+#: machine (BLAS, compiler, CPU), so reports print it as a decade bound (:func:`roundoff`).
+ROUNDOFF_LEVEL = 1e-9
+#: The smallest decade bound printed or keyed: about the unit round-off of a double.
+DECADE_FLOOR = 1e-16
+
+
+def _decade(x: float, floor: float, strict: bool) -> int:
+    """The exponent of the smallest power of ten ≥ |x| (> |x| if ``strict``), ≥ ``floor``."""
+    x, low = abs(float(x)), round(float(np.log10(floor)))
+    if x < floor or (x == floor and not strict):
+        return low
+    return max(low, int(np.ceil(np.log10(x) + (1e-12 if strict else -1e-12))))
+
+
+def decade_bound(x: float, floor: float = DECADE_FLOOR) -> float:
+    """The smallest power of ten ≥ ``x`` (and ≥ ``floor``): a platform-stable bound."""
+    if not x > floor:
+        return floor
+    return float(10.0 ** _decade(x, floor, strict=False))
+
+
+def roundoff_bound(x: float, floor: float = DECADE_FLOOR) -> str:
+    """A round-off-level value as a decade bound, ``"< 1e-14"``: stable across machines.
+
+    The rule: the smallest power of ten strictly above |x|, but at least ``floor``; an exact
+    0 stays ``"0"``.
+    """
+    if x == 0.0:
+        return "0"
+    return f"< 1e{_decade(x, floor, strict=True)}"
+
+
+def roundoff(x: float, threshold: float = ROUNDOFF_LEVEL) -> float | str:
+    """A table cell of a residual or difference: |x| < ``threshold`` as its decade bound.
+
+    Values at or above the threshold stay numbers (:func:`roundoff_bound` for the rule).
+    """
+    return roundoff_bound(x) if abs(x) < threshold else x
+
+
+def roundoff_text(x: float, spec: str = "g", threshold: float = ROUNDOFF_LEVEL) -> str:
+    """A residual in running text: its decade bound below ``threshold``, else ``x:{spec}``."""
+    return roundoff_bound(x) if abs(x) < threshold else format(x, spec)
+
+
+__all__ += ["DECADE_FLOOR", "ROUNDOFF_LEVEL", "decade_bound", "roundoff", "roundoff_bound",
+            "roundoff_text"]

@@ -93,6 +93,23 @@ class PaintFormulation:
                 self.initial_acceleration, f"{where}: initial_acceleration"))
 
 
+def describe_objective(formulation: PaintFormulation) -> str:
+    """The objective of a painting OCP as one formula, e.g. ``∫(τᵀτ + q̈ᵀq̈)``.
+
+    The one statement of the objective (the Lagrange term of :mod:`ocp.paint.model`): the CLI
+    help, the CLI's output and the report all quote it.
+
+    Args:
+        formulation: the settings (``objective`` and ``qdd_weight``).
+    """
+    if formulation.objective == "qdd":
+        return "∫q̈ᵀq̈"
+    w = formulation.qdd_weight
+    if w == 0.0:
+        return "∫τᵀτ"
+    return f"∫(τᵀτ + {'' if w == 1.0 else f'{w:g}·'}q̈ᵀq̈)"
+
+
 @dataclass(frozen=True)
 class PaintProblem(PaintFormulation):
     """A painting OCP of the robot along a path (the formulation's settings are keywords).
@@ -197,4 +214,5 @@ __all__ = [
     "PaintFormulation",
     "PaintObjective",
     "PaintProblem",
+    "describe_objective",
 ]

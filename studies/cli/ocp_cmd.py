@@ -29,7 +29,7 @@ from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
 from spraybench.ocp.paint.compare import compare_paint
-from spraybench.ocp.paint.problem import ROLL_MODES
+from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
 from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import (
@@ -244,7 +244,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
         return 0
     print(f"painting OCP '{args.scenario}': {rep['N']} intervals, S = {rep['speed_m_s']:g} m/s, "
           f"roll {rep['roll']}, ramp-up {rep['ramp_up_s']:.3f} s "
-          f"({'free' if ramp is None else 'fixed'}), objective ∫τᵀτ")
+          f"({'free' if ramp is None else 'fixed'}), objective {describe_objective(cfg)}")
     print(f"  {rep['solver']}: {rep['status']} in {rep['iterations']} iterations, "
           f"{rep['wall_s']:.3f} s (build {rep['build_s']:.2f} s)")
     rows = [("OCP", rep)] + ([("closed loop", rep["closed_loop"])] if "closed_loop" in rep
@@ -372,10 +372,10 @@ def _register_paint(ocp_sub: argparse._SubParsersAction) -> None:
                     "duration), then the spray spot on the path at the standoff, the gun axis "
                     "along the surface normal within a tolerance, the roll about the gun axis "
                     "free and the spot speed constant; on a raster the turnarounds between "
-                    "passes are free too. Minimises the actuator effort ∫τᵀτ and compares with "
-                    "the scenario's reference (IK of the curve or the cubic teach-in) run "
-                    "through the computed-torque closed loop. Every error is measured with the "
-                    "robot's own FK on a 1 ms reconstruction.")
+                    f"passes are free too. Minimises {describe_objective(cfg)} over the whole "
+                    "motion and compares with the scenario's reference (IK of the curve or the "
+                    "cubic teach-in) run through the computed-torque closed loop. Every error is "
+                    "measured with the robot's own FK on a 1 ms reconstruction.")
     p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
                    help="one of " + ", ".join(PAINT_SCENARIOS))
     _add_solver_options(p, keyword_default(compare_paint, "solver"))

@@ -32,6 +32,7 @@ from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.notes import grid_note, plate_size
 from spraybench.studies.coating.plots import plot_curves, plot_thickness_map
+from spraybench.studies.io import roundoff
 
 NAME = "coating_arcing"
 ANGLES_DEG: tuple[float, ...] = (0.0, 15.0, 30.0, 45.0, 60.0)
@@ -110,7 +111,7 @@ def sweep_table(rows: list[list[Any]], plate: RectangularPlate, gun: SprayGun) -
          "transfer efficiency [-]", "overspray [-]", "paint lost vs parallel [-]",
          "part CV [-]", "interior CV [-]", "along-stroke CV [-]", "end/centre film [-]",
          "part mean [µm]", "interior min [µm]"],
-        rows, digits=4,
+        [[*r[:9], roundoff(r[9]), *r[10:]] for r in rows], digits=4,
         note=(f"Gun β = {gun.beta:g}, W = {gun.width:.2f} m at {gun.standoff:.2f} m standoff, "
               f"{RasterSpec().speed:g} m/s, {grid_note(plate)}. *Paint lost "
               "vs parallel* is 1 − TE/TE(parallel) for the same stroke and passes; the "

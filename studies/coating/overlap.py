@@ -28,6 +28,7 @@ from spraybench.models.paint.raster import RasterSpec, pass_spacing, raster_hist
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.plots import plot_curves
+from spraybench.studies.io import roundoff
 
 NAME = "coating_overlap"
 BETAS: tuple[float, ...] = (1.0, 1.5, 2.0, 3.0, 5.0)
@@ -171,7 +172,7 @@ def cross_check_table(optima: dict[float, Any], *, quick: bool) -> Table:
         for res, step in levels:
             cv2d, cv_cells = cv_from_2d(b, ov, res, max_step=step)
             rows.append([b, ov, res * 1000, step * 1000, cv2d, cv_cells, exact,
-                         cv2d - cv_cells])
+                         roundoff(cv2d - cv_cells)])
     return Table(
         "cross_check", "Closed form against the full 2-D deposition integral",
         ["beta [-]", "overlap [-]", "plate cell [mm]", "time step of the footprint [mm]",

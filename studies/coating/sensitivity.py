@@ -38,6 +38,7 @@ from spraybench.models.paint.raster import RasterSpec, pass_spacing, raster_hist
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.plots import plot_curves
+from spraybench.studies.io import roundoff_text
 
 NAME = "coating_sensitivity"
 MODES = ("constant", "ripple")
@@ -265,9 +266,9 @@ def speed_ripple_table(st: Setup) -> tuple[Table, list[list[Any]], tuple[float, 
         ["wavelength [m]", "relative ripple amplitude [-]", "part CV [-]", "interior CV [-]",
          "centreline CV [-]", "first-order estimate ε·G/√2 [-]"], rows, digits=4,
         note=(f"Nominal: part CV {m0.part.cv:.4f}, interior CV {m0.interior.cv:.4f}, "
-              f"centreline CV {centreline_cv(st.nominal):.2e}. The estimate uses the pattern "
-              "filter G of the module docstring; the interior columns span a whole number "
-              "of wavelengths for every λ listed."))
+              f"centreline CV {roundoff_text(centreline_cv(st.nominal), '.2e')}. The estimate "
+              "uses the pattern filter G of the module docstring; the interior columns span a "
+              "whole number of wavelengths for every λ listed."))
     return table, rows, lam_list
 
 

@@ -43,6 +43,7 @@ from spraybench.ocp.control.tuning import (
 )
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.defaults import keyword_default
+from spraybench.studies.io import roundoff_bound as _bound
 from spraybench.studies.io import save_figure
 
 #: The control weights over which the gains are checked to be independent of ρ [-].
@@ -55,13 +56,6 @@ STUDY_E0, STUDY_EDOT0 = 1.0, 0.5
 SEED_PRINTED = MappingProxyType({"kp·T²": 6.0, "kd·T": 4.0, "ζ": 0.82, "ωn·T": math.sqrt(6.0)})
 CLOSED_FORM = MappingProxyType({"kp·T²": 6.0, "kd·T": 4.0, "ζ": 2.0 / math.sqrt(6.0),
                                 "ωn·T": math.sqrt(6.0)})
-
-
-def _bound(x: float) -> str:
-    """A round-off-level residual as a decade bound ("< 1e-14"), stable across machines."""
-    if x == 0.0:
-        return "0"
-    return f"< 1e{math.ceil(math.log10(abs(x)) + 1e-12)}"
 
 
 def _clean(x: float, tol: float = 1e-12) -> float:

@@ -38,12 +38,12 @@ from spraybench.ocp.paint.compare import (
 )
 from spraybench.ocp.paint.evaluate import DENSE_DT_S, DenseMotion
 from spraybench.ocp.paint.phases import PhaseOptions
-from spraybench.ocp.paint.problem import PaintProblem
+from spraybench.ocp.paint.problem import PaintProblem, describe_objective
 from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
 from spraybench.ocp.paint.solve import PaintResult, solve_paint
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.defaults import field_default
-from spraybench.studies.io import save_figure
+from spraybench.studies.io import roundoff, save_figure
 from spraybench.studies.progress import progress
 
 NAME = "paint_ocp"
@@ -233,13 +233,15 @@ def comparison_table(rows: list[list[Any]]) -> Table:
     tol_mm = field_default(PaintProblem, "position_tol_m") * 1e3
     return Table(
         "comparison", "Painting OCPs against the reference through computed torque",
-        COLUMNS, rows, digits=5,
+        COLUMNS, [[roundoff(c) if isinstance(c, float) else c for c in r] for r in rows],
+        digits=5,
         note=(f"OCP: from rest at q_d(0), free ramp-up (gun off, {low:g}–{high:g} s), then the "
               f"spot on the path within {tol_mm:g} mm at the nodes and interval midpoints, the "
               f"gun axis within {cfg.axis_tol_deg:g}° of the normal, the roll free, the spot "
               f"speed S = {SCENARIO_SPEED:g} m/s at the segment ends and "
               "pinned between them by the node positions; on the plate the turnarounds between "
-              "passes are free (gun off). Minimises ∫(τᵀτ + q̈ᵀq̈) over the whole motion. "
+              f"passes are free (gun off). Minimises {describe_objective(cfg)} over the whole "
+              "motion. "
               "Reference + computed torque: the scenario study's closed loop "
               f"(T = {CLOSED_LOOP_HORIZON_S * 1e3:g} ms, {CLOSED_LOOP_RATE_HZ / 1e3:g} kHz "
               "sample and hold) from rest, painting from t = 0 as the seed's robot does, so its "

@@ -35,6 +35,7 @@ from spraybench.ocp.robot.transfer import (
 )
 from spraybench.studies.base import Table
 from spraybench.studies.defaults import keyword_default
+from spraybench.studies.io import roundoff, roundoff_text
 
 JOINTS = tuple(f"j{i + 1}" for i in range(6))
 #: Spreads of the ∫τᵀτ optima below this [%] (1e-6 relative) are at the solver's tolerance:
@@ -55,21 +56,9 @@ def _exp(x: float) -> str:
     return f"{x:g}".replace("e-0", "e-")
 
 
-def _bound(x: float) -> str:
-    """A round-off-level value as a decade bound (``< 1e-14``), stable across machines."""
-    if x == 0.0:
-        return "0"
-    return f"< 1e{math.ceil(math.log10(abs(x)) + 1e-12)}"
-
-
 def sig(x: float, digits: int = 7) -> float:
     """``x`` rounded to ``digits`` significant digits (solver-level noise removed)."""
     return float(f"{x:.{digits}g}")
-
-
-def _small(x: float, threshold: float = 1e-9) -> object:
-    """Solver/round-off-level values as decade bounds, others as numbers."""
-    return _bound(x) if abs(x) < threshold else x
 
 
 # ---------------------------------------------------------------------- tables
@@ -82,11 +71,11 @@ def transfer_table(u: TransferResult, tau: TransferResult, sims: dict[float, Sim
         fo = res.summary()["final_error_ocp"]
         fl = res.summary()["final_error_law"]
         rows.append([label, f"OCP (N = {res.problem.intervals})", res.energy_ocp,
-                     *res.ocp.peak_torque(), _small(fo["position_rad"], 1e-12),
-                     _small(fo["rate_rad_s"], 1e-12)])
+                     *res.ocp.peak_torque(), roundoff(fo["position_rad"], 1e-12),
+                     roundoff(fo["rate_rad_s"], 1e-12)])
         rows.append([label, "law, analytic closed loop", res.energy_law,
-                     *res.law.peak_torque(), _small(fl["position_rad"], 1e-12),
-                     _small(fl["rate_rad_s"], 1e-12)])
+                     *res.law.peak_torque(), roundoff(fl["position_rad"], 1e-12),
+                     roundoff(fl["rate_rad_s"], 1e-12)])
         for rate, s in sims.items():
             energy = s.energy_u if obj == "u" else s.energy_tau
             rows.append([label, f"law, simulator {rate:g} Hz", energy, *s.peak_torque,
@@ -132,7 +121,7 @@ def coincidence_table(robot: Robot, Ns: tuple[int, ...]) -> tuple[Table, dict[st
             gap.append(g)
             # FOH: solver-level differences as decade bounds; ZOH: discretisation errors
             tiny = 1e-6 if hold == "foh" else 1e-12
-            rows.append([hold, N, _small(d_q, tiny), _small(d_v, tiny), _small(g, tiny),
+            rows.append([hold, N, roundoff(d_q, tiny), roundoff(d_v, tiny), roundoff(g, tiny),
                          res.best.iterations])
         if hold == "zoh":
             rows.append([hold, "observed order", observed_order(Ns, dq), observed_order(Ns, dv),
@@ -249,11 +238,11 @@ def multistart_table(tau: TransferResult) -> tuple[Table, dict[str, float]]:
         q = sol.output("q")
         rows.append([s.start, "success" if sol.success else sol.status, sol.objective,
                      sol.objective / tau.energy_law, sol.iterations,
-                     _small(float(np.abs(q - q_best)[:, :3].max()), 1e-9),
-                     _small(float(np.abs(q - q_best)[:, 3:].max()), 1e-9)])
+                     roundoff(float(np.abs(q - q_best)[:, :3].max()), 1e-9),
+                     roundoff(float(np.abs(q - q_best)[:, 3:].max()), 1e-9)])
     ok = [s for s in tau.starts if s.solution.success]
     spread = tau.spread_pct
-    shown = _bound(spread) if spread < 1e-9 else f"{spread:.3g}"
+    shown = roundoff_text(spread, ".3g")
     saving = 100 * (1 - tau.energy_ocp / tau.energy_law)
     note = (f"∫τᵀτ, N = {tau.problem.intervals}, one NLP solved from every start (law's closed "
             "loop; linear interpolation of the boundary states; gravity compensation at rest "
@@ -297,7 +286,7 @@ def solvers_table(pairs: list[tuple[str, TransferResult, OCPSolution]]
         detected &= bool(st["detected"])
         worst = max(worst, rel)
         rows.append([label, ip.best.iterations, fs.iterations, ip.best.objective,
-                     _small(rel, 1e-6), _small(dx, 1e-9),
+                     roundoff(rel, 1e-6), roundoff(dx, 1e-9),
                      f"N = {st['N']}, nx = {st['nx_first']}, nu = {st['nu_first']}"])
     note = ("The same NLP (same variables, rows and scaling, SX graph) solved by IPOPT "
             "(MUMPS) and by fatrop (Riccati-based), both from the law and at tol = "

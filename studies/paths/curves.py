@@ -28,6 +28,7 @@ from spraybench.models.paths.trajectory_info import trajectory_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Table
+from spraybench.studies.io import roundoff
 
 
 def _pi_over(u: float) -> str:
@@ -64,14 +65,14 @@ def _curvature_rows() -> list[list[object]]:
     kap_seed = np.sqrt((0.25 * up - 0.175) ** 2 + 0.0625 ** 2) / (4 * g * g)  # (7.26)
     return [
         ["helix curvature κ [1/m]", "AD", "", f"√2/((2+{a:g}²)eᵘ)",
-         float(np.abs(fr.kappa - kap).max()), "√2/(2.33 eᵗ) (7.13)",
+         roundoff(float(np.abs(fr.kappa - kap).max())), "√2/(2.33 eᵗ) (7.13)",
          f"largest |κ_AD − κ_closed| over the range; the seed's 2.33 is "
          f"2 + {a:g}² = {2 + a * a:.6f} rounded"],
         ["helix torsion τ [1/m]", "AD", "", f"{a:g}/((2+{a:g}²)eᵘ)",
-         float(np.abs(fr.torsion - tor).max()), "not stated",
+         roundoff(float(np.abs(fr.torsion - tor).max())), "not stated",
          "largest |τ_AD − τ_closed|"],
         ["parabola curvature κ [1/m]", "AD", "", "(7.26)",
-         float(np.abs(frp.kappa - kap_seed).max()), "(7.26)",
+         roundoff(float(np.abs(frp.kappa - kap_seed).max())), "(7.26)",
          "largest |κ_AD − κ_seed|; the torsion is 0 (a plane curve)"],
     ]
 
@@ -101,8 +102,8 @@ def arc_length_table() -> tuple[Table, dict[str, float]]:
     ):
         p = paint_path(name)
         curve = p.curve  # type: ignore[attr-defined]
-        rows.append([f"{name} arc length [m]", p.length, curve.length_error, exact,
-                     p.length - exact, seed, note])
+        rows.append([f"{name} arc length [m]", p.length, roundoff(curve.length_error), exact,
+                     roundoff(p.length - exact), seed, note])
         key[f"{name}_arc_length_m"] = p.length
     key["helix_arc_length_seed_rounding_m"] = helix_seed_rounding
     rows += _curvature_rows()

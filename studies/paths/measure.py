@@ -4,13 +4,12 @@ The spray spot by FK (:func:`models.robot.spot.spot_kinematics`), the angle betw
 rotations, the distance to a dense polyline, and from them the deviation of a taught trajectory
 from the analytic one (:func:`teach_deviation`) and from the plate's raster
 (:func:`plate_statistics`). Round-off residuals enter the key numbers as decade bounds
-(:func:`decade_bound`).
+(:func:`studies.io.decade_bound`).
 """
 
 from __future__ import annotations
 
 import itertools
-import math
 from typing import Any
 
 import numpy as np
@@ -23,6 +22,7 @@ from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.robot.spot import spot_kinematics
 from spraybench.models.trajectory import SampledTrajectory
+from spraybench.studies.io import decade_bound  # re-exported (moved to studies.io)
 
 #: Samples of normalised time at which taught and analytic trajectories are compared.
 COMPARE_SAMPLES = 4001
@@ -30,13 +30,6 @@ COMPARE_SAMPLES = 4001
 CURVE_SAMPLES = 20001
 #: Distances from the raster corners beyond which the plate's statistics are also given [m].
 CORNER_ZONES_M = (0.0, 0.05, 0.10)
-
-
-def decade_bound(x: float, floor: float = 1e-16) -> float:
-    """The smallest power of ten >= ``x`` (and >= ``floor``): a platform-stable bound."""
-    if not x > floor:
-        return floor
-    return float(10.0 ** math.ceil(math.log10(x) - 1e-12))
 
 
 # ----------------------------------------------------------------------------- geometry

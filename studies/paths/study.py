@@ -26,10 +26,10 @@ from spraybench.models.paths.teach import teach_info
 from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import StudyResult, Table
+from spraybench.studies.io import decade_bound
 from spraybench.studies.paths.curves import arc_length_table, scenarios_table
 from spraybench.studies.paths.figures import paths_figures
 from spraybench.studies.paths.measure import (
-    decade_bound,
     nearest_on_polyline,
     rotation_angle_deg,
     teach_deviation,

@@ -18,7 +18,8 @@ from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.studies.base import Table
-from spraybench.studies.paths.measure import decade_bound, step_changes, teach_deviation
+from spraybench.studies.io import decade_bound, roundoff
+from spraybench.studies.paths.measure import step_changes, teach_deviation
 
 #: Sample steps of the continuity (halving) check [s]: much finer than the shortest knot
 #: interval (10 mm at 0.5 m/s = 0.02 s), so that a jump shows against the regular change.
@@ -136,7 +137,7 @@ def junctions_table(helix: TaughtTrajectory, plate: TaughtTrajectory
             jumps[f"{set_name}|{label}"] = j
             v1, a1 = step_changes(interp, tt.duration, dt)
             v2, a2 = step_changes(interp, tt.duration, dt / 2)
-            rows.append([set_name, label, j[0], j[1], j[2], j[3], v1 / v2, a1 / a2])
+            rows.append([set_name, label, *(roundoff(float(x)) for x in j[:4]), v1 / v2, a1 / a2])
     table = Table(
         "junctions", "Junction jumps at the interior knots: overlapped cubics against the C2 "
                      "spline and the seed's unjoined cubics",

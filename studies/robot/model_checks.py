@@ -13,6 +13,7 @@ from spraybench.models.robot.model import Robot
 from spraybench.models.robot.opcount import count_ops
 from spraybench.models.robot.robot_file import data_file
 from spraybench.studies.base import StudyResult, Table
+from spraybench.studies.io import roundoff_text
 
 SEED_LE_MULTIPLICATIONS = 2000  # ch. 4, after Lee (1982): "over 2000" for closed-form L–E
 
@@ -79,7 +80,7 @@ def pinocchio_residuals(robot: Robot, n: int) -> dict[str, float] | None:
 
 
 def _sci(x: float) -> str:
-    return f"{x:.1e}"
+    return roundoff_text(x, ".1e")
 
 
 def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
