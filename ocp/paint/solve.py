@@ -37,7 +37,7 @@ from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.scaling import Scaling
 from spraybench.ocp.nlp.solution import OCPSolution, Violation
-from spraybench.ocp.nlp.solvers import solve
+from spraybench.ocp.nlp.solvers import failure_advice, solve
 from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions, transcribe
 from spraybench.ocp.paint.evaluate import (
     DENSE_DT_S,
@@ -241,11 +241,13 @@ def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
         _, g = ocp.evaluate_values(_values(ocp, res))
         binding = ocp.binding_rows(g)
         hint = f"; at bound: {binding}" if binding else ""
+        advice = failure_advice(res, cfg.solver_options, "lower the speed, relax the torque "
+                                "limits or the gun-axis tolerance")
         raise SolveFailed(
             f"painting OCP '{name}': {res.solver} stopped with status '{res.status}' after "
             f"{res.iterations} iterations; largest violation: "
-            f"{describe_violation(problem, res.x, res.max_violation)}{hint}; lower the speed, "
-            "relax the torque limits or the gun-axis tolerance", result=res) from None
+            f"{describe_violation(problem, res.x, res.max_violation)}{hint}; {advice}",
+            result=res) from None
     motion, e_all, e_paint, durations = reconstruct_paint(problem, sol.x, sol.w)
     measures = path_measures(robot, problem.path, problem.speed, motion)
     return PaintResult(scenario=name, config=cfg, problem=problem, nlp=ocp, guess=start,

@@ -21,6 +21,7 @@ from spraybench.models.validate import degrees_not_radians
 from spraybench.studies.cli.common import (
     add_common,
     keyword_default,
+    no_effect,
     options_for,
     positive_float,
     positive_int,
@@ -58,7 +59,8 @@ RASTER = RasterSpec()
 FLOW_ML_MIN = round(GUN.flow_rate / ML_MIN, 9)
 
 
-def _add_gun_options(p: argparse.ArgumentParser) -> None:
+def _add_gun_options(p: argparse.ArgumentParser, *, flow_default: float | None = FLOW_ML_MIN
+                     ) -> None:
     p.add_argument("--beta", type=positive_float("--beta"), default=GUN.beta,
                    help="beta-pattern exponent β > 0 (1 = uniform disc, 1.5 = parabolic "
                         f"cross profile; default {GUN.beta:g})")
@@ -69,7 +71,7 @@ def _add_gun_options(p: argparse.ArgumentParser) -> None:
                         f"{math.degrees(GUN.half_angle):.2f}: a "
                         f"{GUN.width * 100:.0f} cm pattern at {GUN.standoff:.2f} m, the seed's "
                         "spray width)")
-    p.add_argument("--flow-ml-min", type=positive_float("--flow-ml-min"), default=FLOW_ML_MIN,
+    p.add_argument("--flow-ml-min", type=positive_float("--flow-ml-min"), default=flow_default,
                    help=f"solids volume flow [mL/min] (default {FLOW_ML_MIN:g} = "
                         f"{GUN.flow_rate:g} m^3/s)".replace("e-0", "e-"))
 
@@ -77,6 +79,11 @@ def _add_gun_options(p: argparse.ArgumentParser) -> None:
 def cmd_overlap(args: argparse.Namespace) -> int:
     """Optimal overlap of an infinite raster for one β."""
     from spraybench.studies.coating.overlap import overlap_summary
+
+    if args.flow_ml_min is not None:
+        raise no_effect("coat overlap --flow-ml-min", "on the overlap (the film CV does not "
+                        "depend on the flow)", "drop --flow-ml-min or use coat plate")
+    args.flow_ml_min = FLOW_ML_MIN
 
     gun = _gun(args)
     out = overlap_summary(gun.beta, samples=args.samples)
@@ -110,8 +117,28 @@ def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
                       speed=args.speed)
 
 
+#: The ``coat plate`` options of the ideal raster only, and their defaults.
+IDEAL_ONLY = {"passes": RASTER.n_passes, "overlap": RASTER.overlap, "speed": RASTER.speed}
+
+
+def _check_combination(args: argparse.Namespace) -> None:
+    """Options without effect for the chosen source are errors; then resolve the defaults."""
+    for dest, default in IDEAL_ONLY.items():
+        option = "--" + dest
+        if getattr(args, dest) is not None and args.source != "ideal":
+            raise no_effect(f"coat plate {option}", f"with --source {args.source} (the "
+                            "trajectory sets it)", f"drop {option} or use --source ideal")
+        setattr(args, dest, default if getattr(args, dest) is None else getattr(args, dest))
+    for dest in ("trigger", "robot"):
+        if getattr(args, dest) is not None and args.source == "ideal":
+            raise no_effect(f"coat plate --{dest}", "with --source ideal (no robot)",
+                            f"choose a robot --source or drop --{dest}")
+    args.trigger = "passes" if args.trigger is None else args.trigger
+
+
 def cmd_plate(args: argparse.Namespace) -> int:
     """Coat the seed's plate and write a heat map."""
+    _check_combination(args)
     if not (0.0 <= args.overlap < 1.0):
         raise InputError("coat plate --overlap", f"must lie in [0, 1), got {args.overlap}")
     if not (0.5 <= args.resolution_mm <= 50.0):
@@ -165,7 +192,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "identical straight passes (perpendicular gun, constant speed and "
                     "standoff). Overlap is defined on the full pattern width W = 2R: pass "
                     "spacing d = (1 - overlap) W.")
-    _add_gun_options(p)
+    _add_gun_options(p, flow_default=None)
     samples = keyword_default(overlap_summary, "samples")
     p.add_argument("--samples", type=positive_int("--samples"), default=samples,
                    help=f"quadrature nodes per raster period (default {samples})")
@@ -182,13 +209,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--source", choices=PLATE_SOURCES, default="ideal",
                    help="gun-pose history to coat (default ideal)")
     _add_gun_options(p)
-    p.add_argument("--passes", type=positive_int("--passes"), default=RASTER.n_passes,
+    p.add_argument("--passes", type=positive_int("--passes"), default=None,
                    help=f"passes of the ideal raster (default {RASTER.n_passes}, the seed's)")
-    p.add_argument("--overlap", type=float, default=RASTER.overlap,
+    p.add_argument("--overlap", type=float, default=None,
                    help=f"overlap fraction of W of the ideal raster (default {RASTER.overlap:g})")
-    p.add_argument("--speed", type=positive_float("--speed"), default=RASTER.speed,
+    p.add_argument("--speed", type=positive_float("--speed"), default=None,
                    help=f"gun speed [m/s] (default {RASTER.speed:g}, the seed's)")
-    p.add_argument("--trigger", choices=("passes", "always"), default="passes",
+    p.add_argument("--trigger", choices=("passes", "always"), default=None,
                    help="robot sources: spray on the passes only (default) or all the time")
     p.add_argument("--robot", metavar="FILE", default=None,
                    help="robot TOML file for the robot sources (default: the seed robot)")

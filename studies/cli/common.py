@@ -174,3 +174,20 @@ def print_json(obj: Any) -> None:
 __all__ = ["OneLineArgumentParser", "add_common", "field_default", "finite_float",
            "keyword_default", "positive_float", "positive_int", "print_json", "run_guarded",
            "to_jsonable"]
+
+
+def no_effect(option: str, reason: str, fix: str) -> InputError:
+    """The error of an option that has no effect in the given combination (exit 2).
+
+    Options that can be ignored default to ``None`` (a sentinel, resolved by the command), so
+    an option typed with its default value is caught too.
+
+    Args:
+        option: the command and the option, ``"simulate --period"``.
+        reason: the combination, naming the other option (``"without --policy period"``).
+        fix: what to do.
+    """
+    return InputError(option, f"has no effect {reason}; {fix}")
+
+
+__all__ += ["no_effect"]

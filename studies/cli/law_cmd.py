@@ -24,6 +24,8 @@ from spraybench.studies.cli.common import (
     add_common,
     field_default,
     finite_float,
+    keyword_default,
+    no_effect,
     positive_float,
     positive_int,
     print_json,
@@ -86,6 +88,9 @@ def law_report(horizon: float, intervals: tuple[int, ...], *, e0: float = E0,
 
 def cmd_law(args: argparse.Namespace) -> int:
     """The minimum-energy law for one horizon: gains, and the numeric OCP converging to u0."""
+    if args.quick and args.N_list:
+        raise no_effect("law --quick", "with --N-list (the list sets N)",
+                        "drop --quick or --N-list")
     intervals = tuple(args.N_list) if args.N_list else (
         QUICK_INTERVALS if args.quick else DEFAULT_INTERVALS)
     rep = law_report(args.horizon, intervals, e0=args.e0, edot0=args.edot0, rho=args.rho)
@@ -168,6 +173,10 @@ def tune_report(horizons: tuple[float, ...], *, bandwidth: float | None = None,
     return rep
 
 
+#: The default error bound of the budget: that of :func:`tune_report`.
+BOUND: str = keyword_default(tune_report, "bound")
+
+
 def _print_rows(rows: list[dict[str, Any]], labels: list[str], first: str) -> None:
     width = max(len(first), *(len(lb) for lb in labels))
     print(f"  {first:<{width}} {'kp':>11} {'kd':>9} {'zeta':>7} {'wn':>8} {'bw [rad/s]':>11} "
@@ -180,9 +189,12 @@ def _print_rows(rows: list[dict[str, Any]], labels: list[str], first: str) -> No
 
 def cmd_tune(args: argparse.Namespace) -> int:
     """The gain-tuning table of the law, horizon choices and the design comparison."""
+    if args.bound is not None and args.error_budget is None:
+        raise no_effect("tune --bound", "without --error-budget",
+                        "add --error-budget and --disturbance or drop --bound")
     rep = tune_report(tuple(args.horizons), bandwidth=args.bandwidth,
                       error_budget=args.error_budget, disturbance=args.disturbance,
-                      bound=args.bound, compare=args.compare)
+                      bound=args.bound or BOUND, compare=args.compare)
     if args.json:
         print_json(rep)
         return 0
@@ -244,8 +256,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    default=None, help="choose T for this error budget [rad] (needs --disturbance)")
     p.add_argument("--disturbance", type=positive_float("--disturbance"), metavar="D",
                    default=None, help="constant acceleration disturbance |d| [rad/s^2]")
-    p.add_argument("--bound", choices=("steady", "peak"), default="steady",
-                   help="budget the steady-state error or the transient peak (default steady)")
+    p.add_argument("--bound", choices=("steady", "peak"), default=None,
+                   help=f"budget the steady-state error or the transient peak (default {BOUND})")
     p.add_argument("--compare", type=positive_float("--compare"), metavar="T", default=None,
                    help="also compare LQR and pole placement with the law at horizon T [s]")
     add_common(p, robot=False)

@@ -26,7 +26,7 @@ from spraybench.models.paths.scenarios import SCENARIO_SPEED
 from spraybench.models.robot.model import load_robot
 from spraybench.ocp.nlp.problem import FORMS, HOLDS, OBJECTIVES
 from spraybench.ocp.nlp.solution import OCPSolution
-from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
+from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions, iteration_limit_advice
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
 from spraybench.ocp.paint.compare import compare_paint
 from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
@@ -48,6 +48,7 @@ from spraybench.studies.cli.common import (
     add_common,
     field_default,
     keyword_default,
+    no_effect,
     options_for,
     positive_float,
     positive_int,
@@ -161,12 +162,17 @@ def _failure_json(err: SolveFailed) -> dict[str, Any]:
     return out
 
 
-def _report_failure(err: SolveFailed, as_json: bool) -> int:
+def _report_failure(err: SolveFailed, as_json: bool, max_iter: int) -> int:
     """Report a failed solve, or re-raise it for the CLI's one-line handler.
 
-    With ``--json`` the failure object goes to stdout and the one line to stderr, and the
-    error's exit code is returned.
+    The library's advice names the field ``max_iter``; the user reads ``--max-iter``. With
+    ``--json`` the failure object goes to stdout and the one line to stderr, and the error's
+    exit code is returned.
     """
+    text = str(err).replace(iteration_limit_advice(max_iter),
+                            iteration_limit_advice(max_iter, "--max-iter"))
+    if text != str(err):
+        err = SolveFailed(text, result=err.result)
     if not as_json:
         raise err
     print_json(_failure_json(err))
@@ -185,7 +191,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                              solver_options=SolverOptions(max_iter=args.max_iter),
                              starts=starts)
     except SolveFailed as err:
-        return _report_failure(err, args.json)
+        return _report_failure(err, args.json, args.max_iter)
     rep = res.summary()
     if args.json:
         print_json(rep)
@@ -225,8 +231,12 @@ def cmd_paint(args: argparse.Namespace) -> int:
     """Solve a painting OCP and compare it with the reference through the closed loop."""
     from spraybench.ocp.paint.phases import PhaseOptions
 
+    if args.ramp_up is not None and args.on_path:
+        raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up: the motion starts "
+                        "on the path)", "drop --ramp-up or --on-path")
     robot = load_robot(args.robot)
-    ramp = None if args.ramp_up == "free" else float(args.ramp_up)
+    text = _ramp_text(PAINT_DEFAULTS.phases.ramp_up_s) if args.ramp_up is None else args.ramp_up
+    ramp = None if text == "free" else float(text)
     phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
     cfg = PaintConfig(speed=args.speed, phases=phases, from_rest=not args.on_path,
                       roll=args.roll, axis_tol_deg=args.axis_tol,
@@ -237,7 +247,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
             cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
                                 closed_loop=not args.no_compare)
     except SolveFailed as err:
-        return _report_failure(err, args.json)
+        return _report_failure(err, args.json, args.max_iter)
     rep = cmp.summary()
     if args.json:
         print_json(rep)
@@ -384,9 +394,9 @@ def _register_paint(ocp_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--roll", choices=ROLL_MODES, default=cfg.roll,
                    help="free: the roll about the gun axis is the optimiser's (default); path: "
                         "the path frame's roll, as the reference")
-    p.add_argument("--ramp-up", default=_ramp_text(cfg.phases.ramp_up_s), metavar="SECONDS",
-                   type=_ramp_arg,
-                   help=f"ramp-up duration [s], or 'free' (default, bounds {low:g}-{high:g} s)")
+    p.add_argument("--ramp-up", default=None, metavar="SECONDS", type=_ramp_arg,
+                   help=f"ramp-up duration [s], or 'free' (default "
+                        f"{_ramp_text(cfg.phases.ramp_up_s)}, bounds {low:g}-{high:g} s)")
     p.add_argument("--on-path", action="store_true",
                    help="start on the path at speed (the reference's state) instead of from "
                         "rest with a ramp-up")

@@ -12,7 +12,7 @@ from spraybench.models.exceptions import InputError, LimitWarning
 from spraybench.models.robot.ik import ALL_BRANCHES
 from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.validate import pose_matrix
-from spraybench.studies.cli.common import add_common, print_json
+from spraybench.studies.cli.common import add_common, no_effect, print_json
 
 
 def _robot(args: argparse.Namespace) -> Robot:
@@ -69,6 +69,19 @@ def cmd_fk(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_ik_combination(args: argparse.Namespace) -> None:
+    """``--pose`` with a paint-point option, or ``--deg`` with ``--json``, is an error."""
+    if args.pose is not None:
+        for dest in ("point", "tangent", "normal", "standoff"):
+            if getattr(args, dest) is not None:
+                raise no_effect(f"ik --{dest}", "with --pose (the pose fixes frame 6)",
+                                f"give either --pose or the paint point, not both: drop --{dest} "
+                                "or --pose")
+    if args.deg and args.json:
+        raise no_effect("ik --deg", "with --json (it has solutions_rad and solutions_deg)",
+                        "drop --deg")
+
+
 def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
     if args.pose is not None:
         if len(args.pose) != 16:
@@ -89,6 +102,7 @@ def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
 
 def cmd_ik(args: argparse.Namespace) -> int:
     """All closed-form IK solutions of a pose."""
+    _check_ik_combination(args)
     robot = _robot(args)
     T = _pose_from_args(robot, args)
     sols = robot.ik(T, respect_limits=not args.ignore_limits, where="the requested pose")

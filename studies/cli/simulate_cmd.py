@@ -9,7 +9,13 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.ocp.control.simulate import POLICIES, SimConfig
-from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import (
+    add_common,
+    no_effect,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 #: The defaults of the options: those of :class:`ocp.control.simulate.SimConfig`.
 SIM = SimConfig()
@@ -54,6 +60,31 @@ def write_timeseries(res: object, out: Path) -> Path:
     return write_csv(out / "timeseries.csv", header, data.tolist())
 
 
+def _check_combination(args: argparse.Namespace) -> None:
+    """Options without effect in the given combination are errors; then resolve the defaults.
+
+    Raises:
+        InputError: ``--period`` without ``--policy period``, ``--strata-boundaries`` without
+            ``--policy strata``, ``--substeps`` with ``--integrator cvodes``, ``--seed``
+            without noise.
+    """
+    if args.period is not None and args.policy != "period":
+        raise no_effect("simulate --period", f"with --policy {args.policy}",
+                        "add --policy period or drop --period")
+    if args.strata_boundaries is not None and args.policy != "strata":
+        raise no_effect("simulate --strata-boundaries", f"with --policy {args.policy}",
+                        "add --policy strata or drop --strata-boundaries")
+    if args.substeps is not None and args.integrator == "cvodes":
+        raise no_effect("simulate --substeps", "with --integrator cvodes (it chooses its own "
+                        "steps)", "use --integrator rk4 or drop --substeps")
+    if args.seed is not None and not (args.noise_q or args.noise_qd):
+        raise no_effect("simulate --seed", "without --noise-q or --noise-qd",
+                        "add measurement noise or drop --seed")
+    args.period = SIM.period_s if args.period is None else args.period
+    args.substeps = SIM.n_sub if args.substeps is None else args.substeps
+    args.seed = SIM.seed if args.seed is None else args.seed
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run one closed-loop simulation."""
     from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
@@ -65,6 +96,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise InputError("simulate SCENARIO",
                          f"unknown scenario {args.scenario!r}; choose one of "
                          f"{', '.join(scenario_names())}")
+    _check_combination(args)
     robot = load_robot(args.robot)
     plant = robot
     if args.payload:
@@ -131,15 +163,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"{SIM.horizon_mode})")
     p.add_argument("--policy", choices=POLICIES, default=SIM.policy,
                    help=f"when J and k are recomputed (default {SIM.policy})")
-    p.add_argument("--period", type=positive_float("--period"), default=SIM.period_s,
-                   metavar="S", help="update period of the 'period' policy [s]")
+    p.add_argument("--period", type=positive_float("--period"), default=None,
+                   metavar="S", help="update period of the 'period' policy [s] (default "
+                                     f"{SIM.period_s:g})")
     p.add_argument("--strata-boundaries", type=_radii, default=SIM.strata, metavar="R1,R2,…",
                    help="shell radii of the 'strata' policy [m], measured from the shoulder "
                         "(default: derived from trace J, see the chapter-4 study)")
     p.add_argument("--rate", type=positive_float("--rate"), default=SIM.rate_hz, metavar="HZ",
                    help=f"controller rate [Hz] (default {SIM.rate_hz:g})")
-    p.add_argument("--substeps", type=positive_int("--substeps"), default=SIM.n_sub,
-                   metavar="N", help="RK4 sub-steps per controller period")
+    p.add_argument("--substeps", type=positive_int("--substeps"), default=None,
+                   metavar="N", help=f"RK4 sub-steps per controller period (default {SIM.n_sub})")
     p.add_argument("--integrator", choices=("rk4", "cvodes"), default=SIM.integrator)
     p.add_argument("--continuous", action="store_true",
                    help="ideal continuous controller instead of sample and hold")
@@ -153,7 +186,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="std of the joint-position measurement noise [rad]")
     p.add_argument("--noise-qd", type=float, default=SIM.noise_qd_rad_s, metavar="RAD_S",
                    help="std of the joint-rate measurement noise [rad/s]")
-    p.add_argument("--seed", type=int, default=SIM.seed, help="noise seed")
+    p.add_argument("--seed", type=int, default=None,
+                   help=f"seed of the measurement noise (default {SIM.seed})")
     p.add_argument("--start-on-path", action="store_true",
                    help="start on the reference instead of at rest")
     p.add_argument("--out", metavar="DIR", help="write timeseries.csv and PNG plots to DIR")

@@ -119,12 +119,35 @@ def solve(ocp: TranscribedOCP, guess: Guess, solver: str = "ipopt",
     if raise_on_failure and not sol.success:
         binding = ocp.binding_rows(g)
         hint = f"; at bound: {binding}" if binding else ""
+        advice = failure_advice(sol, options, "relax the limits or change the boundary states "
+                                "or horizon")
         raise SolveFailed(
             f"OCP '{ocp.model.name}': {adapter.name} stopped with status '{report.status}' "
             f"after {report.iterations} iterations (start '{guess.name}'); largest violation: "
-            f"{worst.describe()}{hint}; relax the limits or change the boundary states or "
-            "horizon", result=sol)
+            f"{worst.describe()}{hint}; {advice}", result=sol)
     return sol
 
 
-__all__ = ["SOLVERS", "SolverOptions", "configure", "get_solver", "solve"]
+def iteration_limit_advice(max_iter: int, field: str = "max_iter") -> str:
+    """The advice for a solve stopped by the iteration limit, naming its field (or option)."""
+    return f"raise {field} (now {max_iter})"
+
+
+def failure_advice(solution: OCPSolution, options: SolverOptions | None, otherwise: str) -> str:
+    """What to do about a failed solve: raise the iteration limit if it stopped the solver.
+
+    Args:
+        solution: the failed solve (its solver, status and iterations).
+        options: the settings it ran with (default :class:`SolverOptions`).
+        otherwise: the advice for any other failure (the problem's own: relax a limit…).
+    """
+    max_iter = (options or SolverOptions()).max_iter
+    adapter = SOLVERS.get(solution.solver)
+    if adapter is not None and adapter().stopped_by_iteration_limit(
+            solution.status, solution.iterations, max_iter):
+        return iteration_limit_advice(max_iter)
+    return otherwise
+
+
+__all__ = ["SOLVERS", "SolverOptions", "configure", "failure_advice", "get_solver",
+           "iteration_limit_advice", "solve"]

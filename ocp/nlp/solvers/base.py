@@ -79,6 +79,10 @@ class SolverAdapter(ABC):
     def report(self, stats: Mapping[str, Any]) -> SolverReport:
         """Translate CasADi's solver statistics."""
 
+    def stopped_by_iteration_limit(self, status: str, iterations: int, max_iter: int) -> bool:
+        """Whether the iteration limit stopped a failed solve (default: the count reached it)."""
+        return iterations >= max_iter
+
     @staticmethod
     def _common(stats: Mapping[str, Any]) -> tuple[int, float]:
         iterations = int(stats.get("iter_count", -1))

@@ -31,3 +31,7 @@ class IpoptAdapter(SolverAdapter):
         return SolverReport(status=str(stats.get("return_status", "unknown")),
                             success=bool(stats.get("success", False)), iterations=iterations,
                             wall_s=wall)
+
+    def stopped_by_iteration_limit(self, status: str, iterations: int, max_iter: int) -> bool:
+        """IPOPT names it: ``Maximum_Iterations_Exceeded``."""
+        return status == "Maximum_Iterations_Exceeded"
