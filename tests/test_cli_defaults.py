@@ -31,7 +31,7 @@ from spraybench.ocp.paint.problem import ROLL_MODES
 from spraybench.ocp.paint.scenario import PaintConfig
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import TransferConfig
-from spraybench.studies.cli import build_parser
+from spraybench.studies.cli import build_parser, coat_cmd, simulate_cmd
 from spraybench.studies.coating.overlap import overlap_summary
 from spraybench.studies.coating.plate import seed_plate
 
@@ -86,14 +86,11 @@ DEFAULTS = [
     ("simulate", "horizon", lambda: dataclass_default(SimConfig, "horizon_s")),
     ("simulate", "horizon_mode", lambda: dataclass_default(SimConfig, "horizon_mode")),
     ("simulate", "policy", lambda: dataclass_default(SimConfig, "policy")),
-    ("simulate", "period", lambda: dataclass_default(SimConfig, "period_s")),
     ("simulate", "rate", lambda: dataclass_default(SimConfig, "rate_hz")),
-    ("simulate", "substeps", lambda: dataclass_default(SimConfig, "n_sub")),
     ("simulate", "integrator", lambda: dataclass_default(SimConfig, "integrator")),
     ("simulate", "torque_limits", lambda: dataclass_default(SimConfig, "torque_limits")),
     ("simulate", "noise_q", lambda: dataclass_default(SimConfig, "noise_q_rad")),
     ("simulate", "noise_qd", lambda: dataclass_default(SimConfig, "noise_qd_rad_s")),
-    ("simulate", "seed", lambda: dataclass_default(SimConfig, "seed")),
     ("law", "e0", lambda: dataclass_default(MinEnergyOCP, "e0")),
     ("law", "edot0", lambda: dataclass_default(MinEnergyOCP, "edot0")),
     ("law", "rho", lambda: dataclass_default(MinEnergyOCP, "rho")),
@@ -101,9 +98,6 @@ DEFAULTS = [
     ("coat plate", "standoff", lambda: dataclass_default(SprayGun, "standoff")),
     ("coat plate", "half_angle_deg",
      lambda: math.degrees(dataclass_default(SprayGun, "half_angle"))),
-    ("coat plate", "passes", lambda: dataclass_default(RasterSpec, "n_passes")),
-    ("coat plate", "overlap", lambda: dataclass_default(RasterSpec, "overlap")),
-    ("coat plate", "speed", lambda: dataclass_default(RasterSpec, "speed")),
     ("coat plate", "resolution_mm", lambda: 1000.0 * argument_default(seed_plate, "resolution")),
     ("coat overlap", "beta", lambda: dataclass_default(SprayGun, "beta")),
     ("coat overlap", "samples", lambda: argument_default(overlap_summary, "samples")),
@@ -129,7 +123,37 @@ def test_flow_default_is_the_gun_flow() -> None:
 
 def test_ramp_up_default_is_the_free_ramp() -> None:
     assert dataclass_default(PhaseOptions, "ramp_up_s") is None
-    assert option("ocp paint", "ramp_up").default == "free"
+    action = option("ocp paint", "ramp_up")
+    assert action.default is None and "default free" in str(action.help)  # None: not given
+
+
+#: Options that may have no effect in some combination: a ``None`` sentinel (so that an
+#: option given with its default value is seen), resolved by the command to the library's
+#: default.
+RESOLVED = [
+    (["simulate", "line"], simulate_cmd._check_combination, "period",
+     lambda: dataclass_default(SimConfig, "period_s")),
+    (["simulate", "line"], simulate_cmd._check_combination, "substeps",
+     lambda: dataclass_default(SimConfig, "n_sub")),
+    (["simulate", "line"], simulate_cmd._check_combination, "seed",
+     lambda: dataclass_default(SimConfig, "seed")),
+    (["coat", "plate"], coat_cmd._check_combination, "passes",
+     lambda: dataclass_default(RasterSpec, "n_passes")),
+    (["coat", "plate"], coat_cmd._check_combination, "overlap",
+     lambda: dataclass_default(RasterSpec, "overlap")),
+    (["coat", "plate"], coat_cmd._check_combination, "speed",
+     lambda: dataclass_default(RasterSpec, "speed")),
+]
+
+
+@pytest.mark.parametrize(("argv", "resolve", "dest", "expected"), RESOLVED,
+                         ids=[f"{' '.join(a)}--{d}" for a, _, d, _ in RESOLVED])
+def test_sentinel_option_resolves_to_the_library_default(argv: list[str], resolve: Any,
+                                                         dest: str, expected: Any) -> None:
+    args = build_parser().parse_args(argv)
+    assert getattr(args, dest) is None
+    resolve(args)
+    assert getattr(args, dest) == expected()
 
 
 CHOICES = [
