@@ -17,6 +17,7 @@ import numpy as np
 
 from spraybench.models import load_robot
 from spraybench.studies.base import StudyResult, Table
+from spraybench.studies.io import roundoff_bound
 from spraybench.studies.report.verdicts import (
     CONTINUITY_TOL,
     POSITION_NEGLIGIBLE_MM,
@@ -164,7 +165,8 @@ def _helix_line() -> Line:
     seed_k = math.sqrt(2.0) / (constant * np.exp(u))
     dev = float(np.abs(kap / seed_k - 1.0).max())
     return (
-        "helix curvature (7.13)", "κ = √2 / (2.33 eᵗ)", f"AD curvature / formula − 1 ≤ {dev:.0e}",
+        "helix curvature (7.13)", "κ = √2 / (2.33 eᵗ)",
+        f"AD curvature / formula − 1 {roundoff_bound(dev)}",
         worst(matches(dev), printed(constant, SEED_HELIX_CONSTANT, 2)),
         "With 2.33 read as 2 + 0.577² = 2.332929 (the seed's rounding).",
     )
