@@ -163,16 +163,13 @@ def _failure_json(err: SolveFailed) -> dict[str, Any]:
 
 
 def _report_failure(err: SolveFailed, as_json: bool, max_iter: int) -> int:
-    """Report a failed solve, or re-raise it for the CLI's one-line handler.
+    """Report a failed solve (the field ``max_iter`` named ``--max-iter``), or re-raise it.
 
-    The library's advice names the field ``max_iter``; the user reads ``--max-iter``. With
-    ``--json`` the failure object goes to stdout and the one line to stderr, and the error's
-    exit code is returned.
+    With ``--json`` the failure object goes to stdout and the one line to stderr, and the
+    error's exit code is returned.
     """
-    text = str(err).replace(iteration_limit_advice(max_iter),
-                            iteration_limit_advice(max_iter, "--max-iter"))
-    if text != str(err):
-        err = SolveFailed(text, result=err.result)
+    err = SolveFailed(str(err).replace(iteration_limit_advice(max_iter), iteration_limit_advice(
+        max_iter, "--max-iter")), result=err.result)
     if not as_json:
         raise err
     print_json(_failure_json(err))
@@ -232,8 +229,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
     from spraybench.ocp.paint.phases import PhaseOptions
 
     if args.ramp_up is not None and args.on_path:
-        raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up: the motion starts "
-                        "on the path)", "drop --ramp-up or --on-path")
+        raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up)", "drop --ramp-up")
     robot = load_robot(args.robot)
     text = _ramp_text(PAINT_DEFAULTS.phases.ramp_up_s) if args.ramp_up is None else args.ramp_up
     ramp = None if text == "free" else float(text)
