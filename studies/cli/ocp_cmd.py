@@ -26,10 +26,10 @@ from spraybench.models.paths.scenarios import SCENARIO_SPEED
 from spraybench.models.robot.model import load_robot
 from spraybench.ocp.nlp.problem import FORMS, HOLDS, OBJECTIVES
 from spraybench.ocp.nlp.solution import OCPSolution
-from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions
+from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions, iteration_limit_advice
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
 from spraybench.ocp.paint.compare import compare_paint
-from spraybench.ocp.paint.problem import ROLL_MODES
+from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
 from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
 from spraybench.ocp.robot.law_transfer import HOLD_MARGIN, LIMIT_FRACTION
 from spraybench.ocp.robot.mpc import MPCConfig
@@ -47,6 +47,7 @@ from spraybench.studies.cli.common import (
     add_common,
     field_default,
     keyword_default,
+    no_effect,
     options_for,
     positive_float,
     positive_int,
@@ -160,12 +161,14 @@ def _failure_json(err: SolveFailed) -> dict[str, Any]:
     return out
 
 
-def _report_failure(err: SolveFailed, as_json: bool) -> int:
-    """Report a failed solve, or re-raise it for the CLI's one-line handler.
+def _report_failure(err: SolveFailed, as_json: bool, max_iter: int) -> int:
+    """Report a failed solve (the field ``max_iter`` named ``--max-iter``), or re-raise it.
 
     With ``--json`` the failure object goes to stdout and the one line to stderr, and the
     error's exit code is returned.
     """
+    err = SolveFailed(str(err).replace(iteration_limit_advice(max_iter), iteration_limit_advice(
+        max_iter, "--max-iter")), result=err.result)
     if not as_json:
         raise err
     print_json(_failure_json(err))
@@ -184,7 +187,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                              solver_options=SolverOptions(max_iter=args.max_iter),
                              starts=starts)
     except SolveFailed as err:
-        return _report_failure(err, args.json)
+        return _report_failure(err, args.json, args.max_iter)
     rep = res.summary()
     if args.json:
         print_json(rep)
@@ -224,8 +227,11 @@ def cmd_paint(args: argparse.Namespace) -> int:
     """Solve a painting OCP and compare it with the reference through the closed loop."""
     from spraybench.ocp.paint.phases import PhaseOptions
 
+    if args.ramp_up is not None and args.on_path:
+        raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up)", "drop --ramp-up")
     robot = load_robot(args.robot)
-    ramp = None if args.ramp_up == "free" else float(args.ramp_up)
+    text = _ramp_text(PAINT_DEFAULTS.phases.ramp_up_s) if args.ramp_up is None else args.ramp_up
+    ramp = None if text == "free" else float(text)
     phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
     cfg = PaintConfig(speed=args.speed, phases=phases, from_rest=not args.on_path,
                       roll=args.roll, axis_tol_deg=args.axis_tol,
@@ -236,14 +242,14 @@ def cmd_paint(args: argparse.Namespace) -> int:
             cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
                                 closed_loop=not args.no_compare)
     except SolveFailed as err:
-        return _report_failure(err, args.json)
+        return _report_failure(err, args.json, args.max_iter)
     rep = cmp.summary()
     if args.json:
         print_json(rep)
         return 0
     print(f"painting OCP '{args.scenario}': {rep['N']} intervals, S = {rep['speed_m_s']:g} m/s, "
           f"roll {rep['roll']}, ramp-up {rep['ramp_up_s']:.3f} s "
-          f"({'free' if ramp is None else 'fixed'}), objective ∫τᵀτ")
+          f"({'free' if ramp is None else 'fixed'}), objective {describe_objective(cfg)}")
     print(f"  {rep['solver']}: {rep['status']} in {rep['iterations']} iterations, "
           f"{rep['wall_s']:.3f} s (build {rep['build_s']:.2f} s)")
     rows = [("OCP", rep)] + ([("closed loop", rep["closed_loop"])] if "closed_loop" in rep
@@ -371,10 +377,10 @@ def _register_paint(ocp_sub: argparse._SubParsersAction) -> None:
                     "duration), then the spray spot on the path at the standoff, the gun axis "
                     "along the surface normal within a tolerance, the roll about the gun axis "
                     "free and the spot speed constant; on a raster the turnarounds between "
-                    "passes are free too. Minimises the actuator effort ∫τᵀτ and compares with "
-                    "the scenario's reference (IK of the curve or the cubic teach-in) run "
-                    "through the computed-torque closed loop. Every error is measured with the "
-                    "robot's own FK on a 1 ms reconstruction.")
+                    f"passes are free too. Minimises {describe_objective(cfg)} over the whole "
+                    "motion and compares with the scenario's reference (IK of the curve or the "
+                    "cubic teach-in) run through the computed-torque closed loop. Every error is "
+                    "measured with the robot's own FK on a 1 ms reconstruction.")
     p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
                    help="one of " + ", ".join(PAINT_SCENARIOS))
     _add_solver_options(p, keyword_default(compare_paint, "solver"))
@@ -383,9 +389,9 @@ def _register_paint(ocp_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--roll", choices=ROLL_MODES, default=cfg.roll,
                    help="free: the roll about the gun axis is the optimiser's (default); path: "
                         "the path frame's roll, as the reference")
-    p.add_argument("--ramp-up", default=_ramp_text(cfg.phases.ramp_up_s), metavar="SECONDS",
-                   type=_ramp_arg,
-                   help=f"ramp-up duration [s], or 'free' (default, bounds {low:g}-{high:g} s)")
+    p.add_argument("--ramp-up", default=None, metavar="SECONDS", type=_ramp_arg,
+                   help=f"ramp-up duration [s], or 'free' (default "
+                        f"{_ramp_text(cfg.phases.ramp_up_s)}, bounds {low:g}-{high:g} s)")
     p.add_argument("--on-path", action="store_true",
                    help="start on the path at speed (the reference's state) instead of from "
                         "rest with a ramp-up")
