@@ -51,6 +51,7 @@ from spraybench.models.robot.ik import (
     BranchChoice,
 )
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import JOINT_LIMIT_TOL, WRAP_TURN_SLACK
 
 #: The selection rule of ``branch = "auto"``, as reported (``branch_rule`` in the JSON).
 BRANCH_RULE = ("auto: every branch is tried and, of the feasible ones, the one with the largest "
@@ -86,9 +87,9 @@ def fit_limits(q: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, int | Non
     out = q.copy()
     for j in range(6):
         lo, hi = limits[j]
-        k = math.ceil((lo - out[:, j].min()) / (2.0 * math.pi) - 1e-12)
+        k = math.ceil((lo - out[:, j].min()) / (2.0 * math.pi) - WRAP_TURN_SLACK)
         shifted = out[:, j] + 2.0 * math.pi * k
-        if shifted.max() > hi + 1e-9:
+        if shifted.max() > hi + JOINT_LIMIT_TOL:
             return q, j
         out[:, j] = shifted
     return out, None
