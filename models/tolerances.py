@@ -127,3 +127,9 @@ FEASIBLE_RTOL = 1e-9
 #: by that cost, and the solver stops with a scaled KKT error ≤ tol (1e-8), so its objective
 #: is within ~tol of a local optimum; a factor of 10 leaves room for the complementarity term.
 INVARIANT_RTOL_PER_TOL = 10.0
+
+
+# ---- IK solutions
+#: Two IK solutions whose joint angles differ by less than this (after wrapping) are one
+#: solution [rad]: the closed form returns duplicates at a singular branch.
+IK_DUPLICATE_TOL_RAD = 1e-9

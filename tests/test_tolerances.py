@@ -28,19 +28,10 @@ DECIDING_CALLS = frozenset({"min", "max", "ceil", "floor", "maximum", "minimum",
 #: same round; its inline tolerances move to models/tolerances.py when that work lands.
 SKIPPED_FILES: dict[str, str] = {
     "models/tolerances.py": "the named tolerances themselves",
-    "models/paths/path_trajectory.py": "pending",
-    "models/paths/teach.py": "pending",
-    "models/robot/ik.py": "pending",
     "models/paths/knots.py": "pending",
     "models/robot/robot_file.py": "pending",
     "models/robot/urdf.py": "pending",
-    "models/robot/limits.py": "pending",
-    "models/validate.py": "pending",
     "ocp/control/simulate.py": "pending",
-    "ocp/nlp/solvers/__init__.py": "pending",
-    "ocp/nlp/solvers/base.py": "pending",
-    "ocp/nlp/solvers/fatrop_.py": "pending",
-    "ocp/nlp/solvers/ipopt_.py": "pending",
 }
 #: Single literals that are not tolerances, as ``(file, value) -> reason``. Empty today: every
 #: small literal in a decision outside the skipped files is a tolerance.

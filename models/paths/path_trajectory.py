@@ -58,6 +58,7 @@ from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath, Pa
 from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import AUTO_BRANCH, Branch, BranchChoice
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import ROUNDOFF_REL
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.models.validate import positive
 
@@ -163,7 +164,7 @@ class PathTrajectoryOptions(IKOptions):
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
     """Sample times ``0, dt, 2dt, …`` and the end ``duration`` [s] (no step below dt/1000)."""
-    n = math.floor(duration / dt * (1.0 + 1e-12))
+    n = math.floor(duration / dt * (1.0 + ROUNDOFF_REL))
     t = np.arange(n + 1) * dt
     if duration - t[-1] > 1e-3 * dt:
         t = np.append(t, duration)

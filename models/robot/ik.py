@@ -29,6 +29,7 @@ from spraybench.models.exceptions import (
     WristSingularity,
 )
 from spraybench.models.robot.robot_file import RobotParams
+from spraybench.models.tolerances import IK_DUPLICATE_TOL_RAD, WRAP_LIMIT_SLACK_RAD, WRAP_TURN_SLACK
 
 DEFAULT_SIN_Q5_TOL = 1e-9
 DEFAULT_SHOULDER_TOL = 1e-9
@@ -166,9 +167,9 @@ def _fit_limits(q: np.ndarray, limits: np.ndarray) -> np.ndarray | None:
     for j in range(6):
         lo, hi = limits[j]
         x = out[j]
-        k = math.ceil((lo - x) / (2.0 * np.pi) - 1e-12)
+        k = math.ceil((lo - x) / (2.0 * np.pi) - WRAP_TURN_SLACK)
         x = x + 2.0 * np.pi * k
-        if x > hi + 1e-12:
+        if x > hi + WRAP_LIMIT_SLACK_RAD:
             return None
         out[j] = x
     return out
@@ -216,7 +217,7 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
             q = _fit_limits(q, params.limits)
             if q is None:
                 continue
-        if not any(np.max(np.abs(wrap_angle(q - s))) < 1e-9 for s in sols):
+        if not any(np.max(np.abs(wrap_angle(q - s))) < IK_DUPLICATE_TOL_RAD for s in sols):
             sols.append(q)
     if best_outside > REACH_TOL_M:
         raise UnreachablePose(best_outside, where, inner=inner)
