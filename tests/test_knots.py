@@ -153,3 +153,44 @@ def test_knotset_checks_programmatic_input() -> None:
         KnotSet("k", p[:1], t[:1], n[:1])
     with pytest.raises(InputError, match="shape"):
         KnotSet("k", p + np.array([[0, 0, 0], [1, 0, 0]]), t[:1], n)
+
+
+# ----------------------------------------------------------------------- spreadsheet files
+
+def test_a_spreadsheet_file_with_a_byte_order_mark_and_crlf_is_read(tmp_path) -> None:
+    """A 'CSV UTF-8' file saved by a spreadsheet: a UTF-8 BOM and CRLF line ends."""
+    f = tmp_path / "sheet.csv"
+    f.write_bytes(b"\xef\xbb\xbf" + csv(*GOOD_ROWS).replace("\n", "\r\n").encode("utf-8"))
+    k = read_knots(f)
+    plain = parse_knots(csv(*GOOD_ROWS), "plain.csv")
+    assert len(k) == 3 and k.lines == (2, 3, 4)
+    np.testing.assert_array_equal(k.points, plain.points)
+    np.testing.assert_array_equal(k.normals, plain.normals)
+    # text already decoded without removing the mark (utf-8, not utf-8-sig) parses too
+    assert len(parse_knots("\ufeff" + csv(*GOOD_ROWS), "t.csv")) == 3
+
+
+@pytest.mark.parametrize(("header", "shown"), [
+    ("x,y,z,tx,ty,tz,nx,ny,nz\u200b", r"nz\u200b"),     # a zero-width space after nz
+    ("x,y,z,\ufefftx,ty,tz,nx,ny,nz", r"\ufefftx"),    # a mark inside is not the BOM
+    ("x,y,z,tx,ty,tz,nx,ny,n\xa0z", r"n\xa0z"),        # a non-breaking space
+    ("x,y,z,tx,ty,tz,nx,n\u0443,nz", r"n\u0443"),       # Cyrillic у looks like y
+    ("x;y;z;tx;ty;tz;nx;ny;nz", "x;y;z"),                # a semicolon-separated export
+    ("x,y,z,tx,ty,tz,nx,ny,\tnz\x00", r"\x00"),
+])
+def test_a_wrong_header_shows_its_invisible_characters(tmp_path, header, shown) -> None:
+    f = tmp_path / "bad.csv"
+    f.write_text(csv(*GOOD_ROWS, header=header), encoding="utf-8")
+    with pytest.raises(InputError, match="line 1: the header must be exactly") as exc:
+        read_knots(f)
+    msg = str(exc.value)
+    assert "\n" not in msg
+    assert shown in msg, msg
+    assert msg.isprintable(), repr(msg)
+
+
+def test_a_utf16_file_is_named_as_such(tmp_path) -> None:
+    f = tmp_path / "u16.csv"
+    f.write_text(csv(*GOOD_ROWS), encoding="utf-16")
+    with pytest.raises(InputError, match=r"cannot read the knot file.*UTF-16.*save it as UTF-8"):
+        read_knots(f)

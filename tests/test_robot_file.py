@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 import tomllib
@@ -125,3 +126,27 @@ def test_cli_bad_file_is_one_line_without_traceback(tmp_path: Path) -> None:
                            "--robot", str(f), "0", "0", "0", "0", "0", "0"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" in proc.stderr
+
+
+def test_a_file_with_a_byte_order_mark_and_crlf_loads(tmp_path: Path) -> None:
+    """An editor's 'UTF-8 with BOM' and Windows line ends read as the plain file."""
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + seed_robot_path().read_bytes().replace(b"\n", b"\r\n"))
+    seed = read_robot_file(None)
+    assert read_robot_file(f) == dataclasses.replace(seed, source=str(f))
+
+
+def test_a_utf16_file_is_named_as_such(tmp_path: Path) -> None:
+    f = tmp_path / "u16.toml"
+    f.write_text(seed_robot_path().read_text(), encoding="utf-16")
+    with pytest.raises(RobotFileError, match=r"file: is not UTF-8 text.*UTF-16.*save it as UTF-8"):
+        read_robot_file(f)
+
+
+def test_an_unknown_field_shows_its_invisible_characters(tmp_path: Path) -> None:
+    text = seed_robot_path().read_text().replace("standoff =", '"standoff\\u200b" =', 1)
+    f = tmp_path / "zw.toml"
+    f.write_text(text)
+    with pytest.raises(RobotFileError, match=r"tool\.standoff\\u200b: unknown field") as exc:
+        read_robot_file(f)
+    assert str(exc.value).isprintable()

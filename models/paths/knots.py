@@ -5,10 +5,14 @@ the stroke tangent ``t`` and the gun axis ``n`` (pointing at the surface), unit 
 orthogonal, ``b = n × t``.
 
 **Knot CSV.** The header is exactly ``x,y,z,tx,ty,tz,nx,ny,nz``; then one knot per row, metres,
-base frame. Blank lines are skipped. A bad file raises :class:`InputError` with one line naming
-the file, the row (data rows count from 1; the line number is given too) and the reason:
+base frame. Blank lines are skipped. The file is UTF-8 with or without a byte-order mark (a
+spreadsheet's "CSV UTF-8"), LF or CRLF line ends. A bad file raises :class:`InputError` with
+one line naming the file, the row (data rows count from 1; the line number is given too) and
+the reason:
 
-- wrong header, wrong column count, a value that is not a finite number;
+- wrong header (its characters outside printable ASCII are shown as escapes, so a stray
+  zero-width space or look-alike letter is visible), wrong column count, a value that is not
+  a finite number;
 - ``t`` or ``n`` not unit: ``||t| − 1| >`` :data:`UNIT_TOL` (1e-3, so the seed's three-digit
   values such as (0, 0.866, −0.5) are accepted);
 - ``t`` and ``n`` not orthogonal: ``|t·n| >`` :data:`ORTHO_TOL` (1e-3);
@@ -34,8 +38,10 @@ from pathlib import Path
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.fileio import atomic_write_text
+from spraybench.models.fileio import atomic_write_text, decode_text, visible
 
+#: The byte-order mark, ignored at the start of a file.
+BOM = "\ufeff"
 #: The exact header of a knot file.
 KNOT_HEADER: tuple[str, ...] = ("x", "y", "z", "tx", "ty", "tz", "nx", "ny", "nz")
 #: Largest accepted ``||v| − 1|`` of the tangent and the gun axis.
@@ -176,11 +182,18 @@ def knot_times(u: np.ndarray, *, total_time: float | None = None, speed: float |
 
 # ----------------------------------------------------------------------------- CSV
 
+def _header_reason(line: str) -> str:
+    """Why a header line is wrong, its characters outside printable ASCII shown as escapes."""
+    shown = visible(line)
+    hint = " (characters outside printable ASCII shown as escapes)" if shown != line else ""
+    return f"the header must be exactly '{','.join(KNOT_HEADER)}', got '{shown}'{hint}"
+
+
 def parse_knots(text: str, source: str = "<knots>", name: str | None = None) -> KnotSet:
     """Parse knot CSV text.
 
     Args:
-        text: the file contents.
+        text: the file contents (a leading byte-order mark is ignored; any line ends).
         source: the file name, for messages.
         name: the knot set's name (default: the file stem).
 
@@ -190,16 +203,14 @@ def parse_knots(text: str, source: str = "<knots>", name: str | None = None) -> 
     rows: list[list[float]] = []
     lines: list[int] = []
     header_seen = False
-    for lineno, raw in enumerate(text.splitlines(), start=1):
+    for lineno, raw in enumerate(text.removeprefix(BOM).splitlines(), start=1):
         line = raw.strip()
         if not line:
             continue
         cells = [c.strip() for c in line.split(",")]
         if not header_seen:
             if tuple(cells) != KNOT_HEADER:
-                raise InputError(f"{source}: line {lineno}",
-                                 f"the header must be exactly '{','.join(KNOT_HEADER)}', got "
-                                 f"'{line}'")
+                raise InputError(f"{source}: line {lineno}", _header_reason(line))
             header_seen = True
             continue
         where = f"{source}: row {len(rows) + 1} (line {lineno})"
@@ -230,15 +241,20 @@ def parse_knots(text: str, source: str = "<knots>", name: str | None = None) -> 
 def read_knots(path: str | Path) -> KnotSet:
     """Read a knot CSV file (see the module docstring for the format and the checks).
 
+    The file is UTF-8, with or without a byte-order mark, with LF or CRLF line ends (what a
+    spreadsheet's "CSV UTF-8" writes).
+
     Raises:
         InputError: the file is missing, unreadable or invalid (names the file and the row).
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = decode_text(p.read_bytes())
     except FileNotFoundError:
         raise InputError(str(p), "knot file not found") from None
-    except (OSError, UnicodeDecodeError) as e:
+    except UnicodeDecodeError as e:
+        raise InputError(str(p), f"cannot read the knot file: {e.reason}") from e
+    except OSError as e:
         raise InputError(str(p), f"cannot read the knot file: {e}") from e
     return parse_knots(text, str(p))
 

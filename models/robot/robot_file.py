@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import RobotFileError
+from spraybench.models.fileio import decode_text, visible
 from spraybench.models.tolerances import MAX_PLAUSIBLE_LENGTH_M, MAX_PLAUSIBLE_MASS_KG
 from spraybench.models.validate import degrees_not_radians, plausible_magnitude
 
@@ -179,7 +180,7 @@ def _check_fields(path: Path | None, where: str, table: Any, fields: tuple[str, 
     for key in table:
         if key not in fields:
             raise RobotFileError(
-                path, f"{where}.{key}" if where else key,
+                path, f"{where}.{visible(key)}" if where else visible(key),
                 f"unknown field; allowed fields are {', '.join(fields)}",
             )
     for key in fields:
@@ -330,9 +331,9 @@ def read_robot_file(path: str | Path | None = None) -> RobotParams:
     except OSError as e:
         raise RobotFileError(p, "file", f"cannot be read ({e.strerror})") from e
     try:
-        data = tomllib.loads(text.decode("utf-8"))
+        data = tomllib.loads(decode_text(text))
     except UnicodeDecodeError as e:
-        raise RobotFileError(p, "file", "is not UTF-8 text") from e
+        raise RobotFileError(p, "file", f"is not UTF-8 text ({e.reason})") from e
     except tomllib.TOMLDecodeError as e:
         raise RobotFileError(p, "file", f"is not valid TOML ({e})") from e
     return parse_robot(data, p)
