@@ -2,8 +2,9 @@
 
 ``spraybench coat overlap --beta B`` finds the overlap (5–50 %) that minimises the film CV
 of an infinite raster of identical straight passes; ``spraybench coat plate --source ideal``
-coats the seed's plate and writes a heat map. Sources other than ``ideal`` (the robot's
-reference, closed-loop and OCP trajectories) are wired by the trajectory studies.
+coats the seed's plate and, only with ``--out DIR``, writes a heat map there. Sources other
+than ``ideal`` (the robot's reference, closed-loop and OCP trajectories) are wired by the
+trajectory studies.
 """
 
 from __future__ import annotations
@@ -93,7 +94,7 @@ def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
 
 
 def cmd_plate(args: argparse.Namespace) -> int:
-    """Coat the seed's plate and write a heat map."""
+    """Coat the seed's plate; write a heat map into ``--out DIR`` if given."""
     if not (0.0 <= args.overlap < 1.0):
         raise InputError("coat plate --overlap", f"must lie in [0, 1), got {args.overlap}")
     if not (0.5 <= args.resolution_mm <= 50.0):
@@ -103,12 +104,15 @@ def cmd_plate(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     result = _plate_result(args, gun)
     wall = time.perf_counter() - t0
-    from spraybench.studies.coating.plots import plot_thickness_map
+    png = None
+    if args.out is not None:
+        from spraybench.studies.coating.plots import plot_thickness_map
 
-    png = Path(args.out) / f"coat_plate_{args.source}.png"
-    plot_thickness_map(result, png, title=f"Seed plate, source '{args.source}'")
+        png = Path(args.out) / f"coat_plate_{args.source}.png"
+        plot_thickness_map(result, png, title=f"Seed plate, source '{args.source}'")
     m = result.metrics
-    out = {"source": args.source, **m.as_dict(), "wall_s": wall, "heatmap_png": str(png),
+    out = {"source": args.source, **m.as_dict(), "wall_s": wall,
+           "heatmap_png": None if png is None else str(png),
            "beta": gun.beta, "standoff_m": gun.standoff, "pattern_width_m": gun.width,
            "passes": args.passes, "overlap": args.overlap,
            "pass_spacing_m": pass_spacing(gun, RasterSpec(overlap=args.overlap)),
@@ -127,7 +131,8 @@ def cmd_plate(args: argparse.Namespace) -> int:
     print(f"  overspray {out['overspray_fraction']:.1%}, transfer efficiency "
           f"{out['transfer_efficiency']:.1%}, mass-balance residual "
           f"{out['mass_balance_residual']:.1e}")
-    print(f"  heat map: {png}  ({wall:.2f} s)")
+    where = "not written (give --out DIR)" if png is None else str(png)
+    print(f"  heat map: {where}  ({wall:.2f} s)")
     return 0
 
 
@@ -152,7 +157,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_overlap)
 
     p = coat_sub.add_parser(
-        "plate", help="coat the seed's 30 x 50 cm plate and write a heat map",
+        "plate", help="coat the seed's 30 x 50 cm plate (a heat map with --out)",
         description="Film thickness map, uniformity and paint budget of the seed's plate. "
                     "Sources: ideal (an ideal raster in the plate's frame), reference (the "
                     "teach-plate teach-in trajectory through the robot's FK), closed-loop (the "
@@ -173,7 +178,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="robot TOML file for the robot sources (default: the seed robot)")
     p.add_argument("--resolution-mm", type=float, default=2.0,
                    help="plate grid cell [mm] (default 2)")
-    p.add_argument("--out", metavar="DIR", default=".",
-                   help="directory of the heat map coat_plate_<source>.png (default .)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write the heat map DIR/coat_plate_<source>.png (default: no file; "
+                        "the JSON's heatmap_png is then null)")
     add_common(p, robot=False)
     p.set_defaults(func=cmd_plate)
