@@ -40,6 +40,22 @@ def compiler() -> str | None:
     return shutil.which(os.environ.get("CC", "gcc"))
 
 
+def _compile(cc: str, flags: tuple[str, ...], src: Path, so: Path) -> None:
+    """Compile ``src`` into a private temporary library next to ``so``, then rename it."""
+    fd, tmp_so = tempfile.mkstemp(prefix=f".{so.stem}_", suffix=".so", dir=so.parent)
+    os.close(fd)
+    try:
+        proc = subprocess.run([cc, *flags, str(src), "-o", tmp_so, "-lm"],
+                              capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            raise CodegenError(
+                f"compiling {src.name} failed: {proc.stderr.strip().splitlines()[-1:]}")
+        os.replace(tmp_so, so)
+    finally:
+        if os.path.exists(tmp_so):
+            os.unlink(tmp_so)
+
+
 def compile_function(f: ca.Function, *, flags: tuple[str, ...] = CFLAGS) -> ca.Function:
     """Generate C for ``f``, compile it (cached) and load it as an external ``Function``.
 
@@ -62,24 +78,18 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = CFLAGS) -> ca.F
         cg.add(f)
         src_path = Path(cg.generate(tmp + os.sep))
         source = src_path.read_bytes()
-    digest = hashlib.sha256(source + " ".join(flags).encode()).hexdigest()[:16]
-    out_dir = cache_dir()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    so = out_dir / f"{name}_{digest}.so"
-    if not so.exists():
-        src = out_dir / f"{name}_{digest}.c"
-        src.write_bytes(source)
-        fd, tmp_so = tempfile.mkstemp(prefix=f".{name}_", suffix=".so", dir=out_dir)
-        os.close(fd)
-        try:
-            proc = subprocess.run([cc, *flags, str(src), "-o", tmp_so, "-lm"],
-                                  capture_output=True, text=True, check=False)
-            if proc.returncode != 0:
-                raise CodegenError(
-                    f"compiling {src} failed: {proc.stderr.strip().splitlines()[-1:]}"
-                )
-            os.replace(tmp_so, so)
-        finally:
-            if os.path.exists(tmp_so):
-                os.unlink(tmp_so)
+        digest = hashlib.sha256(source + " ".join(flags).encode()).hexdigest()[:16]
+        out_dir = cache_dir()
+        out_dir.mkdir(parents=True, exist_ok=True)
+        so = out_dir / f"{name}_{digest}.so"
+        if not so.exists():
+            # compile this process's own copy of the source into a private file, then rename:
+            # processes that share the cache (the report runs studies in parallel) never see
+            # a half-written source or library
+            _compile(cc, flags, src_path, so)
+            kept_src = out_dir / f"{name}_{digest}.c"
+            fd, tmp_src = tempfile.mkstemp(prefix=f".{name}_", suffix=".c", dir=out_dir)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(source)
+            os.replace(tmp_src, kept_src)
     return ca.external(name, str(so))
