@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from spraybench.models.robot.robot_file import seed_robot_path
+from spraybench.models.robot.robot_file import OPTIONAL_LINK_FIELDS, seed_robot_path
 from spraybench.studies.cli import COMMAND_MODULES, build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -54,8 +54,9 @@ def test_every_command_module_is_registered_and_in_the_readme(module: str) -> No
 def _robot_file_fields() -> set[str]:
     """Every field of the shipped robot file, as ``name``, ``tool.length``, ``link.a``.
 
-    The loader requires every field and allows no other (docs/robot-file.md), so the shipped
-    file names the whole schema; a field added to the loader but not to the file fails to load.
+    The loader requires every field but the optional ones and allows no other
+    (docs/robot-file.md), so the shipped file and the loader's optional fields name the whole
+    schema; a required field added to the loader but not to the file fails to load.
     """
     data = tomllib.loads(seed_robot_path().read_text())
     fields: set[str] = set()
@@ -66,7 +67,8 @@ def _robot_file_fields() -> set[str]:
             fields |= {f"{key}.{sub}" for row in value for sub in row}
         else:
             fields.add(key)
-    return fields
+    # the optional fields (the actuator limits) are not in the shipped file
+    return fields | {f"link.{sub}" for sub in OPTIONAL_LINK_FIELDS}
 
 
 def test_robot_file_doc_lists_every_field_and_no_other() -> None:

@@ -16,6 +16,8 @@ The schema is exact (see ``docs/robot-file.md``)::
     com = [0.0, -0.15, 0.0]            # m, centre of mass in frame i
     inertia = [ixx, iyy, izz, ixy, ixz, iyz]   # kg m^2, tensor entries about the com
     limits_deg = [-180.0, 180.0]
+    max_speed_deg_s = 180.0            # optional: |joint rate| limit, deg/s
+    max_torque_Nm = 400.0              # optional: |actuator torque| limit, N m
 
 Every problem is reported as :class:`models.exceptions.RobotFileError` naming the file, the
 field and the reason, with a hint on how to fix it. A value plausible only in another unit
@@ -44,6 +46,8 @@ N_JOINTS = 6
 _TOP_FIELDS = ("name", "gravity", "tool", "link")
 _TOOL_FIELDS = ("length", "standoff", "thrust")
 _LINK_FIELDS = ("a", "d", "alpha_deg", "mass", "com", "inertia", "limits_deg")
+#: Optional fields of a ``[[link]]``: the actuator limits.
+OPTIONAL_LINK_FIELDS = ("max_speed_deg_s", "max_torque_Nm")
 
 
 @dataclass(frozen=True)
@@ -74,6 +78,8 @@ class LinkParams:
         inertia: tensor entries (ixx, iyy, izz, ixy, ixz, iyz) about the com, frame-i axes
             [kg m^2]. ``ixy`` is the tensor element ``-∫xy dm`` (URDF convention).
         limits: joint limits (lower, upper) [rad].
+        max_speed: joint-rate limit |q̇| ≤ max_speed [rad/s], or ``None`` (not given).
+        max_torque: actuator limit |τ| ≤ max_torque [N m], or ``None`` (not given).
     """
 
     a: float
@@ -83,6 +89,8 @@ class LinkParams:
     com: tuple[float, float, float]
     inertia: tuple[float, float, float, float, float, float]
     limits: tuple[float, float]
+    max_speed: float | None = None
+    max_torque: float | None = None
 
     def inertia_matrix(self) -> np.ndarray:
         """The 3x3 inertia tensor about the com in frame-i axes [kg m^2]."""
@@ -113,6 +121,22 @@ class RobotParams:
         """Joint limits as a (6, 2) array [rad]."""
         return np.array([lk.limits for lk in self.links])
 
+    @property
+    def rate_limits(self) -> np.ndarray | None:
+        """The file's joint-rate limits (6,) [rad/s], or ``None`` if no link gives one.
+
+        A joint without ``max_speed_deg_s`` has ``inf``.
+        """
+        return _actuator_limits([lk.max_speed for lk in self.links])
+
+    @property
+    def torque_limits(self) -> np.ndarray | None:
+        """The file's actuator torque limits (6,) [N m], or ``None`` if no link gives one.
+
+        A joint without ``max_torque_Nm`` has ``inf``.
+        """
+        return _actuator_limits([lk.max_torque for lk in self.links])
+
     def ik_unsupported_reason(self, tol: float = 1e-12) -> str | None:
         """Why the closed-form IK (seed 3.4-3.25) cannot handle this DH structure.
 
@@ -140,6 +164,12 @@ class RobotParams:
             if self.links[i - 1].a <= tol:
                 return f"link[{i}].a is {self.links[i - 1].a:g}, the closed form needs > 0"
         return None
+
+
+def _actuator_limits(values: list[float | None]) -> np.ndarray | None:
+    if all(v is None for v in values):
+        return None
+    return np.array([math.inf if v is None else v for v in values])
 
 
 def seed_robot_path() -> Path:
@@ -173,20 +203,32 @@ def _vector(path: Path | None, field: str, value: Any, n: int) -> tuple[float, .
     return tuple(_number(path, f"{field}[{k}]", v) for k, v in enumerate(value))
 
 
-def _check_fields(path: Path | None, where: str, table: Any, fields: tuple[str, ...]) -> None:
+def _check_fields(path: Path | None, where: str, table: Any, fields: tuple[str, ...],
+                  optional: tuple[str, ...] = ()) -> None:
     if not isinstance(table, dict):
         raise RobotFileError(path, where, f"must be a table, got {type(table).__name__}")
     for key in table:
-        if key not in fields:
+        if key not in fields and key not in optional:
             raise RobotFileError(
                 path, f"{where}.{key}" if where else key,
-                f"unknown field; allowed fields are {', '.join(fields)}",
+                f"unknown field; allowed fields are {', '.join(fields + optional)}",
             )
     for key in fields:
         if key not in table:
             raise RobotFileError(
                 path, f"{where}.{key}" if where else key, "missing required field"
             )
+
+
+def _optional_positive(path: Path | None, field: str, table: dict[str, Any], key: str,
+                       unit: str) -> float | None:
+    """An optional field that, when given, is a finite number > 0 (in ``unit``)."""
+    if key not in table:
+        return None
+    x = _number(path, f"{field}.{key}", table[key])
+    if x <= 0.0:
+        raise RobotFileError(path, f"{field}.{key}", f"must be > 0 {unit}, got {x:g}")
+    return x
 
 
 def _check_inertia(path: Path | None, field: str, tensor: np.ndarray) -> None:
@@ -206,6 +248,10 @@ def _check_inertia(path: Path | None, field: str, tensor: np.ndarray) -> None:
         )
 
 
+def _radians(deg: float | None) -> float | None:
+    return None if deg is None else math.radians(deg)
+
+
 def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
     """Validate a parsed TOML document and build :class:`RobotParams`.
 
@@ -215,7 +261,8 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
 
     Raises:
         RobotFileError: on any missing/unknown field, wrong type, wrong link count,
-            non-positive mass, or an inertia that no rigid body can have.
+            non-positive mass, an actuator limit that is not a finite number > 0, or an
+            inertia that no rigid body can have.
     """
     _check_fields(path, "", data, _TOP_FIELDS)
     name = data["name"]
@@ -248,7 +295,7 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
     links = []
     for i, raw in enumerate(links_raw, start=1):
         where = f"link[{i}]"
-        _check_fields(path, where, raw, _LINK_FIELDS)
+        _check_fields(path, where, raw, _LINK_FIELDS, OPTIONAL_LINK_FIELDS)
         mass = _number(path, f"{where}.mass", raw["mass"])
         if mass <= 0.0:
             raise RobotFileError(path, f"{where}.mass", f"must be > 0 kg, got {mass:g}")
@@ -266,6 +313,9 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
             com=_vector(path, f"{where}.com", raw["com"], 3),  # type: ignore[arg-type]
             inertia=inertia,  # type: ignore[arg-type]
             limits=(math.radians(lims[0]), math.radians(lims[1])),
+            max_speed=_radians(_optional_positive(path, where, raw, "max_speed_deg_s",
+                                                  "deg/s")),
+            max_torque=_optional_positive(path, where, raw, "max_torque_Nm", "N m"),
         )
         _check_inertia(path, f"{where}.inertia", link.inertia_matrix())
         links.append(link)
@@ -355,4 +405,8 @@ def robot_to_toml(params: RobotParams) -> str:
                 f"alpha_deg = {f(round(math.degrees(lk.alpha), 12))}", f"mass = {f(lk.mass)}",
                 f"com = {vec(lk.com)}", f"inertia = {vec(lk.inertia)}",
                 f"limits_deg = {vec([round(math.degrees(x), 12) for x in lk.limits])}"]
+        if lk.max_speed is not None:
+            out.append(f"max_speed_deg_s = {f(round(math.degrees(lk.max_speed), 12))}")
+        if lk.max_torque is not None:
+            out.append(f"max_torque_Nm = {f(lk.max_torque)}")
     return "\n".join(out) + "\n"

@@ -6,6 +6,12 @@ becomes a revolute joint ``joint{i}`` about z, from ``link{i-1}`` (DH frame i-1)
 ``link{i}_rotor``, followed by a fixed joint ``link{i}_dh`` carrying ``Tz(d) Tx(a) Rx(alpha)`` to
 ``link{i}``, which *is* DH frame i and carries link i's inertia. ``link0`` is the base frame;
 ``tool`` is the nozzle frame, ``tool.length`` along z6.
+
+Each revolute joint's ``<limit>`` carries the file's joint limits (``lower``, ``upper`` [rad])
+and its actuator limits: ``velocity`` [rad/s] from ``max_speed_deg_s`` and ``effort`` [N m]
+from ``max_torque_Nm``. URDF requires both attributes on a revolute joint, so a limit the file
+does not give is written as the placeholder :data:`URDF_NO_VELOCITY_LIMIT` or
+:data:`URDF_NO_EFFORT_LIMIT` (``docs/robot-file.md``).
 """
 
 from __future__ import annotations
@@ -15,7 +21,12 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from spraybench.models.robot.robot_file import RobotParams
+from spraybench.models.robot.robot_file import LinkParams, RobotParams
+
+#: ``velocity`` written for a joint without ``max_speed_deg_s`` [rad/s] (no limit meant).
+URDF_NO_VELOCITY_LIMIT = "1e3"
+#: ``effort`` written for a joint without ``max_torque_Nm`` [N m] (no limit meant).
+URDF_NO_EFFORT_LIMIT = "1e6"
 
 
 def _rpy(R: np.ndarray) -> tuple[float, float, float]:
@@ -34,6 +45,15 @@ def _f(x: float) -> str:
     return repr(float(round(x, 15)) + 0.0)
 
 
+def _limit_element(lk: LinkParams) -> str:
+    """The ``<limit>`` element of a joint: position, effort and velocity limits."""
+    lo, hi = lk.limits
+    effort = URDF_NO_EFFORT_LIMIT if lk.max_torque is None else _f(lk.max_torque)
+    velocity = URDF_NO_VELOCITY_LIMIT if lk.max_speed is None else _f(lk.max_speed)
+    return (f'    <limit lower="{_f(lo)}" upper="{_f(hi)}" effort="{effort}" '
+            f'velocity="{velocity}"/>')
+
+
 def robot_to_urdf(params: RobotParams) -> str:
     """Render the URDF text of a robot (see the module docstring for the frame layout)."""
     lines = ['<?xml version="1.0"?>', f'<robot name="{escape(params.name)}">',
@@ -43,14 +63,13 @@ def robot_to_urdf(params: RobotParams) -> str:
         R = np.array([[1.0, 0.0, 0.0], [0.0, ca_, -sa], [0.0, sa, ca_]])
         r, p, y = _rpy(R)
         ixx, iyy, izz, ixy, ixz, iyz = lk.inertia
-        lo, hi = lk.limits
         lines += [
             f'  <joint name="joint{i}" type="revolute">',
             f'    <parent link="link{i - 1}"/>',
             f'    <child link="link{i}_rotor"/>',
             '    <origin xyz="0 0 0" rpy="0 0 0"/>',
             '    <axis xyz="0 0 1"/>',
-            f'    <limit lower="{_f(lo)}" upper="{_f(hi)}" effort="1e6" velocity="1e3"/>',
+            _limit_element(lk),
             '  </joint>',
             f'  <link name="link{i}_rotor"/>',
             f'  <joint name="link{i}_dh" type="fixed">',

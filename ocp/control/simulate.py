@@ -27,6 +27,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import call_columns
 from spraybench.models.exceptions import InputError
+from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion, JointTrajectory
 from spraybench.ocp.control.computed_torque import (
@@ -65,7 +66,9 @@ class SimConfig:
         period_s: update period of the ``period`` policy [s].
         strata: strata for the ``strata`` policy (default: derived by
             :func:`ocp.control.strata.derive_strata`).
-        torque_limits: symmetric actuator limits [N m], or ``None``.
+        torque_limits: symmetric actuator limits [N m], or ``None``; the plant's robot-file
+            limits ``max_torque_Nm`` apply too (per joint the smaller, see
+            :meth:`models.robot.limits.Limits.from_robot`).
         noise_q_rad: standard deviation of the joint-position measurement noise [rad].
         noise_qd_rad_s: standard deviation of the joint-rate measurement noise [rad/s].
         seed: noise seed.
@@ -135,6 +138,8 @@ class SimResult:
         wall_s: wall time of the mapaccum evaluation [s] (excludes building/compiling).
         build_s: time to build (and compile, if not cached) the step function [s].
         meta: ``horizon_s`` per step and, for held models, the ``disturbance`` they cause.
+        file_limits: the plant's robot-file rate and torque limits, or ``None`` if its file
+            gives none.
     """
 
     reference: JointMotion
@@ -147,6 +152,7 @@ class SimResult:
     wall_s: float
     build_s: float
     meta: dict = field(default_factory=dict)
+    file_limits: Limits | None = None
 
     @property
     def name(self) -> str:
@@ -203,7 +209,9 @@ class SimResult:
 
         ``energy_J`` is the actuators' positive mechanical work ∫ Σ max(τᵢ q̇ᵢ, 0) dt (no
         credit for regeneration); ``net_work_J`` is ∫ τ·q̇ dt and ``effort_N2m2s`` is
-        ∫ τᵀτ dt (the OCP's actuator-effort index).
+        ∫ τᵀτ dt (the OCP's actuator-effort index). When the plant's robot file gives
+        actuator limits, ``max_rate_ratio`` and ``max_torque_ratio`` are the largest
+        |q̇ᵢ| / limitᵢ and |τᵢ| / limitᵢ of the run [-] (> 1: a limit exceeded).
         """
         e, ed = np.abs(self.position_error), np.abs(self.speed_error)
         n_tail = max(1, math.ceil(0.1 * len(self.t)))
@@ -223,6 +231,7 @@ class SimResult:
             "steps": len(self.tau),
             "wall_s": float(self.wall_s),
             "real_time_factor": float(self.t[-1] / self.wall_s) if self.wall_s > 0 else None,
+            **(self.file_limits.max_ratios(self.qd, self.tau) if self.file_limits else {}),
         }
 
 
@@ -232,6 +241,14 @@ def _gains(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     law = MinEnergyLaw(horizon=1.0)
     # kp = c_p / T², kd = c_d / T with the constants of the symbolic derivation
     return law.kp / T ** 2, law.kd / T
+
+
+def _torque_limits(plant: Robot, config: SimConfig) -> tuple[float, ...] | None:
+    """The saturation: the configured limits tightened by the plant's robot-file limits."""
+    if plant.params.torque_limits is None:
+        return config.torque_limits
+    lim = Limits.from_robot(plant, torque=config.torque_limits, position=False).torque
+    return None if lim is None else tuple(float(x) for x in lim)
 
 
 def horizons(config: SimConfig, t: np.ndarray, targets: np.ndarray | None) -> np.ndarray:
@@ -270,7 +287,9 @@ class Simulator:
             period_s=1.0 / config.rate_hz, n_sub=config.n_sub,
             sample_and_hold=config.sample_and_hold, integrator=config.integrator,
             strata=strata if config.policy == "strata" else None,
-            torque_limits=config.torque_limits, cvodes_tol=1e-10))
+            torque_limits=_torque_limits(self.plant, config), cvodes_tol=1e-10))
+        own = Limits.from_robot(self.plant, position=False)
+        self.file_limits = own if own.rate is not None or own.torque is not None else None
         acc = ca.MX.sym("acc", N_ACC)
         P = ca.MX.sym("P", N_P, CHUNK_STEPS)
         run = self.step.mapaccum(CHUNK_STEPS)
@@ -354,7 +373,8 @@ class Simulator:
         reference = JointMotion(getattr(traj, "name", ""), t, q_ref, qd_ref, qdd_ref)
         return SimResult(reference=reference, q=q, qd=qd, tau=np.vstack(taus),
                          updated=np.concatenate(upds), stratum=np.concatenate(sts), config=cfg,
-                         wall_s=wall, build_s=self.build_s, meta=meta)
+                         wall_s=wall, build_s=self.build_s, meta=meta,
+                         file_limits=self.file_limits)
 
     def _held_model_error(self, A: np.ndarray, q: np.ndarray, qd: np.ndarray,
                           q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray,

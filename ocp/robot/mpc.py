@@ -44,8 +44,9 @@ from spraybench.ocp.robot.law_transfer import (
     motion_trajectory,
 )
 from spraybench.ocp.robot.transfer import (
-    TRANSFER_RATE_LIMIT,
+    DEFAULT_RATE_LIMITS,
     TransferConfig,
+    default_rate_limits,
     default_reference,
     transfer_problem,
 )
@@ -64,7 +65,9 @@ class MPCConfig:
         intervals: N per OCP; the re-planning period is h = T/N [s].
         duration_s: length of the run [s] (the reference must extend to duration + T).
         torque_limits: |τ| limits (6,) [N m] or ``None``.
-        rate_limits: |q̇| limits (6,) [rad/s] or ``None``.
+        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default: the robot file's where it
+            gives them, else :data:`ocp.robot.transfer.TRANSFER_RATE_LIMIT`; see
+            :func:`ocp.robot.transfer.default_rate_limits`).
         solver: ``"ipopt"`` or ``"fatrop"``.
         solver_options: common solver settings.
         samples_per_interval: points per applied interval for the reported trajectory.
@@ -74,8 +77,7 @@ class MPCConfig:
     intervals: int = 15
     duration_s: float = 1.5
     torque_limits: np.ndarray | None = None
-    rate_limits: np.ndarray | None = field(
-        default_factory=lambda: np.full(N_JOINTS, TRANSFER_RATE_LIMIT))
+    rate_limits: np.ndarray | None = field(default_factory=lambda: DEFAULT_RATE_LIMITS)
     solver: str = "ipopt"
     solver_options: SolverOptions = field(default_factory=SolverOptions)
     samples_per_interval: int = 8
@@ -167,7 +169,8 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
     problem = OCPProblem(robot=robot, horizon=T, intervals=N,
                          initial=JointState(q0[0], np.zeros(N_JOINTS)),
                          terminal=JointState(qT[0], qdT[0]), reference=ref, objective="u",
-                         torque_limits=cfg.torque_limits, rate_limits=cfg.rate_limits,
+                         torque_limits=cfg.torque_limits,
+                         rate_limits=default_rate_limits(robot, cfg.rate_limits),
                          name=f"mpc:{ref.name}")
     model = build_stage_model(problem)
     law = MinEnergyLaw(T)

@@ -72,6 +72,10 @@ DEFAULT_INTERVALS = 100
 #: It never binds under ∫uᵀu; under ∫τᵀτ it keeps the nearly cost-free wrist from running to
 #: its joint limits (without it the ∫τᵀτ optimum spins joints 4–6 at up to ~90 rad/s).
 TRANSFER_RATE_LIMIT = 2.0
+#: The default rate limits of the transfer and the NMPC (one shared, read-only array, so that
+#: :func:`default_rate_limits` tells the default from limits a caller gives).
+DEFAULT_RATE_LIMITS = np.full(N_JOINTS, TRANSFER_RATE_LIMIT)
+DEFAULT_RATE_LIMITS.flags.writeable = False
 #: The OCP's optimum may exceed the cost of a feasible point by this much, relative to that
 #: cost: the NLP objective is scaled to O(1) by that cost, and the solver stops with a scaled
 #: KKT error ≤ tol (1e-8), so its objective is within ~tol of a local optimum; a factor of 10
@@ -115,7 +119,9 @@ class TransferConfig:
             also at the interval midpoints for every objective but ∫uᵀu, see
             :meth:`transcription_options`).
         torque_limits: |τ| limits (6,) [N m] or ``None``.
-        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :data:`TRANSFER_RATE_LIMIT`).
+        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :data:`DEFAULT_RATE_LIMITS`:
+            the robot file's ``max_speed_deg_s`` where it gives one, else
+            :data:`TRANSFER_RATE_LIMIT`; see :func:`default_rate_limits`).
         joint_limits: impose the robot file's joint limits.
         motor: drives for the electrical objective.
     """
@@ -127,8 +133,7 @@ class TransferConfig:
     hold: str = "foh"
     transcription: TranscriptionOptions | None = None
     torque_limits: np.ndarray | None = None
-    rate_limits: np.ndarray | None = field(
-        default_factory=lambda: np.full(N_JOINTS, TRANSFER_RATE_LIMIT))
+    rate_limits: np.ndarray | None = field(default_factory=lambda: DEFAULT_RATE_LIMITS)
     joint_limits: bool = True
     motor: Any = None
 
@@ -143,6 +148,23 @@ class TransferConfig:
         if self.transcription is not None:
             return self.transcription
         return TranscriptionOptions(path_inside=self.objective != "u")
+
+
+def default_rate_limits(robot: Robot, rate_limits: np.ndarray | None) -> np.ndarray | None:
+    """The rate limits a transfer or NMPC imposes for its configured ``rate_limits``.
+
+    The default :data:`DEFAULT_RATE_LIMITS` (the assumption :data:`TRANSFER_RATE_LIMIT`) gives
+    way to the robot file's ``max_speed_deg_s`` on every joint that has one; limits a caller
+    gives are kept (and :meth:`models.robot.limits.Limits.from_robot` tightens them to the
+    file's). For a robot file without rate limits this is ``rate_limits`` itself.
+
+    Returns:
+        The rate limits (6,) [rad/s], or ``None``.
+    """
+    own = robot.params.rate_limits
+    if rate_limits is not DEFAULT_RATE_LIMITS or own is None:
+        return rate_limits
+    return np.where(np.isfinite(own), own, TRANSFER_RATE_LIMIT)
 
 
 def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferConfig
@@ -164,7 +186,8 @@ def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferC
         initial=JointState(q0[0], np.zeros(N_JOINTS)), terminal=JointState(qT[0], qdT[0]),
         reference=reference, objective=config.objective,  # type: ignore[arg-type]
         dynamics=config.dynamics, hold=config.hold,  # type: ignore[arg-type]
-        torque_limits=config.torque_limits, rate_limits=config.rate_limits,
+        torque_limits=config.torque_limits,
+        rate_limits=default_rate_limits(robot, config.rate_limits),
         joint_limits=config.joint_limits, motor=config.motor, name=f"transfer:{reference.name}")
 
 
@@ -388,9 +411,28 @@ def check_not_above_law(result: TransferResult, tol: float) -> None:
 
 
 
-__all__ = ["DEFAULT_HORIZON_S", "DEFAULT_INTERVALS", "RANDOM_SEED", "RANDOM_STARTS",
-           "TAU_STARTS", "TRANSFER_RATE_LIMIT",
-           "SimulatedLaw", "StartResult", "TransferConfig", "TransferResult",
-           "binding_torque_limits", "build_transfer_nlp", "check_not_above_law",
-           "default_reference", "law_motion", "motion_trajectory", "simulate_law",
-           "solve_transfer", "start_motions", "structure_summary", "transfer_problem"]
+__all__ = [
+    "DEFAULT_HORIZON_S",
+    "DEFAULT_INTERVALS",
+    "DEFAULT_RATE_LIMITS",
+    "RANDOM_SEED",
+    "RANDOM_STARTS",
+    "TAU_STARTS",
+    "TRANSFER_RATE_LIMIT",
+    "SimulatedLaw",
+    "StartResult",
+    "TransferConfig",
+    "TransferResult",
+    "binding_torque_limits",
+    "build_transfer_nlp",
+    "check_not_above_law",
+    "default_rate_limits",
+    "default_reference",
+    "law_motion",
+    "motion_trajectory",
+    "simulate_law",
+    "solve_transfer",
+    "start_motions",
+    "structure_summary",
+    "transfer_problem",
+]

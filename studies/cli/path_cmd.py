@@ -31,6 +31,7 @@ from spraybench.models.paths.scenarios import (
 from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajectory
 from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import Branch
+from spraybench.models.robot.limits import check_motion_limits
 from spraybench.models.robot.model import load_robot
 from spraybench.studies.cli.common import add_common, positive_float, print_json
 from spraybench.studies.io import write_csv
@@ -41,6 +42,8 @@ TRAJECTORY_HEADER = (["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in
                      + [f"qdd{i}" for i in range(1, 7)])
 #: Significant digits of ``trajectory.csv``.
 CSV_DIGITS = 12
+STRICT_LIMITS_HELP = ("fail (exit 2) instead of warning when the trajectory exceeds the robot "
+                      "file's max_speed_deg_s or max_torque_Nm")
 
 
 def branch_arg(text: str) -> Branch:
@@ -82,6 +85,8 @@ def cmd_path(args: argparse.Namespace) -> int:
                                 branch=args.branch if args.branch is not None else sc.branch,
                                 standoff=args.standoff)
     tr = path_trajectory(robot, paint_path(sc.name), opt)
+    check_motion_limits(robot, tr.t, tr.q, tr.qd, tr.qdd, strict=args.strict_limits,
+                        where=f"path {sc.name}")
     m = path_info(tr)
     csv = None
     if args.out:
@@ -145,6 +150,7 @@ def cmd_teach(args: argparse.Namespace) -> int:
     taught = teach_trajectory(robot, knots, TeachOptions(**kw))
     t = taught.time_grid(args.dt)
     q, qd, qdd = taught.sample(t)
+    check_motion_limits(robot, t, q, qd, qdd, strict=args.strict_limits, where="teach")
     csv = write_trajectory_csv(args.out, t, q, qd, qdd) if args.out else None
     s5 = np.abs(np.sin(q[:, 4]))
     cond = np.linalg.cond(robot.jacobian(q))
@@ -199,6 +205,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
     add_common(p)
     p.set_defaults(func=cmd_path)
 
@@ -224,5 +231,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
     add_common(p)
     p.set_defaults(func=cmd_teach)
