@@ -152,7 +152,7 @@ def test_limits_from_robot_take_the_file_limits(limited_robot: Robot, seed_robot
     # a robot file without them: as before
     plain = Limits.from_robot(seed_robot)
     assert plain.rate is None and plain.torque is None
-    with pytest.raises(InputError, match="Limits.rate"):
+    with pytest.raises(InputError, match=r"Limits\.rate"):
         Limits.from_robot(limited_robot, rate=np.ones(5))
 
 
