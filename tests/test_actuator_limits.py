@@ -210,11 +210,8 @@ def test_transfer_problem_takes_the_file_limits_as_rows(limited_robot: Robot,
 # ------------------------------------------------------------------------- closed loop
 @pytest.fixture(scope="module")
 def short_cubic() -> PolynomialTrajectory:
-    c = np.zeros((4, 6))
-    c[0] = [0.3, 0.8, -1.2, 0.4, 1.0, 0.2]
-    c[1] = [0.2, -0.1, 0.15, 0.3, -0.2, 0.25]
-    c[2] = [-0.1, 0.05, 0.02, -0.1, 0.1, 0.05]
-    return PolynomialTrajectory("cubic", c, 0.2)
+    """The first 0.2 s of the transfer's quintic reference."""
+    return PolynomialTrajectory("short", default_reference().coeffs, 0.2)
 
 
 def test_closed_loop_metrics_report_the_ratios(limited_robot: Robot, seed_robot: Robot,
