@@ -44,8 +44,8 @@ from spraybench.ocp.robot.law_transfer import (
     motion_trajectory,
 )
 from spraybench.ocp.robot.transfer import (
-    DEFAULT_RATE_LIMITS,
     TransferConfig,
+    assumed_rate_limits,
     default_rate_limits,
     default_reference,
     transfer_problem,
@@ -77,7 +77,7 @@ class MPCConfig:
     intervals: int = 15
     duration_s: float = 1.5
     torque_limits: np.ndarray | None = None
-    rate_limits: np.ndarray | None = field(default_factory=lambda: DEFAULT_RATE_LIMITS)
+    rate_limits: np.ndarray | None = field(default_factory=assumed_rate_limits)
     solver: str = "ipopt"
     solver_options: SolverOptions = field(default_factory=SolverOptions)
     samples_per_interval: int = 8

@@ -72,10 +72,19 @@ DEFAULT_INTERVALS = 100
 #: It never binds under ∫uᵀu; under ∫τᵀτ it keeps the nearly cost-free wrist from running to
 #: its joint limits (without it the ∫τᵀτ optimum spins joints 4–6 at up to ~90 rad/s).
 TRANSFER_RATE_LIMIT = 2.0
-#: The default rate limits of the transfer and the NMPC (one shared, read-only array, so that
-#: :func:`default_rate_limits` tells the default from limits a caller gives).
-DEFAULT_RATE_LIMITS = np.full(N_JOINTS, TRANSFER_RATE_LIMIT)
-DEFAULT_RATE_LIMITS.flags.writeable = False
+
+
+class AssumedRateLimits(np.ndarray):
+    """The default rate limits of the transfer and the NMPC, :data:`TRANSFER_RATE_LIMIT` [rad/s].
+
+    A type of its own, so that :func:`default_rate_limits` tells this default (an
+    assumption, which gives way to the robot file's limits) from limits a caller gives.
+    """
+
+
+def assumed_rate_limits() -> np.ndarray:
+    """A new array of the default rate limits (6,) [rad/s] (an :class:`AssumedRateLimits`)."""
+    return np.full(N_JOINTS, TRANSFER_RATE_LIMIT).view(AssumedRateLimits)
 #: The OCP's optimum may exceed the cost of a feasible point by this much, relative to that
 #: cost: the NLP objective is scaled to O(1) by that cost, and the solver stops with a scaled
 #: KKT error ≤ tol (1e-8), so its objective is within ~tol of a local optimum; a factor of 10
@@ -119,7 +128,7 @@ class TransferConfig:
             also at the interval midpoints for every objective but ∫uᵀu, see
             :meth:`transcription_options`).
         torque_limits: |τ| limits (6,) [N m] or ``None``.
-        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :data:`DEFAULT_RATE_LIMITS`:
+        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :func:`assumed_rate_limits`:
             the robot file's ``max_speed_deg_s`` where it gives one, else
             :data:`TRANSFER_RATE_LIMIT`; see :func:`default_rate_limits`).
         joint_limits: impose the robot file's joint limits.
@@ -133,7 +142,7 @@ class TransferConfig:
     hold: str = "foh"
     transcription: TranscriptionOptions | None = None
     torque_limits: np.ndarray | None = None
-    rate_limits: np.ndarray | None = field(default_factory=lambda: DEFAULT_RATE_LIMITS)
+    rate_limits: np.ndarray | None = field(default_factory=assumed_rate_limits)
     joint_limits: bool = True
     motor: Any = None
 
@@ -153,7 +162,7 @@ class TransferConfig:
 def default_rate_limits(robot: Robot, rate_limits: np.ndarray | None) -> np.ndarray | None:
     """The rate limits a transfer or NMPC imposes for its configured ``rate_limits``.
 
-    The default :data:`DEFAULT_RATE_LIMITS` (the assumption :data:`TRANSFER_RATE_LIMIT`) gives
+    The default :func:`assumed_rate_limits` (the assumption :data:`TRANSFER_RATE_LIMIT`) gives
     way to the robot file's ``max_speed_deg_s`` on every joint that has one; limits a caller
     gives are kept (and :meth:`models.robot.limits.Limits.from_robot` tightens them to the
     file's). For a robot file without rate limits this is ``rate_limits`` itself.
@@ -162,7 +171,7 @@ def default_rate_limits(robot: Robot, rate_limits: np.ndarray | None) -> np.ndar
         The rate limits (6,) [rad/s], or ``None``.
     """
     own = robot.params.rate_limits
-    if rate_limits is not DEFAULT_RATE_LIMITS or own is None:
+    if not isinstance(rate_limits, AssumedRateLimits) or own is None:
         return rate_limits
     return np.where(np.isfinite(own), own, TRANSFER_RATE_LIMIT)
 
@@ -414,15 +423,16 @@ def check_not_above_law(result: TransferResult, tol: float) -> None:
 __all__ = [
     "DEFAULT_HORIZON_S",
     "DEFAULT_INTERVALS",
-    "DEFAULT_RATE_LIMITS",
     "RANDOM_SEED",
     "RANDOM_STARTS",
     "TAU_STARTS",
     "TRANSFER_RATE_LIMIT",
+    "AssumedRateLimits",
     "SimulatedLaw",
     "StartResult",
     "TransferConfig",
     "TransferResult",
+    "assumed_rate_limits",
     "binding_torque_limits",
     "build_transfer_nlp",
     "check_not_above_law",
