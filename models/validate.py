@@ -361,3 +361,75 @@ def within_joint_limits(q: np.ndarray, limits: np.ndarray, where: str, *,
     lo, hi = np.degrees(limits[j])
     _warn(LimitWarning, f"{where}: joint {j + 1} = {math.degrees(x):.4g} deg{at} is outside its "
                         f"limits [{lo:g}, {hi:g}] deg{count}", stacklevel)
+
+
+# ---- sizes of sampled and batched requests (issue 12, item 1) ----
+# A request's size is checked before anything is allocated: count × bytes per sample against
+# one memory budget, SPRAYBENCH_MAX_SAMPLES simulator steps (the user can raise or lower it).
+
+#: The environment variable holding the cap, in simulator steps.
+MAX_SAMPLES_ENV = "SPRAYBENCH_MAX_SAMPLES"
+#: The default cap: 2e6 simulator steps, about 1 GB.
+DEFAULT_MAX_SAMPLES = 2_000_000
+#: Peak memory of one closed-loop step of :meth:`ocp.control.simulate.Simulator.run`
+#: [bytes], an upper bound of the measured tracemalloc peak per step (about 420 B per step
+#: for 1e4 and 1e5 steps, the fixed part included); the unit of the budget.
+SIM_STEP_BYTES = 512
+
+
+def sample_budget(count: float, where: str, *, per_sample_bytes: float = SIM_STEP_BYTES,
+                  what: str = "samples", hint: str = "") -> int:
+    """Refuse a request of ``count`` samples whose arrays would exceed the memory budget.
+
+    The budget is ``SPRAYBENCH_MAX_SAMPLES`` (default :data:`DEFAULT_MAX_SAMPLES`) times
+    :data:`SIM_STEP_BYTES` bytes, about 1 GB by default; a kind of sample ``per_sample_bytes``
+    large may have ``budget / per_sample_bytes`` of them. Call it where the count is known
+    and nothing is allocated yet.
+
+    Args:
+        count: the number of samples the request needs (a float: it may be huge or inf).
+        where: the field that sets the count, e.g. ``"rate_hz"``.
+        per_sample_bytes: an upper bound of the peak memory per sample [bytes].
+        what: what is counted, e.g. ``"controller steps"``.
+        hint: how to shrink the request, e.g. ``"lower the rate or shorten the run"``.
+
+    Returns:
+        ``count`` rounded up to an integer.
+
+    Raises:
+        InputError: the request is over the budget (names ``where``, the estimate and the
+            cap), or ``SPRAYBENCH_MAX_SAMPLES`` is not an integer >= 1.
+    """
+    import os
+
+    text = os.environ.get(MAX_SAMPLES_ENV, "").strip()
+    try:
+        cap_steps = int(float(text)) if text else DEFAULT_MAX_SAMPLES
+    except ValueError:
+        cap_steps = 0
+    if cap_steps < 1:
+        raise InputError(MAX_SAMPLES_ENV, f"must be an integer >= 1, got {text!r}")
+    budget = cap_steps * SIM_STEP_BYTES
+    cap = max(1, int(budget // per_sample_bytes))
+    c = float(count)
+    if math.isfinite(c) and c <= cap:
+        return max(0, math.ceil(c))
+    need = f"about {c * per_sample_bytes / 1e9:.3g} GB" if math.isfinite(c) else "unbounded memory"
+    tail = f"; {hint}" if hint else ""
+    raise InputError(where, f"{c:.3g} {what} would need {need}; the cap is {cap} {what} "
+                            f"(about {cap * per_sample_bytes / 1e9:.2g} GB, set by "
+                            f"{MAX_SAMPLES_ENV}={cap_steps}){tail}")
+
+
+#: Peak memory per sample of :func:`models.paths.path_trajectory.path_trajectory` and of a
+#: teach-in's samples (poses, IK of every branch, Jacobians, margins) [bytes], an upper bound
+#: of the measured tracemalloc peak per sample.
+PATH_SAMPLE_BYTES = 8192
+#: Memory per cell of a plate's samples and of the film on it [bytes], an upper bound of the
+#: measured peak of :meth:`models.parts.plate.RectangularPlate.samples` per cell.
+PLATE_CELL_BYTES = 512
+#: Peak memory per interval of a robot OCP (the transfer, the painting OCP): NLP, derivatives
+#: and the solver's factorisation [bytes], an upper bound of the measured peak RSS growth.
+OCP_INTERVAL_BYTES = 1_000_000
+#: Peak memory per interval of the minimum-energy law's numeric OCP (two states) [bytes].
+LAW_INTERVAL_BYTES = 16384

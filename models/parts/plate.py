@@ -33,7 +33,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.parts.surface import SurfaceSamples
-from spraybench.models.validate import positive, unit_vector
+from spraybench.models.validate import PLATE_CELL_BYTES, positive, sample_budget, unit_vector
 
 Vec3 = tuple[float, float, float]
 
@@ -100,6 +100,10 @@ class RectangularPlate:
         if max(self.size_u, self.size_v) / self.resolution > 20000:
             raise InputError("plate resolution", f"{self.resolution} m gives more than 20000 "
                              "cells along an edge; use a coarser resolution")
+        (nu, nv), (mu, mv) = self.cells, self.margin_cells
+        sample_budget((nu + 2 * mu) * (nv + 2 * mv), "plate resolution", what="plate cells",
+                      per_sample_bytes=PLATE_CELL_BYTES,
+                      hint="use a coarser resolution or a smaller plate or margin")
 
     @classmethod
     def from_center(cls, center: Vec3, u_axis: Vec3, v_axis: Vec3, size: tuple[float, float],

@@ -53,7 +53,7 @@ from spraybench.models.paths.trajectory_info import PathInfo
 from spraybench.models.robot.ik import REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.models.validate import positive
+from spraybench.models.validate import PATH_SAMPLE_BYTES, positive, sample_budget
 
 #: Default IK branch: arm facing the target (q1 = atan2(Py, Px)), elbow up, sin q5 > 0.
 DEFAULT_BRANCH = Branch(shoulder=0, elbow=-1, wrist=1)
@@ -366,6 +366,8 @@ def path_trajectory(robot: Robot, path: PaintPath,
     lever = opt.lever(robot)
     S = float(opt.speed)
     duration = path.length / S
+    sample_budget(duration / opt.dt, "dt", per_sample_bytes=PATH_SAMPLE_BYTES,
+                  what="path samples", hint="raise dt or the speed")
     t = time_grid(duration, opt.dt)
     s = np.minimum(S * t, path.length)
     kin = path.kinematics(s, lever)

@@ -65,7 +65,7 @@ from spraybench.models.paths.trajectory_info import TrajectoryInfo, info_of
 from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M, Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.models.validate import positive
+from spraybench.models.validate import PATH_SAMPLE_BYTES, positive, sample_budget
 
 Scheme = Literal["overlapped", "spline"]
 #: Interpolation schemes by name (the first is the default).
@@ -268,7 +268,11 @@ class TaughtTrajectory:
 
     def time_grid(self, dt: float | None = None) -> np.ndarray:
         """Uniform sample times ``0, dt, …`` and the end [s]."""
-        return time_grid(self.duration, self.options.dt if dt is None else dt)
+        step = self.options.dt if dt is None else dt
+        sample_budget(self.duration / step, "dt", what="teach-in samples",
+                      per_sample_bytes=PATH_SAMPLE_BYTES + 16 * len(self.knot_times),
+                      hint="raise dt or the speed")
+        return time_grid(self.duration, step)
 
     def sampled(self, robot: Robot, dt: float | None = None, path: PaintPath | None = None
                 ) -> SampledTrajectory:

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.models.validate import LAW_INTERVAL_BYTES, sample_budget
 from spraybench.ocp.control.discretize import zoh
 from spraybench.ocp.control.law import MinEnergyLaw, error_model_matrices
 
@@ -81,6 +82,8 @@ class MinEnergyOCP:
         if int(self.intervals) != self.intervals or self.intervals < 1:
             raise InputError("MinEnergyOCP.intervals", f"N must be an integer >= 1, got "
                              f"{self.intervals}")
+        sample_budget(self.intervals, "intervals", per_sample_bytes=LAW_INTERVAL_BYTES,
+                      what="intervals", hint="use fewer intervals")
         if not (math.isfinite(self.e0) and math.isfinite(self.edot0)):
             raise InputError("MinEnergyOCP.e0/edot0", "the initial error must be finite")
         if not math.isfinite(self.rho) or self.rho <= 0.0:

@@ -29,6 +29,7 @@ from spraybench.models.evaluation.batch import call_columns
 from spraybench.models.exceptions import InputError
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion, JointTrajectory
+from spraybench.models.validate import sample_budget
 from spraybench.ocp.control.computed_torque import (
     ACCUMULATOR,
     N_ACC,
@@ -295,6 +296,8 @@ class Simulator:
         cfg = self.config
         period = 1.0 / cfg.rate_hz
         T_end = traj.duration if duration_s is None else float(duration_s)
+        sample_budget(T_end * cfg.rate_hz, "rate_hz", what="controller steps",
+                      hint="lower the rate or shorten the run")
         n = max(1, round(T_end / period))
         t = np.arange(n + 1) * period
         q_ref, qd_ref, qdd_ref = traj.sample(t)

@@ -36,6 +36,7 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.tolerances import COUNT_SLACK
+from spraybench.models.validate import OCP_INTERVAL_BYTES, sample_budget
 
 PhaseKind = Literal["ramp", "paint", "turn"]
 
@@ -137,6 +138,8 @@ class PhaseOptions:
 
 
 def _paint_intervals(duration: float, options: PhaseOptions) -> int:
+    sample_budget(duration / options.step_s, "step_s", per_sample_bytes=OCP_INTERVAL_BYTES,
+                  what="OCP intervals", hint="raise the step")
     return max(options.min_intervals, math.ceil(duration / options.step_s - COUNT_SLACK))
 
 

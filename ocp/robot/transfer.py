@@ -40,6 +40,7 @@ import numpy as np
 from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory
+from spraybench.models.validate import OCP_INTERVAL_BYTES, sample_budget
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.scaling import Scaling
@@ -156,6 +157,8 @@ def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferC
     if not isinstance(reference, JointTrajectory):
         raise InputError("transfer reference", "must implement spraybench.models.trajectory."
                          "JointTrajectory (name, duration, sample(t))")
+    sample_budget(config.intervals, "intervals", per_sample_bytes=OCP_INTERVAL_BYTES,
+                  what="OCP intervals", hint="use fewer intervals")
     T = config.horizon_s
     q0, _, _ = reference.sample(np.array([0.0]))
     qT, qdT, _ = reference.sample(np.array([float(T)]))

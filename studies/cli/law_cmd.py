@@ -24,6 +24,7 @@ from spraybench.studies.cli.common import (
     add_common,
     field_default,
     finite_float,
+    options_for,
     positive_float,
     positive_int,
     print_json,
@@ -88,7 +89,8 @@ def cmd_law(args: argparse.Namespace) -> int:
     """The minimum-energy law for one horizon: gains, and the numeric OCP converging to u0."""
     intervals = tuple(args.N_list) if args.N_list else (
         QUICK_INTERVALS if args.quick else DEFAULT_INTERVALS)
-    rep = law_report(args.horizon, intervals, e0=args.e0, edot0=args.edot0, rho=args.rho)
+    with options_for({"intervals": "law --N-list"}):
+        rep = law_report(args.horizon, intervals, e0=args.e0, edot0=args.edot0, rho=args.rho)
     if args.json:
         print_json(rep)
         return 0

@@ -176,13 +176,14 @@ def _report_failure(err: SolveFailed, as_json: bool) -> int:
 def cmd_transfer(args: argparse.Namespace) -> int:
     """Solve the terminal transfer and compare it with the law."""
     robot = load_robot(args.robot)
-    cfg = transfer_config(args, robot)
     starts = tuple(args.starts) if args.starts else None
     try:
-        res = solve_transfer(robot, reference_for(args.reference, robot), cfg,
-                             solver=args.solver,
-                             solver_options=SolverOptions(max_iter=args.max_iter),
-                             starts=starts)
+        with options_for({"intervals": "ocp transfer --N"}):
+            cfg = transfer_config(args, robot)
+            res = solve_transfer(robot, reference_for(args.reference, robot), cfg,
+                                 solver=args.solver,
+                                 solver_options=SolverOptions(max_iter=args.max_iter),
+                                 starts=starts)
     except SolveFailed as err:
         return _report_failure(err, args.json)
     rep = res.summary()
@@ -232,7 +233,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
                       torque_limits=args.torque_limits,
                       solver_options=SolverOptions(max_iter=args.max_iter))
     try:
-        with options_for({"solver": "ocp paint --solver"}):
+        with options_for({"solver": "ocp paint --solver", "step_s": "ocp paint --step"}):
             cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
                                 closed_loop=not args.no_compare)
     except SolveFailed as err:

@@ -32,7 +32,7 @@ from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajector
 from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import Branch
 from spraybench.models.robot.model import load_robot
-from spraybench.studies.cli.common import add_common, positive_float, print_json
+from spraybench.studies.cli.common import add_common, options_for, positive_float, print_json
 from spraybench.studies.io import write_csv
 
 PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
@@ -81,7 +81,8 @@ def cmd_path(args: argparse.Namespace) -> int:
     opt = PathTrajectoryOptions(speed=args.speed, dt=args.dt,
                                 branch=args.branch if args.branch is not None else sc.branch,
                                 standoff=args.standoff)
-    tr = path_trajectory(robot, paint_path(sc.name), opt)
+    with options_for({"dt": "path --dt"}):
+        tr = path_trajectory(robot, paint_path(sc.name), opt)
     m = path_info(tr)
     csv = None
     if args.out:
@@ -142,8 +143,9 @@ def cmd_teach(args: argparse.Namespace) -> int:
                           "scheme": args.scheme, "standoff": args.standoff}
     if branch is not None:
         kw["branch"] = branch
-    taught = teach_trajectory(robot, knots, TeachOptions(**kw))
-    t = taught.time_grid(args.dt)
+    with options_for({"dt": "teach --dt"}):
+        taught = teach_trajectory(robot, knots, TeachOptions(**kw))
+        t = taught.time_grid(args.dt)
     q, qd, qdd = taught.sample(t)
     csv = write_trajectory_csv(args.out, t, q, qd, qdd) if args.out else None
     s5 = np.abs(np.sin(q[:, 4]))

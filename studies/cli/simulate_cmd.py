@@ -9,7 +9,13 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.ocp.control.simulate import POLICIES, SimConfig
-from spraybench.studies.cli.common import add_common, positive_float, positive_int, print_json
+from spraybench.studies.cli.common import (
+    add_common,
+    options_for,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 #: The defaults of the options: those of :class:`ocp.control.simulate.SimConfig`.
 SIM = SimConfig()
@@ -85,7 +91,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         start_at_rest=not args.start_on_path,
         sample_and_hold=not args.continuous)
     traj = reference_trajectory(args.scenario, robot)
-    res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
+    with options_for({"rate_hz": "simulate --rate", "n_sub": "simulate --substeps"}):
+        res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
     m = res.metrics()
     m.update({"scenario": args.scenario, "horizon_s": args.horizon,
               "horizon_mode": args.horizon_mode, "policy": args.policy, "rate_hz": args.rate,
