@@ -369,12 +369,13 @@ def within_joint_limits(q: np.ndarray, limits: np.ndarray, where: str, *,
 
 #: The environment variable holding the cap, in simulator steps.
 MAX_SAMPLES_ENV = "SPRAYBENCH_MAX_SAMPLES"
-#: The default cap: 2e6 simulator steps, about 1 GB.
-DEFAULT_MAX_SAMPLES = 2_000_000
-#: Peak memory of one closed-loop step of :meth:`ocp.control.simulate.Simulator.run`
-#: [bytes], an upper bound of the measured tracemalloc peak per step (about 420 B per step
-#: for 1e4 and 1e5 steps, the fixed part included); the unit of the budget.
-SIM_STEP_BYTES = 512
+#: The default cap: 300000 simulator steps, about 0.92 GB (5 minutes at 1 kHz).
+DEFAULT_MAX_SAMPLES = 300_000
+#: Peak memory of one closed-loop step of :meth:`ocp.control.simulate.Simulator.run` and
+#: its metrics [bytes], the unit of the budget: an upper bound of the tracemalloc peak per
+#: step measured on the helix with 1e4 and 1e5 steps (2.2 kB per step for the every-step
+#: policy, 2.9 kB for period and strata, the fixed part included).
+SIM_STEP_BYTES = 3072
 
 
 def sample_budget(count: float, where: str, *, per_sample_bytes: float = SIM_STEP_BYTES,
@@ -382,7 +383,7 @@ def sample_budget(count: float, where: str, *, per_sample_bytes: float = SIM_STE
     """Refuse a request of ``count`` samples whose arrays would exceed the memory budget.
 
     The budget is ``SPRAYBENCH_MAX_SAMPLES`` (default :data:`DEFAULT_MAX_SAMPLES`) times
-    :data:`SIM_STEP_BYTES` bytes, about 1 GB by default; a kind of sample ``per_sample_bytes``
+    :data:`SIM_STEP_BYTES` bytes, about 0.92 GB by default; a kind of sample ``per_sample_bytes``
     large may have ``budget / per_sample_bytes`` of them. Call it where the count is known
     and nothing is allocated yet.
 
@@ -421,15 +422,25 @@ def sample_budget(count: float, where: str, *, per_sample_bytes: float = SIM_STE
                             f"{MAX_SAMPLES_ENV}={cap_steps}){tail}")
 
 
-#: Peak memory per sample of :func:`models.paths.path_trajectory.path_trajectory` and of a
-#: teach-in's samples (poses, IK of every branch, Jacobians, margins) [bytes], an upper bound
-#: of the measured tracemalloc peak per sample.
-PATH_SAMPLE_BYTES = 8192
+#: Peak memory per sample of :func:`models.paths.path_trajectory.path_trajectory` with its
+#: info and of a teach-in's samples [bytes] (a teach-in adds 16 B per knot): an upper bound
+#: of the tracemalloc peak measured with 1e4 and 1e5 samples (1.2 kB path, 1.1 kB teach-in).
+PATH_SAMPLE_BYTES = 1536
 #: Memory per cell of a plate's samples and of the film on it [bytes], an upper bound of the
-#: measured peak of :meth:`models.parts.plate.RectangularPlate.samples` per cell.
+#: measured peak of :meth:`models.parts.plate.RectangularPlate.samples` (166 B per cell).
 PLATE_CELL_BYTES = 512
+#: Memory per gun-history sample of the deposition (film and ray budget) [bytes], an upper
+#: bound of the measured growth of the peak with the samples (about 600 B per sample).
+GUN_SAMPLE_BYTES = 1024
 #: Peak memory per interval of a robot OCP (the transfer, the painting OCP): NLP, derivatives
-#: and the solver's factorisation [bytes], an upper bound of the measured peak RSS growth.
+#: and the solver's factorisation [bytes]; an estimate (not measured): about 900 intervals.
 OCP_INTERVAL_BYTES = 1_000_000
 #: Peak memory per interval of the minimum-energy law's numeric OCP (two states) [bytes].
 LAW_INTERVAL_BYTES = 16384
+#: Memory per RK4 sub-step unrolled in the simulator's step function [bytes]: the symbolic
+#: graph grows by 0.5 MB per sub-step (measured RSS, 1 to 32 sub-steps); the rest is an
+#: allowance for generating and compiling its C code (about 110 sub-steps by default).
+SUBSTEP_BYTES = 8_000_000
+#: Peak memory per node of the infinite raster's period quadrature [bytes]
+#: (:func:`models.paint.overlap.raster_cv`; 57 B measured with 1e5 and 1e6 nodes).
+QUADRATURE_NODE_BYTES = 64

@@ -32,6 +32,7 @@ from spraybench.models.paint.rate import rate_matrix
 from spraybench.models.paint.rays import pattern_fraction
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.parts.surface import SurfaceSamples
+from spraybench.models.validate import GUN_SAMPLE_BYTES, sample_budget
 
 #: Largest number of (point, pose) pairs evaluated in one block. Small blocks stay in the
 #: CPU cache (about 3x faster than large ones); ~10 such float64 arrays are alive at once.
@@ -118,6 +119,9 @@ def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun) 
         raise InputError("gun history pattern_axes",
                          "the gun's pattern is elliptical: give the pattern's major axis for "
                          "every sample (e.g. GunHistory.from_nozzle_frames(pattern_column=1))")
+    sample_budget(history.n_samples, "gun history", per_sample_bytes=GUN_SAMPLE_BYTES,
+                  what="gun-history samples",
+                  hint="coarsen the time step (max_step) or shorten the history")
     w_all = history.time_weights()
     keep = np.flatnonzero(w_all > 0.0)
     P_all = history.nozzle_positions[keep]

@@ -30,6 +30,7 @@ import numpy as np
 from scipy import optimize
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.validate import QUADRATURE_NODE_BYTES, sample_budget
 
 #: Default number of quadrature nodes per raster period.
 DEFAULT_SAMPLES = 512
@@ -44,6 +45,8 @@ def _check(beta: float, overlap: float, samples: int) -> None:
         raise InputError("overlap", f"must lie in [0, 1), got {overlap!r}")
     if samples < 8:
         raise InputError("overlap samples", f"needs at least 8 samples per period, got {samples}")
+    sample_budget(samples, "overlap samples", per_sample_bytes=QUADRATURE_NODE_BYTES,
+                  what="quadrature nodes", hint="use fewer samples per period")
 
 
 def raster_film(beta: float, overlap: float, y_over_r: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ from spraybench.models.evaluation.batch import call_columns
 from spraybench.models.exceptions import InputError
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion, JointTrajectory
-from spraybench.models.validate import sample_budget
+from spraybench.models.validate import SUBSTEP_BYTES, sample_budget
 from spraybench.ocp.control.computed_torque import (
     ACCUMULATOR,
     N_ACC,
@@ -266,6 +266,8 @@ class Simulator:
 
             strata, _ = derive_strata(model)
         self.strata = strata
+        sample_budget(config.n_sub, "n_sub", per_sample_bytes=SUBSTEP_BYTES,
+                      what="unrolled RK4 sub-steps", hint="use fewer sub-steps")
         t0 = time.perf_counter()
         self.step = build_step(model, self.plant, StepOptions(
             period_s=1.0 / config.rate_hz, n_sub=config.n_sub,

@@ -79,7 +79,8 @@ def cmd_overlap(args: argparse.Namespace) -> int:
     from spraybench.studies.coating.overlap import overlap_summary
 
     gun = _gun(args)
-    out = overlap_summary(gun.beta, samples=args.samples)
+    with options_for({"overlap samples": "coat overlap --samples"}):
+        out = overlap_summary(gun.beta, samples=args.samples)
     out["pattern_width_m"] = gun.width
     out["pass_spacing_at_optimum_m"] = (1.0 - out["optimal_overlap"]) * gun.width
     if args.json:
