@@ -30,6 +30,7 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion, JointTrajectory
+from spraybench.models.validate import SUBSTEP_BYTES, sample_budget
 from spraybench.ocp.control.computed_torque import (
     ACCUMULATOR,
     N_ACC,
@@ -282,6 +283,8 @@ class Simulator:
 
             strata, _ = derive_strata(model)
         self.strata = strata
+        sample_budget(config.n_sub, "n_sub", per_sample_bytes=SUBSTEP_BYTES,
+                      what="unrolled RK4 sub-steps", hint="use fewer sub-steps")
         t0 = time.perf_counter()
         self.step = build_step(model, self.plant, StepOptions(
             period_s=1.0 / config.rate_hz, n_sub=config.n_sub,
@@ -314,6 +317,8 @@ class Simulator:
         cfg = self.config
         period = 1.0 / cfg.rate_hz
         T_end = traj.duration if duration_s is None else float(duration_s)
+        sample_budget(T_end * cfg.rate_hz, "rate_hz", what="controller steps",
+                      hint="lower the rate or shorten the run")
         n = max(1, round(T_end / period))
         t = np.arange(n + 1) * period
         q_ref, qd_ref, qdd_ref = traj.sample(t)

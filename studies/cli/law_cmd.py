@@ -26,6 +26,7 @@ from spraybench.studies.cli.common import (
     finite_float,
     keyword_default,
     no_effect,
+    options_for,
     positive_float,
     positive_int,
     print_json,
@@ -93,7 +94,8 @@ def cmd_law(args: argparse.Namespace) -> int:
                         "drop --quick or --N-list")
     intervals = tuple(args.N_list) if args.N_list else (
         QUICK_INTERVALS if args.quick else DEFAULT_INTERVALS)
-    rep = law_report(args.horizon, intervals, e0=args.e0, edot0=args.edot0, rho=args.rho)
+    with options_for({"intervals": "law --N-list"}):
+        rep = law_report(args.horizon, intervals, e0=args.e0, edot0=args.edot0, rho=args.rho)
     if args.json:
         print_json(rep)
         return 0

@@ -35,7 +35,7 @@ from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import BranchChoice, parse_branch_choice
 from spraybench.models.robot.limits import check_motion_limits
 from spraybench.models.robot.model import load_robot
-from spraybench.studies.cli.common import add_common, positive_float, print_json
+from spraybench.studies.cli.common import add_common, options_for, positive_float, print_json
 from spraybench.studies.io import write_csv
 
 PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
@@ -91,7 +91,8 @@ def cmd_path(args: argparse.Namespace) -> int:
     opt = PathTrajectoryOptions(speed=args.speed, dt=args.dt,
                                 branch=args.branch if args.branch is not None else sc.branch,
                                 standoff=args.standoff)
-    tr, selection = path_trajectory_and_branch(robot, paint_path(sc.name), opt)
+    with options_for({"dt": "path --dt"}):
+        tr, selection = path_trajectory_and_branch(robot, paint_path(sc.name), opt)
     check_motion_limits(robot, tr.t, tr.q, tr.qd, tr.qdd, strict=args.strict_limits,
                         where=f"path {sc.name}")
     m = path_info(tr)
@@ -150,12 +151,13 @@ def cmd_teach(args: argparse.Namespace) -> int:
     branch = args.branch
     if branch is None:
         branch = get_scenario(args.knots).branch if args.knots in TEACH_SCENARIOS else None
-    taught = teach_trajectory(robot, knots, TeachOptions(
-        speed=args.speed, total_time=args.time, dt=args.dt, scheme=args.scheme,
-        standoff=args.standoff, branch=DEFAULT_BRANCH_CHOICE if branch is None else branch))
+    with options_for({"dt": "teach --dt"}):
+        taught = teach_trajectory(robot, knots, TeachOptions(
+            speed=args.speed, total_time=args.time, dt=args.dt, scheme=args.scheme,
+            standoff=args.standoff, branch=DEFAULT_BRANCH_CHOICE if branch is None else branch))
+        t = taught.time_grid(args.dt)
     if taught.selection is None:  # pragma: no cover - teach_trajectory always sets it
         raise InputError("teach", "the trajectory does not say its branch")
-    t = taught.time_grid(args.dt)
     q, qd, qdd = taught.sample(t)
     check_motion_limits(robot, t, q, qd, qdd, strict=args.strict_limits, where="teach")
     csv = write_trajectory_csv(args.out, t, q, qd, qdd) if args.out else None
