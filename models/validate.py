@@ -361,3 +361,86 @@ def within_joint_limits(q: np.ndarray, limits: np.ndarray, where: str, *,
     lo, hi = np.degrees(limits[j])
     _warn(LimitWarning, f"{where}: joint {j + 1} = {math.degrees(x):.4g} deg{at} is outside its "
                         f"limits [{lo:g}, {hi:g}] deg{count}", stacklevel)
+
+
+# ---- sizes of sampled and batched requests (issue 12, item 1) ----
+# A request's size is checked before anything is allocated: count × bytes per sample against
+# one memory budget, SPRAYBENCH_MAX_SAMPLES simulator steps (the user can raise or lower it).
+
+#: The environment variable holding the cap, in simulator steps.
+MAX_SAMPLES_ENV = "SPRAYBENCH_MAX_SAMPLES"
+#: The default cap: 300000 simulator steps, about 0.92 GB (5 minutes at 1 kHz).
+DEFAULT_MAX_SAMPLES = 300_000
+#: Peak memory of one closed-loop step of :meth:`ocp.control.simulate.Simulator.run` and
+#: its metrics [bytes], the unit of the budget: an upper bound of the tracemalloc peak per
+#: step measured on the helix with 1e4 and 1e5 steps (2.2 kB per step for the every-step
+#: policy, 2.9 kB for period and strata, the fixed part included).
+SIM_STEP_BYTES = 3072
+
+
+def sample_budget(count: float, where: str, *, per_sample_bytes: float = SIM_STEP_BYTES,
+                  what: str = "samples", hint: str = "") -> int:
+    """Refuse a request of ``count`` samples whose arrays would exceed the memory budget.
+
+    The budget is ``SPRAYBENCH_MAX_SAMPLES`` (default :data:`DEFAULT_MAX_SAMPLES`) times
+    :data:`SIM_STEP_BYTES` bytes, about 0.92 GB by default; a kind of sample ``per_sample_bytes``
+    large may have ``budget / per_sample_bytes`` of them. Call it where the count is known
+    and nothing is allocated yet.
+
+    Args:
+        count: the number of samples the request needs (a float: it may be huge or inf).
+        where: the field that sets the count, e.g. ``"rate_hz"``.
+        per_sample_bytes: an upper bound of the peak memory per sample [bytes].
+        what: what is counted, e.g. ``"controller steps"``.
+        hint: how to shrink the request, e.g. ``"lower the rate or shorten the run"``.
+
+    Returns:
+        ``count`` rounded up to an integer.
+
+    Raises:
+        InputError: the request is over the budget (names ``where``, the estimate and the
+            cap), or ``SPRAYBENCH_MAX_SAMPLES`` is not an integer >= 1.
+    """
+    import os
+
+    text = os.environ.get(MAX_SAMPLES_ENV, "").strip()
+    try:
+        cap_steps = int(float(text)) if text else DEFAULT_MAX_SAMPLES
+    except ValueError:
+        cap_steps = 0
+    if cap_steps < 1:
+        raise InputError(MAX_SAMPLES_ENV, f"must be an integer >= 1, got {text!r}")
+    budget = cap_steps * SIM_STEP_BYTES
+    cap = max(1, int(budget // per_sample_bytes))
+    c = float(count)
+    if math.isfinite(c) and c <= cap:
+        return max(0, math.ceil(c))
+    need = f"about {c * per_sample_bytes / 1e9:.3g} GB" if math.isfinite(c) else "unbounded memory"
+    tail = f"; {hint}" if hint else ""
+    raise InputError(where, f"{c:.3g} {what} would need {need}; the cap is {cap} {what} "
+                            f"(about {cap * per_sample_bytes / 1e9:.2g} GB, set by "
+                            f"{MAX_SAMPLES_ENV}={cap_steps}){tail}")
+
+
+#: Peak memory per sample of :func:`models.paths.path_trajectory.path_trajectory` with its
+#: info and of a teach-in's samples [bytes] (a teach-in adds 16 B per knot): an upper bound
+#: of the tracemalloc peak measured with 1e4 and 1e5 samples (1.2 kB path, 1.1 kB teach-in).
+PATH_SAMPLE_BYTES = 1536
+#: Memory per cell of a plate's samples and of the film on it [bytes], an upper bound of the
+#: measured peak of :meth:`models.parts.plate.RectangularPlate.samples` (166 B per cell).
+PLATE_CELL_BYTES = 512
+#: Memory per gun-history sample of the deposition (film and ray budget) [bytes], an upper
+#: bound of the measured growth of the peak with the samples (about 600 B per sample).
+GUN_SAMPLE_BYTES = 1024
+#: Peak memory per interval of a robot OCP (the transfer, the painting OCP): NLP, derivatives
+#: and the solver's factorisation [bytes]; an estimate (not measured): about 900 intervals.
+OCP_INTERVAL_BYTES = 1_000_000
+#: Peak memory per interval of the minimum-energy law's numeric OCP (two states) [bytes].
+LAW_INTERVAL_BYTES = 16384
+#: Memory per RK4 sub-step unrolled in the simulator's step function [bytes]: the symbolic
+#: graph grows by 0.5 MB per sub-step (measured RSS, 1 to 32 sub-steps); the rest is an
+#: allowance for generating and compiling its C code (about 110 sub-steps by default).
+SUBSTEP_BYTES = 8_000_000
+#: Peak memory per node of the infinite raster's period quadrature [bytes]
+#: (:func:`models.paint.overlap.raster_cv`; 57 B measured with 1e5 and 1e6 nodes).
+QUADRATURE_NODE_BYTES = 64

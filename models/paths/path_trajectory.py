@@ -60,7 +60,7 @@ from spraybench.models.robot.ik import AUTO_BRANCH, Branch, BranchChoice
 from spraybench.models.robot.model import Robot
 from spraybench.models.tolerances import ROUNDOFF_REL
 from spraybench.models.trajectory import SampledTrajectory
-from spraybench.models.validate import positive
+from spraybench.models.validate import PATH_SAMPLE_BYTES, positive, sample_budget
 
 #: The seed's IK branch: arm facing the target (q1 = atan2(Py, Px)), elbow up, sin q5 > 0
 #: (the built-in scenarios' branch, except the parabola's). The options' default is ``"auto"``.
@@ -310,7 +310,10 @@ def path_trajectory_and_branch(robot: Robot, path: PaintPath,
                          "infinite acceleration; plan it by teach-in "
                           "(spraybench.models.paths.teach) instead")
     curve = path
-    t = time_grid(curve.length / float(opt.speed), opt.dt)
+    duration = curve.length / float(opt.speed)
+    sample_budget(duration / opt.dt, "dt", per_sample_bytes=PATH_SAMPLE_BYTES,
+                  what="path samples", hint="raise dt or the speed")
+    t = time_grid(duration, opt.dt)
     kin = curve.kinematics(np.minimum(float(opt.speed) * t, curve.length), opt.lever(robot))
 
     explicit = isinstance(opt.branch, Branch)  # advise another branch only then

@@ -41,6 +41,7 @@ from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
 from spraybench.models.tolerances import FEASIBLE_RTOL, INVARIANT_RTOL_PER_TOL
 from spraybench.models.trajectory import JointTrajectory, PolynomialTrajectory
+from spraybench.models.validate import OCP_INTERVAL_BYTES, sample_budget
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.scaling import Scaling
@@ -73,6 +74,19 @@ DEFAULT_INTERVALS = 100
 #: It never binds under ∫uᵀu; under ∫τᵀτ it keeps the nearly cost-free wrist from running to
 #: its joint limits (without it the ∫τᵀτ optimum spins joints 4–6 at up to ~90 rad/s).
 TRANSFER_RATE_LIMIT = 2.0
+
+
+class AssumedRateLimits(np.ndarray):
+    """The default rate limits of the transfer and the NMPC, :data:`TRANSFER_RATE_LIMIT` [rad/s].
+
+    A type of its own, so that :func:`default_rate_limits` tells this default (an
+    assumption, which gives way to the robot file's limits) from limits a caller gives.
+    """
+
+
+def assumed_rate_limits() -> np.ndarray:
+    """A new array of the default rate limits (6,) [rad/s] (an :class:`AssumedRateLimits`)."""
+    return np.full(N_JOINTS, TRANSFER_RATE_LIMIT).view(AssumedRateLimits)
 
 
 def default_reference() -> JointTrajectory:
@@ -109,7 +123,9 @@ class TransferConfig:
             also at the interval midpoints for every objective but ∫uᵀu, see
             :meth:`transcription_options`).
         torque_limits: |τ| limits (6,) [N m] or ``None``.
-        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :data:`TRANSFER_RATE_LIMIT`).
+        rate_limits: |q̇| limits (6,) [rad/s] or ``None`` (default :func:`assumed_rate_limits`:
+            the robot file's ``max_speed_deg_s`` where it gives one, else
+            :data:`TRANSFER_RATE_LIMIT`; see :func:`default_rate_limits`).
         joint_limits: impose the robot file's joint limits.
         motor: drives for the electrical objective.
     """
@@ -121,8 +137,7 @@ class TransferConfig:
     hold: str = "foh"
     transcription: TranscriptionOptions | None = None
     torque_limits: np.ndarray | None = None
-    rate_limits: np.ndarray | None = field(
-        default_factory=lambda: np.full(N_JOINTS, TRANSFER_RATE_LIMIT))
+    rate_limits: np.ndarray | None = field(default_factory=assumed_rate_limits)
     joint_limits: bool = True
     motor: Any = None
 
@@ -139,6 +154,23 @@ class TransferConfig:
         return TranscriptionOptions(path_inside=self.objective != "u")
 
 
+def default_rate_limits(robot: Robot, rate_limits: np.ndarray | None) -> np.ndarray | None:
+    """The rate limits a transfer or NMPC imposes for its configured ``rate_limits``.
+
+    The default :func:`assumed_rate_limits` (the assumption :data:`TRANSFER_RATE_LIMIT`) gives
+    way to the robot file's ``max_speed_deg_s`` on every joint that has one; limits a caller
+    gives are kept (and :meth:`models.robot.limits.Limits.from_robot` tightens them to the
+    file's). For a robot file without rate limits this is ``rate_limits`` itself.
+
+    Returns:
+        The rate limits (6,) [rad/s], or ``None``.
+    """
+    own = robot.params.rate_limits
+    if not isinstance(rate_limits, AssumedRateLimits) or own is None:
+        return rate_limits
+    return np.where(np.isfinite(own), own, TRANSFER_RATE_LIMIT)
+
+
 def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferConfig
                      ) -> OCPProblem:
     """The OCP of the transfer: rest at q_d(0) to (q_d(T), q̇_d(T)).
@@ -150,6 +182,8 @@ def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferC
     if not isinstance(reference, JointTrajectory):
         raise InputError("transfer reference", "must implement spraybench.models.trajectory."
                          "JointTrajectory (name, duration, sample(t))")
+    sample_budget(config.intervals, "intervals", per_sample_bytes=OCP_INTERVAL_BYTES,
+                  what="OCP intervals", hint="use fewer intervals")
     T = config.horizon_s
     q0, _, _ = reference.sample(np.array([0.0]))
     qT, qdT, _ = reference.sample(np.array([float(T)]))
@@ -158,7 +192,8 @@ def transfer_problem(robot: Robot, reference: JointTrajectory, config: TransferC
         initial=JointState(q0[0], np.zeros(N_JOINTS)), terminal=JointState(qT[0], qdT[0]),
         reference=reference, objective=config.objective,  # type: ignore[arg-type]
         dynamics=config.dynamics, hold=config.hold,  # type: ignore[arg-type]
-        torque_limits=config.torque_limits, rate_limits=config.rate_limits,
+        torque_limits=config.torque_limits,
+        rate_limits=default_rate_limits(robot, config.rate_limits),
         joint_limits=config.joint_limits, motor=config.motor, name=f"transfer:{reference.name}")
 
 
@@ -382,9 +417,29 @@ def check_not_above_law(result: TransferResult, tol: float) -> None:
 
 
 
-__all__ = ["DEFAULT_HORIZON_S", "DEFAULT_INTERVALS", "RANDOM_SEED", "RANDOM_STARTS",
-           "TAU_STARTS", "TRANSFER_RATE_LIMIT",
-           "SimulatedLaw", "StartResult", "TransferConfig", "TransferResult",
-           "binding_torque_limits", "build_transfer_nlp", "check_not_above_law",
-           "default_reference", "law_motion", "motion_trajectory", "simulate_law",
-           "solve_transfer", "start_motions", "structure_summary", "transfer_problem"]
+__all__ = [
+    "DEFAULT_HORIZON_S",
+    "DEFAULT_INTERVALS",
+    "RANDOM_SEED",
+    "RANDOM_STARTS",
+    "TAU_STARTS",
+    "TRANSFER_RATE_LIMIT",
+    "AssumedRateLimits",
+    "SimulatedLaw",
+    "StartResult",
+    "TransferConfig",
+    "TransferResult",
+    "assumed_rate_limits",
+    "binding_torque_limits",
+    "build_transfer_nlp",
+    "check_not_above_law",
+    "default_rate_limits",
+    "default_reference",
+    "law_motion",
+    "motion_trajectory",
+    "simulate_law",
+    "solve_transfer",
+    "start_motions",
+    "structure_summary",
+    "transfer_problem",
+]

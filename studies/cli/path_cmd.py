@@ -33,8 +33,9 @@ from spraybench.models.paths.scenarios import (
 from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajectory
 from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import BranchChoice, parse_branch_choice
+from spraybench.models.robot.limits import check_motion_limits
 from spraybench.models.robot.model import load_robot
-from spraybench.studies.cli.common import add_common, positive_float, print_json
+from spraybench.studies.cli.common import add_common, options_for, positive_float, print_json
 from spraybench.studies.io import write_csv
 
 PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
@@ -48,6 +49,8 @@ DEFAULT_BRANCH_CHOICE: BranchChoice = IKOptions().branch
 #: ``--branch`` help, shared by both commands.
 BRANCH_HELP = (f"IK branch such as front/elbow-/wrist+ (or 0,-1,1), or {BRANCH_RULE}; the JSON "
                "says which (branch, branch_rule, branches_tried)")
+STRICT_LIMITS_HELP = ("fail (exit 2) instead of warning when the trajectory exceeds the robot "
+                      "file's max_speed_deg_s or max_torque_Nm")
 
 
 def branch_arg(text: str) -> BranchChoice:
@@ -88,7 +91,10 @@ def cmd_path(args: argparse.Namespace) -> int:
     opt = PathTrajectoryOptions(speed=args.speed, dt=args.dt,
                                 branch=args.branch if args.branch is not None else sc.branch,
                                 standoff=args.standoff)
-    tr, selection = path_trajectory_and_branch(robot, paint_path(sc.name), opt)
+    with options_for({"dt": "path --dt"}):
+        tr, selection = path_trajectory_and_branch(robot, paint_path(sc.name), opt)
+    check_motion_limits(robot, tr.t, tr.q, tr.qd, tr.qdd, strict=args.strict_limits,
+                        where=f"path {sc.name}")
     m = path_info(tr)
     csv = None
     if args.out:
@@ -145,13 +151,15 @@ def cmd_teach(args: argparse.Namespace) -> int:
     branch = args.branch
     if branch is None:
         branch = get_scenario(args.knots).branch if args.knots in TEACH_SCENARIOS else None
-    taught = teach_trajectory(robot, knots, TeachOptions(
-        speed=args.speed, total_time=args.time, dt=args.dt, scheme=args.scheme,
-        standoff=args.standoff, branch=DEFAULT_BRANCH_CHOICE if branch is None else branch))
+    with options_for({"dt": "teach --dt"}):
+        taught = teach_trajectory(robot, knots, TeachOptions(
+            speed=args.speed, total_time=args.time, dt=args.dt, scheme=args.scheme,
+            standoff=args.standoff, branch=DEFAULT_BRANCH_CHOICE if branch is None else branch))
+        t = taught.time_grid(args.dt)
     if taught.selection is None:  # pragma: no cover - teach_trajectory always sets it
         raise InputError("teach", "the trajectory does not say its branch")
-    t = taught.time_grid(args.dt)
     q, qd, qdd = taught.sample(t)
+    check_motion_limits(robot, t, q, qd, qdd, strict=args.strict_limits, where="teach")
     csv = write_trajectory_csv(args.out, t, q, qd, qdd) if args.out else None
     s5 = np.abs(np.sin(q[:, 4]))
     cond = np.linalg.cond(robot.jacobian(q))
@@ -207,6 +215,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
     add_common(p)
     p.set_defaults(func=cmd_path)
 
@@ -233,5 +242,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
     add_common(p)
     p.set_defaults(func=cmd_teach)
