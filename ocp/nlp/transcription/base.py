@@ -210,6 +210,27 @@ class TranscribedOCP:
         self._add(bc.name, k, self.X[k][idx], bc.values, bc.values, self.scaling.state[idx],
                   bc.labels, bc.unit)
 
+    def _add_stages(self, x_end: ca.MX, path: list[list[ca.MX]], inside: list[list[ca.MX]],
+                    extra: Callable[[int], None] | None = None) -> None:
+        """Every stage's rows in the order fatrop's structure detection needs.
+
+        Per interval k: the defect, ``extra(k)`` (a transcription's own rows, e.g. the
+        collocation equations), the initial boundary at k = 0, the node's path rows, the rows
+        inside the interval; then the terminal boundary and the last node's path rows.
+        """
+        N = self.model.intervals
+        for k in range(N):
+            self._add_defect(k, self.X[k + 1], x_end[:, k])
+            if extra is not None:
+                extra(k)
+            if k == 0:
+                self._add_boundary("initial", 0)
+            self._add_path(k, path[k])
+            if inside:
+                self._add_path(k, inside[k], inside=True)
+        self._add_boundary("terminal", N)
+        self._add_path(N, path[N])
+
     def _add_path(self, k: int, values: list[ca.MX], *, inside: bool = False) -> None:
         """Path rows of stage k; ``values`` holds each constraint's value there.
 

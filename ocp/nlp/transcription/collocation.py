@@ -99,16 +99,8 @@ class Collocation(TranscribedOCP):
         units = m.state_unit * d
         zeros = np.zeros(m.nx * d)
         scale = np.tile(self.scaling.state, d)
-        for k in range(N):
-            self._add_defect(k, self.X[k + 1], x_end_m[:, k])
-            self._add("collocation", k, res_m[:, k], zeros, zeros, scale, labels, units)
-            if k == 0:
-                self._add_boundary("initial", 0)
-            self._add_path(k, path[k])
-            if inside:
-                self._add_path(k, inside[k], inside=True)
-        self._add_boundary("terminal", N)
-        self._add_path(N, path[N])
+        self._add_stages(x_end_m, path, inside, extra=lambda k: self._add(
+            "collocation", k, res_m[:, k], zeros, zeros, scale, labels, units))
 
     def helper_guess(self, guess: Guess) -> list[np.ndarray]:
         """The helper states at the collocation points.

@@ -158,12 +158,4 @@ class MultipleShooting(TranscribedOCP):
                                                             m.interval_data(3)))
             inside = self._path_values(x_mid, Wm, np.arange(N) * h + 0.5 * h,
                                        data=m.interval_data(1))
-        for k in range(N):
-            self._add_defect(k, self.X[k + 1], x_end[:, k])
-            if k == 0:
-                self._add_boundary("initial", 0)
-            self._add_path(k, path[k])
-            if inside:
-                self._add_path(k, inside[k], inside=True)
-        self._add_boundary("terminal", N)
-        self._add_path(N, path[N])
+        self._add_stages(x_end, path, inside)
