@@ -58,6 +58,20 @@ def _as_batch(x: np.ndarray | float) -> np.ndarray:
     return np.atleast_1d(np.asarray(x, dtype=float)).ravel()
 
 
+def arc_lengths(s: np.ndarray | float, length: float, where: str) -> np.ndarray:
+    """Arc lengths ``s`` as a 1-D array clipped to ``[0, length]`` [m].
+
+    Raises:
+        InputError: an ``s`` outside ``[0, length]`` by more than
+            :data:`models.tolerances.ARC_LENGTH_SLACK_M` (round-off is clipped).
+    """
+    ss = _as_batch(s)
+    if ss.size and (ss.min() < -ARC_LENGTH_SLACK_M or ss.max() > length + ARC_LENGTH_SLACK_M):
+        raise InputError(where, f"arc length must lie in [0, {length:.6f}] m, got "
+                                f"[{ss.min():.6g}, {ss.max():.6g}]")
+    return np.clip(ss, 0.0, length)
+
+
 class FrenetFrame(NamedTuple):
     """The moving trihedral of a curve at a batch of parameters, all arrays (N, 3) or (N,).
 
@@ -199,13 +213,7 @@ class SpaceCurve:
             InputError: an ``s`` outside ``[0, length]`` (beyond
                 :data:`models.tolerances.ARC_LENGTH_SLACK_M` of round-off).
         """
-        ss = _as_batch(s)
-        if ss.size and (ss.min() < -ARC_LENGTH_SLACK_M
-                        or ss.max() > self.length + ARC_LENGTH_SLACK_M):
-            raise InputError(f"curve {self.name!r}",
-                             f"arc length must lie in [0, {self.length:.6f}] m, got "
-                             f"[{ss.min():.6g}, {ss.max():.6g}]")
-        ss = np.clip(ss, 0.0, self.length)
+        ss = arc_lengths(s, self.length, f"curve {self.name!r}")
         u = np.interp(ss, self._cum, self._edges)
         for _ in range(NEWTON_MAX_ITER):
             f = self.s_of_u(u) - ss

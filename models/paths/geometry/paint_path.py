@@ -27,9 +27,13 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
-from spraybench.models.exceptions import InputError
-from spraybench.models.paths.geometry.curves import HandFrameRule, SpaceCurve, _as_batch, _safe
-from spraybench.models.tolerances import ARC_LENGTH_SLACK_M
+from spraybench.models.paths.geometry.curves import (
+    HandFrameRule,
+    SpaceCurve,
+    _as_batch,
+    _safe,
+    arc_lengths,
+)
 
 
 class PathFrame(NamedTuple):
@@ -147,13 +151,7 @@ class PaintPath(ABC):
 
     def check_arc_length(self, s: np.ndarray | float) -> np.ndarray:
         """``s`` as a 1-D array, or :class:`InputError` if outside ``[0, length]``."""
-        ss = _as_batch(s)
-        if ss.size and (ss.min() < -ARC_LENGTH_SLACK_M
-                        or ss.max() > self.length + ARC_LENGTH_SLACK_M):
-            raise InputError(f"path {self.name!r}",
-                             f"arc length must lie in [0, {self.length:.6f}] m, got "
-                             f"[{ss.min():.6g}, {ss.max():.6g}]")
-        return np.clip(ss, 0.0, self.length)
+        return arc_lengths(s, self.length, f"path {self.name!r}")
 
 
 class CurvePath(PaintPath):
