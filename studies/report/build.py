@@ -5,6 +5,13 @@
 PNG figures under ``figures/``, the index ``README.md`` with the seed-vs-ours table, and
 ``key_numbers.json``.
 
+The report is built in a staging folder beside ``--out`` and swapped in only when complete
+(:mod:`studies.report.target`): an interrupt or an error leaves the folder as it was, files
+the new report does not write (``performance.*`` when the benchmark is skipped, a user's own
+files) are carried over, and a lock lets one report at a time write a folder. A partial run
+(``--only``) writes an index that says it is partial, and is refused into a folder that holds
+a full report, whose index it would otherwise replace.
+
 Determinism: fixed seeds, fixed formatting, no timestamps; two runs write byte-identical
 ``.md``/``.csv``/``.json`` files. Machine-dependent timings live only in ``performance.md`` and
 ``performance.csv`` (the benchmark, skipped by ``--quick``).
@@ -17,14 +24,20 @@ from __future__ import annotations
 
 import importlib
 import json
+import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
+from spraybench.models.exceptions import InputError
 from spraybench.studies.base import StudyResult, write_study
 from spraybench.studies.io import atomic_write_text
 from spraybench.studies.registry import STUDIES
+from spraybench.studies.report.target import staged_folder
+
+#: The line of a partial index (``--only``) that marks it as partial.
+PARTIAL_MARK = "**This is a partial report**"
 
 
 def _fmt_key(v: float) -> float | int:
@@ -40,8 +53,8 @@ def key_numbers_text(results: list[StudyResult]) -> str:
     return json.dumps(data, indent=2, sort_keys=True) + "\n"
 
 
-def index_text(results: list[StudyResult], quick: bool) -> str:
-    """The report index ``README.md``."""
+def index_text(results: list[StudyResult], quick: bool, partial: bool = False) -> str:
+    """The report index ``README.md`` (of a partial run when ``partial``: it says so)."""
     from spraybench.studies.report.seed_vs_ours import seed_vs_ours_markdown
 
     lines = ["# spraybench report", "",
@@ -51,6 +64,9 @@ def index_text(results: list[StudyResult], quick: bool) -> str:
     if quick:
         lines += ["**This is a `--quick` report** (coarser sweeps, fewer samples); the "
                   "committed report is the full run.", ""]
+    if partial:
+        lines += [f"{PARTIAL_MARK} (`spraybench report --only`): it lists only the studies "
+                  "that ran; the full report is `spraybench report` without `--only`.", ""]
     lines += ["## Studies", ""]
     for r in results:
         lines.append(f"- [{r.title}]({r.name}.md)")
@@ -136,6 +152,24 @@ def _run_serial(mods: Mods, out: Path, quick: bool, prog: _Progress
     return by_name
 
 
+def _ignore_interrupt() -> None:
+    """Worker initializer: Ctrl-C is the main process's to handle (it stops the workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: Any) -> None:
+    """Cancel the queued studies and end the worker processes now."""
+    processes = list((pool._processes or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        proc.terminate()
+    for proc in processes:
+        proc.join(timeout=5.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join()
+
+
 def _run_parallel(mods: Mods, out: Path, quick: bool, jobs: int, prog: _Progress
                   ) -> dict[str, StudyResult]:
     import multiprocessing
@@ -148,14 +182,32 @@ def _run_parallel(mods: Mods, out: Path, quick: bool, jobs: int, prog: _Progress
     descs = dict(mods)
     prog.parallel(jobs)
     by_name: dict[str, StudyResult] = {}
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_ignore_interrupt)
+    try:
         futures = {pool.submit(_run_study, mod_name, str(out), quick, True): mod_name
                    for mod_name, _ in order}
         for k, fut in enumerate(as_completed(futures), start=1):
             mod_name = futures[fut]
             by_name[mod_name] = fut.result()
             prog.done(k, mod_name, descs[mod_name])
+    except BaseException:
+        # an interrupt or a failed study: do not wait for the queued studies (the
+        # executor's own exit would run them all)
+        _stop_pool(pool)
+        raise
+    pool.shutdown()
     return by_name
+
+
+def holds_full_report(folder: Path) -> bool:
+    """Whether ``folder`` holds a report index that is not marked partial.
+
+    A folder with ``key_numbers.json`` but no ``README.md`` counts as full (the safe side).
+    """
+    index = folder / "README.md"
+    if index.is_file():
+        return PARTIAL_MARK not in index.read_text(encoding="utf-8", errors="replace")
+    return (folder / "key_numbers.json").exists()
 
 
 def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
@@ -163,11 +215,16 @@ def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
                jobs: int = 1) -> list[StudyResult]:
     """Run the studies and write the report.
 
+    Everything is written into a staging folder beside ``out_dir`` and swapped in when
+    complete (:func:`studies.report.target.staged_folder`); files of ``out_dir`` that this
+    run does not write are kept.
+
     Args:
         out_dir: the report directory.
         quick: coarse, fast variants (for the test suite).
         only: run only these studies (keys of :data:`studies.registry.STUDIES`); the index
-            lists only them.
+            lists only them and says that the report is partial. Refused into a folder that
+            holds a full report.
         bench: also run the benchmark (default: in full mode only).
         jobs: studies run at once, each in its own process (1: in this process). The
             results do not depend on it: every study is deterministic and writes its own
@@ -175,20 +232,31 @@ def run_report(out_dir: str | Path = "reports", *, quick: bool = False,
 
     Returns:
         The study results, in order.
-    """
-    out = Path(out_dir)
-    (out / "figures").mkdir(parents=True, exist_ok=True)
-    mods = [(s.import_name, s.description) for s in STUDIES if only is None or s.key in only]
-    prog = _Progress(len(mods))
-    by_name = (_run_serial(mods, out, quick, prog) if jobs <= 1 or len(mods) <= 1 else
-               _run_parallel(mods, out, quick, jobs, prog))
-    results = [by_name[m] for m, _ in mods]
-    prog.close()
-    atomic_write_text(out / "key_numbers.json", key_numbers_text(results))
-    atomic_write_text(out / "README.md", index_text(results, quick))
-    if bench if bench is not None else not quick:
-        from spraybench.studies.bench.run import run_benchmarks
 
-        print("[bench] performance (machine-dependent) ...", file=sys.stderr, flush=True)
-        run_benchmarks(out, quick=quick)
+    Raises:
+        InputError: before any study runs: ``out_dir`` is a file, read-only, cannot be
+            created, or another report is writing it; (``only``) a partial run into a folder
+            that holds a full report.
+    """
+    mods = [(s.import_name, s.description) for s in STUDIES if only is None or s.key in only]
+    partial = len(mods) < len(STUDIES)
+    target = Path(out_dir).expanduser().resolve()
+    with staged_folder(target) as out:
+        if partial and holds_full_report(target):
+            raise InputError("only", f"{target} holds a full report, whose index (README.md, "
+                             "key_numbers.json) a partial run would replace; give another "
+                             "folder (--out DIR): a new one or one that holds a partial report")
+        (out / "figures").mkdir()
+        prog = _Progress(len(mods))
+        by_name = (_run_serial(mods, out, quick, prog) if jobs <= 1 or len(mods) <= 1 else
+                   _run_parallel(mods, out, quick, jobs, prog))
+        results = [by_name[m] for m, _ in mods]
+        prog.close()
+        atomic_write_text(out / "key_numbers.json", key_numbers_text(results))
+        atomic_write_text(out / "README.md", index_text(results, quick, partial))
+        if bench if bench is not None else not quick:
+            from spraybench.studies.bench.run import run_benchmarks
+
+            print("[bench] performance (machine-dependent) ...", file=sys.stderr, flush=True)
+            run_benchmarks(out, quick=quick)
     return results
