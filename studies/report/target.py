@@ -185,9 +185,14 @@ def staged_folder(out_dir: str | Path) -> Iterator[Path]:
         InputError: (``out_dir``) the target is a file, read-only, cannot be created, holds the
             current folder, or another run holds its lock; raised before the body runs.
     """
-    target = Path(out_dir).expanduser().resolve()
-    _check_target(target)
-    created = _make_parents(target)
+    target = Path(out_dir).expanduser().absolute()
+    try:
+        target = target.resolve()
+        _check_target(target)
+        created = _make_parents(target)
+    except (OSError, RuntimeError) as err:  # a folder on the way that we may not read
+        raise _refuse(target, f"cannot check it: {getattr(err, 'strerror', None) or err}"
+                      ) from err
     try:
         with _locked(target):
             _recover(target)
