@@ -52,6 +52,8 @@ def _run(*argv: str, env: dict[str, str] | None = None) -> tuple[subprocess.Comp
     (("law", "--horizon", "0.1", "--N-list", "1000000000"), "law --N-list"),
     (("ocp", "transfer", "--N", "100000000"), "ocp transfer --N"),
     (("ocp", "paint", "helix", "--step", "1e-9"), "ocp paint --step"),
+    (("ocp", "mpc", "--N", "100000000"), "ocp mpc --N"),
+    (("coat", "plate", "--passes", "1000000"), "coat plate --passes"),
 ])
 def test_an_absurd_size_is_refused_in_one_line(argv: tuple[str, ...], option: str) -> None:
     proc, wall = _run(*argv)

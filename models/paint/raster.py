@@ -36,6 +36,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory, concatenate
 from spraybench.models.parts.plate import RectangularPlate
 from spraybench.models.tolerances import MIN_TRANSIT_S
+from spraybench.models.validate import GUN_SAMPLE_BYTES, sample_budget
 
 
 @dataclass(frozen=True)
@@ -182,6 +183,12 @@ def raster_history(plate: RectangularPlate, gun: SprayGun, spec: RasterSpec | No
         The history, trigger on along the passes and off between them.
     """
     spec = RasterSpec() if spec is None else spec
+    # samples of the history: each pass and its turnaround, at most the plate's length plus
+    # the run-outs and the pass spacing, at one sample per spec.step of travel
+    pass_length = plate.size_u + 2.0 * abs(spec.run_out or 0.0) + 2.0 * gun.width
+    sample_budget(spec.n_passes * (pass_length / spec.step + 2.0), "n_passes",
+                  per_sample_bytes=GUN_SAMPLE_BYTES, what="gun-history samples",
+                  hint="use fewer passes or a coarser step")
     d = pass_spacing(gun, spec)
     centres = plate.size_v / 2.0 + (np.arange(spec.n_passes) - (spec.n_passes - 1) / 2.0) * d
     pieces: list[GunHistory] = []

@@ -28,6 +28,7 @@ from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.model import Robot
 from spraybench.models.tolerances import ROUNDOFF_REL
 from spraybench.models.trajectory import HoldsMotion, JointMotion, JointTrajectory, clipped
+from spraybench.models.validate import OCP_INTERVAL_BYTES, sample_budget
 from spraybench.ocp.control.law import MinEnergyLaw
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, robot_state_layout
@@ -163,6 +164,10 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
     if cfg.duration_s + T > ref.duration * (1 + ROUNDOFF_REL):
         raise InputError("MPCConfig.duration_s", f"duration {cfg.duration_s:g} s + horizon "
                          f"{T:g} s exceeds the reference '{ref.name}' ({ref.duration:g} s)")
+    sample_budget(N, "intervals", per_sample_bytes=OCP_INTERVAL_BYTES, what="OCP intervals",
+                  hint="use fewer intervals")
+    sample_budget(cfg.duration_s / h * cfg.samples_per_interval, "duration_s",
+                  what="applied-motion samples", hint="shorten the run or use fewer intervals")
     steps = round(cfg.duration_s / h)
     q0, _, _ = ref.sample(np.array([0.0]))
     qT, qdT, _ = ref.sample(np.array([T]))

@@ -115,8 +115,9 @@ def _plate_result(args: argparse.Namespace, gun: SprayGun) -> CoatingResult:
     from spraybench.studies.coating.plate import coat_ideal, seed_plate
 
     plate = seed_plate(args.resolution_mm / 1000.0)
-    return coat_ideal(plate, gun, n_passes=args.passes, overlap=args.overlap,
-                      speed=args.speed)
+    with options_for({"n_passes": "coat plate --passes"}):
+        return coat_ideal(plate, gun, n_passes=args.passes, overlap=args.overlap,
+                          speed=args.speed)
 
 
 #: The ``coat plate`` options of the ideal raster only, and their defaults.

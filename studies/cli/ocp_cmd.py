@@ -6,9 +6,8 @@ with the path constraints, free roll and free ramp-up) and compares it with the 
 reference through the computed-torque closed loop; ``ocp mpc`` runs problem 3 (receding
 horizon) offline.
 
-A failed solve prints the solver's status and the largest violated constraint (name, stage,
-time) — as JSON too with ``--json`` — and exits with code 3; contradictory inputs exit with 2
-before any solve.
+A failed solve prints its status and the largest violated constraint (name, stage, time),
+as JSON too with ``--json``, and exits 3; contradictory inputs exit 2 before any solve.
 """
 
 from __future__ import annotations
@@ -276,7 +275,8 @@ def cmd_mpc(args: argparse.Namespace) -> int:
         limits = binding_limits_for_run(robot, ref, args.horizon, args.duration)
     cfg = MPCConfig(horizon_s=args.horizon, intervals=args.N, duration_s=args.duration,
                     torque_limits=limits, solver=args.solver)
-    rep = run_mpc(robot, ref, cfg).summary()
+    with options_for({"intervals": "ocp mpc --N", "duration_s": "ocp mpc --duration"}):
+        rep = run_mpc(robot, ref, cfg).summary()
     law = receding_law(robot, ref, horizon_s=args.horizon, duration_s=args.duration,
                        torque_limits=limits)
     rep["status"] = "success"
