@@ -133,3 +133,13 @@ INVARIANT_RTOL_PER_TOL = 10.0
 #: Two IK solutions whose joint angles differ by less than this (after wrapping) are one
 #: solution [rad]: the closed form returns duplicates at a singular branch.
 IK_DUPLICATE_TOL_RAD = 1e-9
+
+# ---- robot files and exports
+#: A DH twist within this of the closed form's (90°, 0°, 0°, −90°, 90°, 0°) counts as it [deg]:
+#: round-off of the degree-radian conversion.
+DH_TWIST_TOL_DEG = 1e-9
+#: Relative slack of the triangle inequality of principal moments of inertia (a + b >= c) [-]:
+#: a thin rod (a + b = c exactly) passes despite round-off in the eigenvalues.
+INERTIA_TRIANGLE_SLACK = 1e-9
+#: |cos pitch| below this is the gimbal lock of roll-pitch-yaw [-]: the roll is set to 0.
+GIMBAL_LOCK_TOL = 1e-12

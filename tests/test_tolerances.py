@@ -24,14 +24,9 @@ SMALL = 1e-5
 DECIDING_CALLS = frozenset({"min", "max", "ceil", "floor", "maximum", "minimum", "clip",
                             "searchsorted"})
 
-#: Files not scanned, each with the reason. "pending": another helper edits the file in the
-#: same round; its inline tolerances move to models/tolerances.py when that work lands.
+#: Files not scanned, each with the reason.
 SKIPPED_FILES: dict[str, str] = {
     "models/tolerances.py": "the named tolerances themselves",
-    "models/paths/knots.py": "pending",
-    "models/robot/robot_file.py": "pending",
-    "models/robot/urdf.py": "pending",
-    "ocp/control/simulate.py": "pending",
 }
 #: Single literals that are not tolerances, as ``(file, value) -> reason``. Empty today: every
 #: small literal in a decision outside the skipped files is a tolerance.

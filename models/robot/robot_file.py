@@ -39,7 +39,12 @@ import numpy as np
 
 from spraybench.models.exceptions import RobotFileError
 from spraybench.models.fileio import decode_text, visible
-from spraybench.models.tolerances import MAX_PLAUSIBLE_LENGTH_M, MAX_PLAUSIBLE_MASS_KG
+from spraybench.models.tolerances import (
+    DH_TWIST_TOL_DEG,
+    INERTIA_TRIANGLE_SLACK,
+    MAX_PLAUSIBLE_LENGTH_M,
+    MAX_PLAUSIBLE_MASS_KG,
+)
 from spraybench.models.validate import degrees_not_radians, plausible_magnitude
 
 N_JOINTS = 6
@@ -150,7 +155,7 @@ class RobotParams:
         """
         expected_alpha = (90.0, 0.0, 0.0, -90.0, 90.0, 0.0)
         for i, (lk, al) in enumerate(zip(self.links, expected_alpha, strict=True), start=1):
-            if abs(math.degrees(lk.alpha) - al) > 1e-9:
+            if abs(math.degrees(lk.alpha) - al) > DH_TWIST_TOL_DEG:
                 return (f"link[{i}].alpha_deg is {math.degrees(lk.alpha):g}, "
                         f"the closed form needs {al:g}")
         if abs(self.links[0].a) > tol:
@@ -241,7 +246,7 @@ def _check_inertia(path: Path | None, field: str, tensor: np.ndarray) -> None:
             "kg m^2); every principal moment must be > 0",
         )
     a, b, c = eig
-    if a + b < c * (1.0 - 1e-9):
+    if a + b < c * (1.0 - INERTIA_TRIANGLE_SLACK):
         raise RobotFileError(
             path, field,
             f"principal moments {eig.round(9).tolist()} kg m^2 break the triangle inequality "

@@ -22,6 +22,7 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from spraybench.models.robot.robot_file import LinkParams, RobotParams
+from spraybench.models.tolerances import GIMBAL_LOCK_TOL
 
 #: ``velocity`` written for a joint without ``max_speed_deg_s`` [rad/s] (no limit meant).
 URDF_NO_VELOCITY_LIMIT = "1e3"
@@ -32,7 +33,7 @@ URDF_NO_EFFORT_LIMIT = "1e6"
 def _rpy(R: np.ndarray) -> tuple[float, float, float]:
     """Roll-pitch-yaw (URDF's fixed-axis XYZ) of a rotation matrix."""
     pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    if abs(math.cos(pitch)) < 1e-12:
+    if abs(math.cos(pitch)) < GIMBAL_LOCK_TOL:
         roll = 0.0
         yaw = math.atan2(-R[0, 1], R[1, 1])
     else:

@@ -29,6 +29,7 @@ from spraybench.models.evaluation.batch import call_columns
 from spraybench.models.exceptions import InputError
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import TIME_ROUNDOFF_S
 from spraybench.models.trajectory import JointMotion, JointTrajectory
 from spraybench.models.validate import SUBSTEP_BYTES, sample_budget
 from spraybench.ocp.control.computed_torque import (
@@ -259,7 +260,7 @@ def horizons(config: SimConfig, t: np.ndarray, targets: np.ndarray | None) -> np
     if targets is None or len(targets) == 0:
         targets = np.arange(config.horizon_s, t[-1] + config.horizon_s, config.horizon_s)
     targets = np.sort(np.asarray(targets, dtype=float))
-    idx = np.searchsorted(targets, t + 1e-12, side="right")
+    idx = np.searchsorted(targets, t + TIME_ROUNDOFF_S, side="right")
     nxt = np.where(idx < len(targets), targets[np.minimum(idx, len(targets) - 1)], t[-1])
     return np.maximum(nxt - t, config.min_horizon_s)
 
