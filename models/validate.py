@@ -8,6 +8,7 @@ messages never name CLI flags: the CLI maps a field to its option.
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from collections.abc import Sequence
 
@@ -401,8 +402,6 @@ def sample_budget(count: float, where: str, *, per_sample_bytes: float = SIM_STE
         InputError: the request is over the budget (names ``where``, the estimate and the
             cap), or ``SPRAYBENCH_MAX_SAMPLES`` is not an integer >= 1.
     """
-    import os
-
     text = os.environ.get(MAX_SAMPLES_ENV, "").strip()
     try:
         cap_steps = int(float(text)) if text else DEFAULT_MAX_SAMPLES

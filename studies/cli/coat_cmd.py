@@ -43,14 +43,10 @@ def _gun(args: argparse.Namespace) -> SprayGun:
     """The gun from the shared options (validated by :class:`SprayGun`)."""
     degrees_not_radians(args.half_angle_deg, f"coat {args.coat_command} --half-angle-deg",
                         radian_range=(0.0, math.pi / 2))
-    try:
+    with options_for({field: f"coat {args.coat_command} {option}"
+                      for field, option in GUN_OPTIONS.items()}):
         return SprayGun(beta=args.beta, half_angle=math.radians(args.half_angle_deg),
                         standoff=args.standoff, flow_rate=args.flow_ml_min * ML_MIN)
-    except InputError as err:
-        option = GUN_OPTIONS.get(err.where)
-        if option is None:
-            raise
-        raise InputError(f"coat {args.coat_command} {option}", err.reason) from err
 
 
 #: The default gun and ideal raster of the options (:class:`SprayGun`, :class:`RasterSpec`).

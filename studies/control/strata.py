@@ -15,7 +15,13 @@ import numpy as np
 from spraybench.models import load_robot
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.simulate import SimConfig, Simulator
-from spraybench.ocp.control.strata import Strata, StrataRule, derive_strata, trace_profile
+from spraybench.ocp.control.strata import (
+    Strata,
+    StrataRule,
+    TraceProfile,
+    derive_strata,
+    trace_profile,
+)
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.io import save_figure
 from spraybench.studies.plots import label_axes
@@ -82,19 +88,17 @@ def _profile_table(robot: Robot) -> Table:
                             "the gun axis along the ray, branch front/elbow-/wrist+.")
 
 
-def strata_edges(robot: Robot, strata: Strata) -> np.ndarray:
+def strata_edges(prof: TraceProfile, strata: Strata) -> np.ndarray:
     """The radii that bound each stratum over the swept range [m], innermost first.
 
     The end strata are open in the model (below the first boundary, above the last); here
     they are bounded by the sweep of :func:`ocp.control.strata.trace_profile`.
     """
-    prof = trace_profile(robot, StrataRule())
     return np.concatenate([[prof.radius_m.min()], strata.boundaries_m, [prof.radius_m.max()]])
 
 
-def _strata_table(robot: Robot, strata: Strata, name: str, title: str) -> Table:
-    prof = trace_profile(robot, StrataRule())
-    edges = strata_edges(robot, strata)
+def _strata_table(prof: TraceProfile, strata: Strata, name: str, title: str) -> Table:
+    edges = strata_edges(prof, strata)
     rows = []
     for k, (lo, hi) in enumerate(itertools.pairwise(edges)):
         inside = (prof.radius_m >= lo) & (prof.radius_m <= hi)
@@ -155,14 +159,15 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     out_dir = Path(out_dir)
     robot = load_robot()
     figs, strata_abs, strata_rel = _trace_figures(robot, out_dir)
+    prof = trace_profile(robot, StrataRule())  # the sweep the strata tables are read on
     tables = [
         _profile_table(robot),
-        _strata_table(robot, strata_abs, "strata_absolute",
+        _strata_table(prof, strata_abs, "strata_absolute",
                       "Strata, absolute rule (trace change ≤ 25% of the smallest trace)"),
-        _strata_table(robot, strata_rel, "strata_relative",
+        _strata_table(prof, strata_rel, "strata_relative",
                       "Strata, relative rule (trace change ≤ 10% within a stratum)"),
     ]
-    edges = strata_edges(robot, strata_abs)
+    edges = strata_edges(prof, strata_abs)
     thick = np.diff(edges)
     key = {"n_strata_absolute": float(len(strata_abs.boundaries_m) + 1),
            "n_strata_relative": float(len(strata_rel.boundaries_m) + 1),
