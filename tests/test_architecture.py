@@ -19,9 +19,9 @@ TOPS = ("models", "ocp", "studies")
 #: share a rank (a tuple) never import each other.
 LAYERS: dict[str, list[tuple[str, ...]]] = {
     "models": [("base",), ("evaluation",), ("robot",), ("parts",), ("paths",), ("paint",)],
-    "ocp": [("base",), ("nlp",), ("control",), ("robot",), ("paint",)],
-    "studies": [("base",), ("robot", "paths", "control", "ocp", "coating"), ("bench",),
-                ("report",), ("cli",)],
+    "ocp": [("base",), ("nlp",), ("control",), ("robot",), ("paint",), ("coat",)],
+    "studies": [("base",), ("robot", "paths", "control", "ocp", "coating"), ("jobs",),
+                ("sweep",), ("bench",), ("report",), ("cli",)],
 }
 
 

@@ -31,7 +31,9 @@ from spraybench.ocp.paint.problem import ROLL_MODES
 from spraybench.ocp.paint.scenario import PaintConfig
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import TransferConfig
-from spraybench.studies.cli import build_parser, coat_cmd, simulate_cmd
+from spraybench.studies.cli import build_parser
+from spraybench.studies.cli.coat import coat_cmd
+from spraybench.studies.cli.motion import simulate_cmd
 from spraybench.studies.coating.overlap import overlap_summary
 from spraybench.studies.coating.plate import seed_plate
 

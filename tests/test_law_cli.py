@@ -1,4 +1,4 @@
-"""The ``spraybench law`` and ``spraybench tune`` subcommands: tests of studies/cli/law_cmd.py."""
+"""The ``spraybench law`` and ``tune`` subcommands: tests of studies/cli/motion/law_cmd.py."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The ``spraybench ocp`` command group (studies/cli/ocp_cmd.py)."""
+"""The ``spraybench ocp`` command group (studies/cli/motion/ocp_cmd.py)."""
 
 from __future__ import annotations
 

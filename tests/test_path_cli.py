@@ -12,7 +12,7 @@ from spraybench.models.paths.branch_choice import BRANCH_RULE, EXPLICIT_RULE
 from spraybench.models.paths.knots import KNOT_HEADER, write_knots
 from spraybench.models.paths.scenarios import paint_path
 from spraybench.studies.cli import main
-from spraybench.studies.cli.path_cmd import DEFAULT_BRANCH_CHOICE, TRAJECTORY_HEADER
+from spraybench.studies.cli.model.path_cmd import DEFAULT_BRANCH_CHOICE, TRAJECTORY_HEADER
 from tests.test_teach import tilted_raster_knots
 
 

@@ -17,12 +17,12 @@ from spraybench.studies.cli.common import OneLineArgumentParser, run_guarded
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
-    "spraybench.studies.cli.robot_cmd",
-    "spraybench.studies.cli.path_cmd",
-    "spraybench.studies.cli.law_cmd",
-    "spraybench.studies.cli.simulate_cmd",
-    "spraybench.studies.cli.coat_cmd",
-    "spraybench.studies.cli.ocp_cmd",
+    "spraybench.studies.cli.model.robot_cmd",
+    "spraybench.studies.cli.model.path_cmd",
+    "spraybench.studies.cli.motion.law_cmd",
+    "spraybench.studies.cli.motion.simulate_cmd",
+    "spraybench.studies.cli.coat.coat_cmd",
+    "spraybench.studies.cli.motion.ocp_cmd",
     "spraybench.studies.cli.bench_cmd",
     "spraybench.studies.cli.report_cmd",
 )

@@ -1,0 +1,1 @@
+"""Commands that make and control motions: ``law``, ``tune``, ``simulate``, ``ocp``."""
