@@ -1,1 +1,1 @@
-"""Commands on the robot and its paths: ``summary``, ``fk``, ``ik``, ``urdf``, ``path``, ``teach``."""
+"""Robot and path commands: ``summary``, ``fk``, ``ik``, ``urdf``, ``path``, ``teach``."""
