@@ -35,15 +35,13 @@ from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import BranchChoice, parse_branch_choice
 from spraybench.models.robot.limits import check_motion_limits
 from spraybench.models.robot.model import load_robot
+from spraybench.models.trajectory import JointMotion
 from spraybench.studies.cli.common import add_common, options_for, positive_float, print_json
-from spraybench.studies.io import write_csv
+from spraybench.studies.motion_csv import MOTION_COLUMNS, write_motion_csv
 
 PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
 TEACH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "teach")
-TRAJECTORY_HEADER = (["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in range(1, 7)]
-                     + [f"qdd{i}" for i in range(1, 7)])
-#: Significant digits of ``trajectory.csv``.
-CSV_DIGITS = 12
+TRAJECTORY_HEADER = list(MOTION_COLUMNS)
 #: The IK options' default branch choice (``"auto"``), read from the dataclass.
 DEFAULT_BRANCH_CHOICE: BranchChoice = IKOptions().branch
 #: ``--branch`` help, shared by both commands.
@@ -79,9 +77,7 @@ def nonnegative_float(name: str) -> Any:
 def write_trajectory_csv(out_dir: str | Path, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
                          qdd: np.ndarray) -> Path:
     """Write ``trajectory.csv`` atomically into ``out_dir``."""
-    rows = np.concatenate([t[:, None], q, qd, qdd], axis=1)
-    return write_csv(Path(out_dir) / "trajectory.csv", TRAJECTORY_HEADER, rows.tolist(),
-                     digits=CSV_DIGITS)
+    return write_motion_csv(Path(out_dir) / "trajectory.csv", JointMotion("path", t, q, qd, qdd))
 
 
 def cmd_path(args: argparse.Namespace) -> int:
