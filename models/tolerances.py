@@ -143,3 +143,16 @@ DH_TWIST_TOL_DEG = 1e-9
 INERTIA_TRIANGLE_SLACK = 1e-9
 #: |cos pitch| below this is the gimbal lock of roll-pitch-yaw [-]: the roll is set to 0.
 GIMBAL_LOCK_TOL = 1e-12
+
+# ---- mesh parts, surface rasters and the film on a mesh
+#: A face smaller than this fraction of the largest face's area is degenerate and dropped [-].
+MESH_DEGENERATE_AREA_REL = 1e-12
+#: A slicing plane this close to the part's extreme (relative to the extent) is moved inside,
+#: so that a pass aimed at an edge still meets the mesh [-].
+SLICE_EDGE_INSET_REL = 1e-6
+#: A ray to a face centroid counts as blocked when it hits a surface this much before the
+#: centroid, relative to the nozzle distance [-] (the Embree engine works in single precision).
+OCCLUSION_SLACK_REL = 1e-4
+#: Section points of one pass closer than this along the pass direction are one point [m]
+#: (the shared end of two neighbouring faces' segments).
+SLICE_POINT_MERGE_M = 1e-9

@@ -36,6 +36,9 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.deposition import (
+    CHUNK_POSES,
+    Progress,
+    Visibility,
     default_max_step,
     emitted_volume,
     film_thickness,
@@ -95,6 +98,27 @@ def film_stats(thickness: np.ndarray, weights: np.ndarray, mask: np.ndarray) -> 
     cv = std / mean if mean > 0.0 else float("nan")
     return FilmStats(mean=mean, std=std, cv=cv, min=float(t.min()), max=float(t.max()),
                      area=area)
+
+
+def covered_fraction(thickness: np.ndarray, weights: np.ndarray, mask: np.ndarray, *,
+                     threshold: float = 0.0) -> float:
+    """Fraction of the masked area whose film is thicker than ``threshold`` [-].
+
+    Args:
+        thickness: thickness per sample (N,) [m].
+        weights: area per sample (N,) [m²].
+        mask: which samples form the region (N,).
+        threshold: the least film that counts [m] (0: any film).
+
+    Returns:
+        Covered area over the region's area.
+    """
+    t = np.asarray(thickness, float)[mask]
+    w = np.asarray(weights, float)[mask]
+    area = float(w.sum())
+    if area <= 0.0:
+        raise InputError("film coverage", "the region has no area")
+    return float(w[t > threshold].sum() / area)
 
 
 @dataclass(frozen=True)
@@ -261,7 +285,9 @@ def _prepare(history: GunHistory, gun: SprayGun, max_step: float | None) -> GunH
 
 
 def coat_surface(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
-                 max_step: float | None = None) -> CoatingResult:
+                 max_step: float | None = None, visible: Visibility | None = None,
+                 occlusion_step: float | None = None,
+                 progress: Progress | None = None) -> CoatingResult:
     """Coat any sampled surface with a gun history.
 
     Args:
@@ -270,13 +296,23 @@ def coat_surface(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
         gun: the gun.
         max_step: largest footprint motion per time sample [m] (history is resampled);
             default :func:`models.paint.deposition.default_max_step`.
+        visible: occlusion test (:func:`models.paint.deposition.film_thickness`), or ``None``.
+        occlusion_step: footprint motion between two occlusion tests [m] (sets the poses per
+            chunk); default: the chunks of :data:`models.paint.deposition.CHUNK_POSES` poses.
+        progress: called with ``(poses done, poses)`` after every chunk.
 
     Returns:
         The thickness map and metrics (no independent ray budget: ``beyond`` is ``None``).
     """
     t0 = time.perf_counter()
     hist = _prepare(history, gun, max_step)
-    thick = film_thickness(hist, surface, gun)
+    chunk = CHUNK_POSES
+    if occlusion_step is not None:
+        step = hist.max_step(gun.standoff)
+        chunk = max(1, min(CHUNK_POSES, math.floor(occlusion_step / step) if step > 0 else
+                           CHUNK_POSES))
+    thick = film_thickness(hist, surface, gun, visible=visible, chunk_poses=chunk,
+                           progress=progress)
     metrics = coating_metrics(thick, surface, emitted_volume(hist, gun))
     return CoatingResult(surface=surface, thickness=thick, metrics=metrics, history=hist,
                          wall_s=time.perf_counter() - t0)

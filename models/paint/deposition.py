@@ -21,7 +21,7 @@ region altogether.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -40,6 +40,11 @@ from spraybench.models.validate import GUN_SAMPLE_BYTES, sample_budget
 BLOCK_ELEMENTS = 100_000
 #: Poses per chunk for the cone-versus-bin culling.
 CHUNK_POSES = 32
+
+#: ``visible(sample_indices, nozzle) -> mask``: which samples the nozzle sees (occlusion).
+Visibility = Callable[[np.ndarray, np.ndarray], np.ndarray]
+#: ``progress(done, total)``: called after every chunk of poses.
+Progress = Callable[[int, int], None]
 
 
 def default_max_step(gun: SprayGun) -> float:
@@ -102,13 +107,20 @@ def _chunks(n: int, size: int) -> Iterator[slice]:
         yield slice(k, min(n, k + size))
 
 
-def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun) -> np.ndarray:
+def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
+                   visible: Visibility | None = None, chunk_poses: int = CHUNK_POSES,
+                   progress: Progress | None = None) -> np.ndarray:
     """Dry-film thickness at every surface sample after the whole history [m].
 
     Args:
         history: gun poses over time, sampled finely enough (see :func:`default_max_step`).
         surface: the sampled surface (part and margin).
         gun: the gun.
+        visible: occlusion test; for every chunk of poses the samples the cones reach are
+            tested once, from the chunk's middle nozzle, and the hidden ones get no paint
+            from the chunk. ``None``: no occlusion (every sample in the cone is lit).
+        chunk_poses: poses per chunk (the culling and the occlusion test are per chunk).
+        progress: called with ``(poses done, poses)`` after every chunk.
 
     Returns:
         Thickness (N,) [m].
@@ -133,17 +145,22 @@ def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun) 
     thickness = np.zeros(surface.n_samples)
     bin_size = max(4.0 * surface.spacing, min(gun.radius, gun.radius2) / 6.0)
     bins = _Bins(X, bin_size)
-    for sl in _chunks(len(w_all), CHUNK_POSES):
+    for sl in _chunks(len(w_all), max(1, int(chunk_poses))):
         P, A, w = P_all[sl], A_all[sl], w_all[sl]
         E = None if E_all is None else E_all[sl]
         idx = bins.candidates(P, A, gun.max_half_angle)
-        if len(idx) == 0:
-            continue
         per_block = max(1, BLOCK_ELEMENTS // len(P))
         for blk in _chunks(len(idx), per_block):
             ii = idx[blk]
             rates = rate_matrix(gun, X[ii], Nrm[ii], P, A, E)
+            if visible is not None:
+                lit = np.flatnonzero(rates.any(axis=1))
+                if len(lit):
+                    seen = np.asarray(visible(ii[lit], P[len(P) // 2]), dtype=bool)
+                    rates[lit[~seen]] = 0.0
             thickness[ii] += rates @ w
+        if progress is not None:
+            progress(sl.stop, len(w_all))
     return thickness
 
 
