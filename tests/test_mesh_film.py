@@ -12,6 +12,7 @@ from scipy import special
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.coating import coat_plate
+from spraybench.models.paint.deposition import bounding_cone, film_thickness
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.paint.mesh_film import (
@@ -210,3 +211,39 @@ def test_engine_option_is_checked() -> None:
     with pytest.raises(InputError, match="film engine"):
         FilmOptions(engine="optix")
     assert ray_engine(trimesh.creation.box(), "rtree")[1] == "rtree"
+
+
+def test_bounding_cone_holds_every_pose_cone() -> None:
+    rng = np.random.default_rng(3)
+    theta = math.radians(37.0)
+    for _ in range(20):
+        axes = np.array([0.0, 0.0, -1.0]) + 0.15 * rng.normal(size=(8, 3))
+        axes /= np.linalg.norm(axes, axis=1)[:, None]
+        nozzles = rng.normal(size=(8, 3)) * 0.05
+        cone = bounding_cone(nozzles, axes, theta)
+        assert cone is not None
+        apex, axis, wide = cone
+        for p, a in zip(nozzles, axes, strict=True):  # rays on each cone's rim
+            e1 = np.cross(a, [1.0, 0.0, 0.0])
+            e1 /= np.linalg.norm(e1)
+            e2 = np.cross(a, e1)
+            phi = rng.uniform(0.0, 2.0 * np.pi, 50)
+            d = math.cos(theta) * a + math.sin(theta) * (np.outer(np.cos(phi), e1)
+                                                        + np.outer(np.sin(phi), e2))
+            pts = p + d * rng.uniform(0.0, 2.0, (50, 1))
+            v = pts - apex
+            ang = np.arccos(np.clip(v @ axis / np.linalg.norm(v, axis=1), -1.0, 1.0))
+            assert np.all(ang <= wide + 1e-12)
+    assert bounding_cone(np.zeros((2, 3)), np.array([[1.0, 0, 0], [-1.0, 0, 0]]), theta) is None
+
+
+def test_chunk_cone_culling_gives_the_per_pose_film() -> None:
+    gun = SprayGun()
+    plate = RectangularPlate(size_u=0.3, size_v=0.2, resolution=0.01, margin=0.05,
+                             edge_band=0.02)
+    hist = ideal_raster(plate, gun, n_passes=2).resampled(0.0015, reach=gun.standoff)
+    surf = plate.samples()
+    a = film_thickness(hist, surf, gun)
+    b = film_thickness(hist, surf, gun, chunk_cone=True)
+    assert np.allclose(a, b, rtol=1e-12, atol=0.0)
+    assert a.max() > 0.0

@@ -24,6 +24,7 @@ from spraybench.models.parts.shapes import (
     STEP_PANEL_FILE,
     curved_panel,
     step_panel,
+    write_examples,
 )
 from spraybench.models.robot.robot_file import data_file
 
@@ -156,3 +157,8 @@ def test_in_memory_parts_are_copies() -> None:
     before = np.asarray(mesh.vertices).copy()
     part_from_mesh(mesh, position=[0.0, 1.0, 0.0], rpy_deg=[90.0, 0.0, 0.0])
     assert np.array_equal(mesh.vertices, before)
+
+
+def test_shipped_examples_are_the_generator_output(tmp_path: Path) -> None:
+    for path in write_examples(tmp_path):
+        assert path.read_bytes() == data_file(path.name).read_bytes(), path.name

@@ -286,7 +286,7 @@ def _prepare(history: GunHistory, gun: SprayGun, max_step: float | None) -> GunH
 
 def coat_surface(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
                  max_step: float | None = None, visible: Visibility | None = None,
-                 occlusion_step: float | None = None,
+                 occlusion_step: float | None = None, chunk_cone: bool = False,
                  progress: Progress | None = None) -> CoatingResult:
     """Coat any sampled surface with a gun history.
 
@@ -299,6 +299,8 @@ def coat_surface(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
         visible: occlusion test (:func:`models.paint.deposition.film_thickness`), or ``None``.
         occlusion_step: footprint motion between two occlusion tests [m] (sets the poses per
             chunk); default: the chunks of :data:`models.paint.deposition.CHUNK_POSES` poses.
+        chunk_cone: cull per chunk with one bounding cone
+            (:func:`models.paint.deposition.film_thickness`).
         progress: called with ``(poses done, poses)`` after every chunk.
 
     Returns:
@@ -312,7 +314,7 @@ def coat_surface(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
         chunk = max(1, min(CHUNK_POSES, math.floor(occlusion_step / step) if step > 0 else
                            CHUNK_POSES))
     thick = film_thickness(hist, surface, gun, visible=visible, chunk_poses=chunk,
-                           progress=progress)
+                           chunk_cone=chunk_cone, progress=progress)
     metrics = coating_metrics(thick, surface, emitted_volume(hist, gun))
     return CoatingResult(surface=surface, thickness=thick, metrics=metrics, history=hist,
                          wall_s=time.perf_counter() - t0)

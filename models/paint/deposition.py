@@ -102,6 +102,29 @@ class _Bins:
         return np.asarray(self.order[offs + np.arange(int(counts.sum()))])
 
 
+def bounding_cone(nozzles: np.ndarray, axes: np.ndarray, half_angle: float
+                  ) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """One cone that holds the cones of several poses: ``(apex, axis, half-angle)``.
+
+    With the mean axis ``ā``, the largest angle ``δ`` of an axis from it, the nozzles'
+    centre ``c̄`` and their largest distance ``r`` from it, the cone of half-angle ``θ + δ``
+    about ``ā`` with its apex ``r/sin(θ + δ)`` behind ``c̄`` contains every nozzle and, being
+    convex, every ray within ``θ`` of an axis from it. ``None`` when ``θ + δ`` reaches 90°.
+    """
+    mean = axes.sum(axis=0)
+    norm = float(np.linalg.norm(mean))
+    if norm == 0.0:
+        return None
+    mean /= norm
+    delta = float(np.arccos(np.clip(axes @ mean, -1.0, 1.0)).max())
+    wide = half_angle + delta
+    if wide >= 0.5 * math.pi - CONE_CULL_SLACK_RAD:
+        return None
+    centre = nozzles.mean(axis=0)
+    reach = float(np.linalg.norm(nozzles - centre, axis=1).max())
+    return centre - mean * (reach / math.sin(wide)), mean, wide
+
+
 def _chunks(n: int, size: int) -> Iterator[slice]:
     for k in range(0, n, size):
         yield slice(k, min(n, k + size))
@@ -109,7 +132,7 @@ def _chunks(n: int, size: int) -> Iterator[slice]:
 
 def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
                    visible: Visibility | None = None, chunk_poses: int = CHUNK_POSES,
-                   progress: Progress | None = None) -> np.ndarray:
+                   chunk_cone: bool = False, progress: Progress | None = None) -> np.ndarray:
     """Dry-film thickness at every surface sample after the whole history [m].
 
     Args:
@@ -120,6 +143,9 @@ def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, 
             tested once, from the chunk's middle nozzle, and the hidden ones get no paint
             from the chunk. ``None``: no occlusion (every sample in the cone is lit).
         chunk_poses: poses per chunk (the culling and the occlusion test are per chunk).
+        chunk_cone: cull each chunk's bins against one cone that holds the chunk's cones
+            (:func:`bounding_cone`; bins × 1 tests instead of bins × poses, a few more
+            candidates) instead of against every pose's cone.
         progress: called with ``(poses done, poses)`` after every chunk.
 
     Returns:
@@ -148,7 +174,11 @@ def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, 
     for sl in _chunks(len(w_all), max(1, int(chunk_poses))):
         P, A, w = P_all[sl], A_all[sl], w_all[sl]
         E = None if E_all is None else E_all[sl]
-        idx = bins.candidates(P, A, gun.max_half_angle)
+        cone = bounding_cone(P, A, gun.max_half_angle) if chunk_cone else None
+        if cone is None:
+            idx = bins.candidates(P, A, gun.max_half_angle)
+        else:
+            idx = bins.candidates(cone[0][None, :], cone[1][None, :], cone[2])
         per_block = max(1, BLOCK_ELEMENTS // len(P))
         for blk in _chunks(len(idx), per_block):
             ii = idx[blk]

@@ -203,7 +203,7 @@ def film_on_mesh(part: MeshPart, gun: SprayGun, history: GunHistory,
         step = (OCCLUSION_STEP_OF_RADIUS * min(gun.radius, gun.radius2)
                 if options.occlusion_step_m is None else options.occlusion_step_m)
     result = coat_surface(history, surface, gun, max_step=options.max_step_m, visible=occ,
-                          occlusion_step=step, progress=progress)
+                          occlusion_step=step, chunk_cone=True, progress=progress)
     return MeshFilm(result.thickness, vertex_average(mesh, result.thickness), result,
                     "none" if occ is None else occ.engine, 0 if occ is None else occ.rays,
                     time.perf_counter() - t0)

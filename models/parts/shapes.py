@@ -106,9 +106,9 @@ def step_panel(length: float = 0.6, width: float = 0.4, step_m: float = 0.08,
 def write_examples(directory: str | Path) -> list[Path]:
     """Write the shipped example meshes into ``directory`` (atomically); returns the paths."""
     out = Path(directory)
-    files = [(CURVED_PANEL_FILE, curved_panel(), "stl"), (STEP_PANEL_FILE, step_panel(), "ply")]
-    return [atomic_write_bytes(out / name, mesh.export(file_type=kind))
-            for name, mesh, kind in files]
+    files = [(CURVED_PANEL_FILE, trimesh.exchange.stl.export_stl(curved_panel())),
+             (STEP_PANEL_FILE, trimesh.exchange.ply.export_ply(step_panel(), encoding="binary"))]
+    return [atomic_write_bytes(out / name, data) for name, data in files]
 
 
 def data_dir() -> Path:
