@@ -11,9 +11,10 @@ integrator as the plate (:func:`models.paint.coating.coat_surface`):
   (:func:`models.paint.deposition.film_thickness`), not every face for every pose.
 * **Occlusion.** For every chunk, the faces its cones paint are tested once by ray casting
   from the chunk's middle nozzle to the face centroids against the *whole* mesh (trimesh's
-  Embree engine when ``embreex`` is installed, else its rtree engine): a face whose ray meets
-  another face first (by more than :data:`models.tolerances.OCCLUSION_SLACK_REL` of the
-  distance) gets no paint from the chunk. The chunk length is set so that the footprint
+  Embree scene when ``embreex`` is installed, asked its occlusion query up to just before the
+  centroid; else trimesh's rtree engine, first hits): a face whose ray meets another face
+  more than :data:`models.tolerances.OCCLUSION_SLACK_REL` of the distance before its centroid
+  gets no paint from the chunk. The chunk length is set so that the footprint
   moves at most ``occlusion_step_m`` (default R/20) between two tests; a shadow's edge is
   therefore placed to about that footprint motion.
 * **Outputs.** Per-face thickness; per-vertex thickness as the area-weighted mean of the
@@ -104,9 +105,13 @@ class _Occlusion:
         dist = np.linalg.norm(d, axis=1)
         d /= dist[:, None]
         origins = np.tile(nozzle, (len(d), 1))
+        self.rays += len(idx)
+        if self.engine == "embree":  # Embree's occlusion query up to just before the centroid
+            wrap = self.intersector._scene
+            far = (dist * (1.0 - OCCLUSION_SLACK_REL) * wrap.scale).astype(np.float32)
+            return np.asarray(wrap.run(origins, d, dists=far, query="OCCLUDED")) < 0
         _, ray, loc = self.intersector.intersects_id(origins, d, multiple_hits=False,
                                                      return_locations=True)
-        self.rays += len(idx)
         seen = np.ones(len(idx), bool)
         ray = np.asarray(ray, dtype=int)
         if len(ray):

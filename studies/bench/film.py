@@ -10,8 +10,9 @@ run-out R), its speed chosen so that the motion lasts 60 s, sampled at 1 kHz (60
 as a robot controller would report it. Rows:
 
 * the film with cone culling and ray-cast occlusion (the default) and without occlusion,
-  each run once in a fresh process (so its peak resident memory is its own); the ratio is to
-  the culled film without occlusion;
+  each run once in a fresh process (so its peak resident memory is its own), wall time with
+  the process's CPU time in the note (on a shared machine the wall time includes waiting);
+  the ratio is to the culled film without occlusion;
 * every face for every pose, without culling, extrapolated from a slice of the poses (the
   cost the culling saves).
 
@@ -102,13 +103,13 @@ def _measure(quick: bool, occlusion: bool) -> dict[str, Any]:
     from spraybench.studies.progress import progress_callback
 
     part, gun, hist = bench_case(quick)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     film = film_on_mesh(part, gun, hist, FilmOptions(occlusion=occlusion),
                         progress=progress_callback("film"))
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     rss_bytes = rss if sys.platform == "darwin" else rss * 1024
-    return {"wall_s": wall, "peak_gb": rss_bytes / 1e9, "faces": part.n_faces,
+    return {"wall_s": wall, "cpu_s": cpu, "peak_gb": rss_bytes / 1e9, "faces": part.n_faces,
             "poses": hist.n_samples, "rays": film.rays, "engine": film.engine,
             "metrics": film.metrics()}
 
@@ -143,11 +144,12 @@ def bench_film(quick: bool = False) -> list[BenchRow]:
     m = occluded["metrics"]
     return [
         BenchRow("film", f"film on a mesh, {size}", "cone culling, no occlusion", ref, "s",
-                 None, f"peak RSS {culled['peak_gb']:.2f} GB"),
+                 None, f"CPU {culled['cpu_s']:.1f} s; peak RSS {culled['peak_gb']:.2f} GB"),
         BenchRow("film", f"film on a mesh, {size}",
                  f"cone culling + occlusion ({occluded['engine']})", occluded["wall_s"], "s",
                  occluded["wall_s"] / ref,
-                 f"{goal}; {occluded['rays'] / 1e6:.1f} M rays; mean "
+                 f"{goal}; CPU {occluded['cpu_s']:.1f} s; {occluded['rays'] / 1e6:.1f} M "
+                 f"rays; mean "
                  f"{m['thickness_mean_um']:.1f} µm, CV {m['thickness_cv']:.3f}"),
         BenchRow("film", f"film on a mesh, {size}", "peak resident memory (with occlusion)",
                  occluded["peak_gb"], "GB", None, goal),
