@@ -106,8 +106,8 @@ class _Occlusion:
         d /= dist[:, None]
         origins = np.tile(nozzle, (len(d), 1))
         self.rays += len(idx)
-        if self.engine == "embree":  # Embree's occlusion query up to just before the centroid
-            wrap = self.intersector._scene
+        wrap = getattr(self.intersector, "_scene", None)  # trimesh's scaled Embree scene
+        if self.engine == "embree" and wrap is not None:  # occlusion up to before the centroid
             far = (dist * (1.0 - OCCLUSION_SLACK_REL) * wrap.scale).astype(np.float32)
             return np.asarray(wrap.run(origins, d, dists=far, query="OCCLUDED")) < 0
         _, ray, loc = self.intersector.intersects_id(origins, d, multiple_hits=False,

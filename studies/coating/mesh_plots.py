@@ -96,15 +96,7 @@ def plot_mesh_thickness_map(part: MeshPart, film: MeshFilm, path: str | Path, *,
                             title: str = "", vmax_um: float | None = None) -> Path:
     """Save the part projected on the plane ⊥ its mean normal, coloured by thickness [µm].
 
-    Args:
-        part: the painted part.
-        film: its film.
-        path: PNG file to write.
-        title: figure title (the metrics are appended).
-        vmax_um: upper end of the colour scale [µm] (default: the largest thickness).
-
-    Returns:
-        The path written.
+    The arguments are those of :func:`plot_mesh_thickness`; returns the path written.
     """
     plt = pyplot()
     n = _mean_normal(part)
