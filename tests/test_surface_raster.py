@@ -108,3 +108,22 @@ def test_raster_errors(kwargs: dict, match: str) -> None:
     args = {"direction": [1.0, 0.0, 0.0], "margin_m": 0.05, "standoff_m": 0.2} | kwargs
     with pytest.raises(InputError, match=match):
         raster_on_mesh(part, **args)
+
+
+def test_shipped_panel_raster_is_taught_by_the_seed_robot(seed_robot) -> None:
+    """The documented placement of the shipped curved panel: its raster's knots are reachable
+    on one IK branch, and the taught motion keeps the knots' gun axes."""
+    from spraybench.models.parts.mesh import load_part
+    from spraybench.models.parts.shapes import CURVED_PANEL_FILE
+    from spraybench.models.paths.teach import TeachOptions, teach_trajectory
+    from spraybench.models.robot.robot_file import data_file
+
+    gun = SprayGun()
+    part = load_part(data_file(CURVED_PANEL_FILE), "m", [0.0, 1.5, 0.6], [90.0, 0.0, 0.0])
+    r = raster_on_mesh(part, direction=[1.0, 0.0, 0.0], overlap=0.5, pattern_width_m=gun.width,
+                       margin_m=gun.radius, standoff_m=gun.standoff)
+    knots = r.to_knots()
+    taught = teach_trajectory(seed_robot, knots, TeachOptions(speed=0.5))
+    T = seed_robot.fk_nozzle(taught.knot_q)
+    assert np.allclose(T[:, :3, 2], knots.normals, atol=1e-9)
+    assert np.allclose(T[:, :3, 3], knots.points - gun.standoff * knots.normals, atol=1e-9)
