@@ -162,3 +162,11 @@ def test_in_memory_parts_are_copies() -> None:
 def test_shipped_examples_are_the_generator_output(tmp_path: Path) -> None:
     for path in write_examples(tmp_path):
         assert path.read_bytes() == data_file(path.name).read_bytes(), path.name
+
+
+def test_millimetres_given_as_metres_warn(tmp_path: Path) -> None:
+    from spraybench.models.exceptions import UnitWarning
+
+    path = _write(tmp_path, grid_mesh(2, 2, 400.0, 200.0), "mm.stl")
+    with pytest.warns(UnitWarning, match="millimetres given as metres"):
+        load_part(path, "m", [0.0, 1.5, 0.6], [90.0, 0.0, 0.0], paint="all")

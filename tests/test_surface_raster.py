@@ -127,3 +127,25 @@ def test_shipped_panel_raster_is_taught_by_the_seed_robot(seed_robot) -> None:
     T = seed_robot.fk_nozzle(taught.knot_q)
     assert np.allclose(T[:, :3, 2], knots.normals, atol=1e-9)
     assert np.allclose(T[:, :3, 3], knots.points - gun.standoff * knots.normals, atol=1e-9)
+
+
+def test_normal_smoothing_along_the_passes() -> None:
+    """On a plate the smoothed normals are the plate's; around a cylinder the Gaussian average
+    of radial normals stays radial in direction up to the ends' one-sided windows."""
+    part = plate_part(RectangularPlate(size_u=0.5, size_v=0.3, resolution=0.05))
+    r = raster_on_mesh(part, direction=[1.0, 0.0, 0.0], spacing_m=0.15, margin_m=0.05,
+                       standoff_m=0.2, smoothing_m=0.02)
+    assert np.allclose(r.normals, [0.0, 0.0, 1.0], atol=EXACT)
+    curved = _curved()
+    plain = raster_on_mesh(curved, direction=[1.0, 0.0, 0.0], spacing_m=0.2, margin_m=0.0,
+                           standoff_m=H)
+    smooth = raster_on_mesh(curved, direction=[1.0, 0.0, 0.0], spacing_m=0.2, margin_m=0.0,
+                            standoff_m=H, smoothing_m=0.02)
+    p = smooth.passes[1]
+    mid = slice(p.start + 20, p.stop - 20)  # 10 cm from the ends: 5 smoothing widths
+    cos = np.einsum("ij,ij->i", smooth.normals[mid], plain.normals[mid])
+    # averaging unit normals that turn at 1/ρ over a width σ shortens them by σ²/(2ρ²) but
+    # keeps their direction where the window is symmetric
+    assert np.all(cos > 1.0 - 1e-6)
+    ends = np.einsum("ij,ij->i", smooth.normals[[p.start]], plain.normals[[p.start]])
+    assert ends[0] < 1.0 - 1e-6  # the one-sided window at the end tilts the normal
