@@ -87,7 +87,7 @@ def test_paint_rules() -> None:
 
 def test_plate_part_is_the_plate() -> None:
     plate = seed_plate()
-    part = plate_part(plate)
+    part = plate_part()  # the seed's plate by default
     nu, nv = plate.cells
     assert part.n_faces == 2 * nu * nv
     assert part.paint_area == pytest.approx(plate.size_u * plate.size_v, rel=1e-12)

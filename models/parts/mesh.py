@@ -37,7 +37,7 @@ import trimesh
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.frozen import freeze
-from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.parts.plate import RectangularPlate, seed_plate
 from spraybench.models.tolerances import MESH_DEGENERATE_AREA_REL
 from spraybench.models.validate import plausible_magnitude
 
@@ -311,18 +311,20 @@ def grid_mesh(n_u: int, n_v: int, size_u: float, size_v: float) -> trimesh.Trime
     return trimesh.Trimesh(vertices, faces, process=False)
 
 
-def plate_part(plate: RectangularPlate) -> MeshPart:
+def plate_part(plate: RectangularPlate | None = None) -> MeshPart:
     """A rectangular plate as a mesh part: its part rectangle on its cell grid, all faces painted.
 
     The plate's frame (``origin``, ``edge_u``, ``edge_v``, ``normal``) is the part frame; the
     mesh is in the plate's own frame (the base frame for :func:`models.parts.plate.seed_plate`).
 
     Args:
-        plate: the plate (its ``resolution`` sets the grid).
+        plate: the plate (its ``resolution`` sets the grid); default the seed's plate in the
+            base frame (:func:`models.parts.plate.seed_plate`).
 
     Returns:
         The part; its normals are the plate's ``normal``.
     """
+    plate = seed_plate() if plate is None else plate
     nu, nv = plate.cells
     T = np.eye(4)
     T[:3, 0], T[:3, 1], T[:3, 2] = plate.u_axis, plate.v_axis, plate.normal
