@@ -21,7 +21,7 @@ region altogether.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -40,6 +40,11 @@ from spraybench.models.validate import GUN_SAMPLE_BYTES, sample_budget
 BLOCK_ELEMENTS = 100_000
 #: Poses per chunk for the cone-versus-bin culling.
 CHUNK_POSES = 32
+
+#: ``visible(sample_indices, nozzle) -> mask``: which samples the nozzle sees (occlusion).
+Visibility = Callable[[np.ndarray, np.ndarray], np.ndarray]
+#: ``progress(done, total)``: called after every chunk of poses.
+Progress = Callable[[int, int], None]
 
 
 def default_max_step(gun: SprayGun) -> float:
@@ -97,18 +102,51 @@ class _Bins:
         return np.asarray(self.order[offs + np.arange(int(counts.sum()))])
 
 
+def bounding_cone(nozzles: np.ndarray, axes: np.ndarray, half_angle: float
+                  ) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """One cone that holds the cones of several poses: ``(apex, axis, half-angle)``.
+
+    With the mean axis ``ā``, the largest angle ``δ`` of an axis from it, the nozzles'
+    centre ``c̄`` and their largest distance ``r`` from it, the cone of half-angle ``θ + δ``
+    about ``ā`` with its apex ``r/sin(θ + δ)`` behind ``c̄`` contains every nozzle and, being
+    convex, every ray within ``θ`` of an axis from it. ``None`` when ``θ + δ`` reaches 90°.
+    """
+    mean = axes.sum(axis=0)
+    norm = float(np.linalg.norm(mean))
+    if norm == 0.0:
+        return None
+    mean /= norm
+    delta = float(np.arccos(np.clip(axes @ mean, -1.0, 1.0)).max())
+    wide = half_angle + delta
+    if wide >= 0.5 * math.pi - CONE_CULL_SLACK_RAD:
+        return None
+    centre = nozzles.mean(axis=0)
+    reach = float(np.linalg.norm(nozzles - centre, axis=1).max())
+    return centre - mean * (reach / math.sin(wide)), mean, wide
+
+
 def _chunks(n: int, size: int) -> Iterator[slice]:
     for k in range(0, n, size):
         yield slice(k, min(n, k + size))
 
 
-def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun) -> np.ndarray:
+def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
+                   visible: Visibility | None = None, chunk_poses: int = CHUNK_POSES,
+                   chunk_cone: bool = False, progress: Progress | None = None) -> np.ndarray:
     """Dry-film thickness at every surface sample after the whole history [m].
 
     Args:
         history: gun poses over time, sampled finely enough (see :func:`default_max_step`).
         surface: the sampled surface (part and margin).
         gun: the gun.
+        visible: occlusion test; for every chunk of poses the samples the cones reach are
+            tested once, from the chunk's middle nozzle, and the hidden ones get no paint
+            from the chunk. ``None``: no occlusion (every sample in the cone is lit).
+        chunk_poses: poses per chunk (the culling and the occlusion test are per chunk).
+        chunk_cone: cull each chunk's bins against one cone that holds the chunk's cones
+            (:func:`bounding_cone`; bins × 1 tests instead of bins × poses, a few more
+            candidates) instead of against every pose's cone.
+        progress: called with ``(poses done, poses)`` after every chunk.
 
     Returns:
         Thickness (N,) [m].
@@ -133,17 +171,26 @@ def film_thickness(history: GunHistory, surface: SurfaceSamples, gun: SprayGun) 
     thickness = np.zeros(surface.n_samples)
     bin_size = max(4.0 * surface.spacing, min(gun.radius, gun.radius2) / 6.0)
     bins = _Bins(X, bin_size)
-    for sl in _chunks(len(w_all), CHUNK_POSES):
+    for sl in _chunks(len(w_all), max(1, int(chunk_poses))):
         P, A, w = P_all[sl], A_all[sl], w_all[sl]
         E = None if E_all is None else E_all[sl]
-        idx = bins.candidates(P, A, gun.max_half_angle)
-        if len(idx) == 0:
-            continue
+        cone = bounding_cone(P, A, gun.max_half_angle) if chunk_cone else None
+        if cone is None:
+            idx = bins.candidates(P, A, gun.max_half_angle)
+        else:
+            idx = bins.candidates(cone[0][None, :], cone[1][None, :], cone[2])
         per_block = max(1, BLOCK_ELEMENTS // len(P))
         for blk in _chunks(len(idx), per_block):
             ii = idx[blk]
             rates = rate_matrix(gun, X[ii], Nrm[ii], P, A, E)
+            if visible is not None:
+                lit = np.flatnonzero(rates.any(axis=1))
+                if len(lit):
+                    seen = np.asarray(visible(ii[lit], P[len(P) // 2]), dtype=bool)
+                    rates[lit[~seen]] = 0.0
             thickness[ii] += rates @ w
+        if progress is not None:
+            progress(sl.stop, len(w_all))
     return thickness
 
 
