@@ -13,23 +13,14 @@ as JSON too with ``--json``, and exits 3; contradictory inputs exit 2 before any
 from __future__ import annotations
 
 import argparse
-import math
-import sys
 from dataclasses import replace
 from typing import Any
 
-import numpy as np
-
 from spraybench.models.exceptions import SolveFailed
-from spraybench.models.paths.scenarios import SCENARIO_SPEED
 from spraybench.models.robot.model import load_robot
 from spraybench.ocp.nlp.problem import FORMS, HOLDS, OBJECTIVES
-from spraybench.ocp.nlp.solution import OCPSolution
-from spraybench.ocp.nlp.solvers import SOLVERS, SolverOptions, iteration_limit_advice
+from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.nlp.transcription import TRANSCRIPTIONS, TranscriptionOptions
-from spraybench.ocp.paint.compare import compare_paint
-from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
-from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
 from spraybench.ocp.robot.law_transfer import HOLD_MARGIN, LIMIT_FRACTION
 from spraybench.ocp.robot.mpc import MPCConfig
 from spraybench.ocp.robot.transfer import (
@@ -46,75 +37,19 @@ from spraybench.studies.cli.common import (
     add_common,
     field_default,
     keyword_default,
-    no_effect,
     options_for,
     positive_float,
     positive_int,
     print_json,
 )
-
-
-def _limits(text: str, option: str, unit: str) -> np.ndarray | str | None:
-    """``none``, ``binding`` (torque only), one number for all joints, or six numbers."""
-    low = text.strip().lower()
-    if low in ("none", "off"):
-        return None
-    if low == "binding":
-        return "binding"
-    try:
-        vals = [float(v) for v in text.replace(",", " ").split()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{option} must be 'none', six numbers [{unit}] or one "
-                                         f"number, got {text!r}") from None
-    if len(vals) == 1:
-        vals *= 6
-    if len(vals) != 6 or any(not (v > 0) or math.isnan(v) for v in vals):
-        raise argparse.ArgumentTypeError(f"{option} needs one or six numbers > 0 [{unit}], got "
-                                         f"{text!r}")
-    return np.array(vals)
-
-
-def torque_limits_arg(text: str) -> np.ndarray | str | None:
-    """Argparse type of ``--torque-limits``."""
-    return _limits(text, "--torque-limits", "N m")
-
-
-def rate_limits_arg(text: str) -> np.ndarray | str | None:
-    """Argparse type of ``--rate-limits``."""
-    out = _limits(text, "--rate-limits", "rad/s")
-    if isinstance(out, str):
-        raise argparse.ArgumentTypeError("--rate-limits takes 'none' or numbers [rad/s]")
-    return out
-
-
-def _ramp_arg(text: str) -> str:
-    """``free`` or a duration > 0 [s]."""
-    if text.strip().lower() == "free":
-        return "free"
-    try:
-        v = float(text)
-    except ValueError:
-        v = math.nan
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"--ramp-up must be 'free' or a duration > 0 [s], got "
-                                         f"{text!r}")
-    return text
-
-
-def _ramp_text(ramp_up_s: float | None) -> str:
-    """The ``--ramp-up`` text of a ramp-up duration: ``free`` for ``None``."""
-    return "free" if ramp_up_s is None else f"{ramp_up_s:g}"
-
-
-def _axis_tol_arg(text: str) -> float:
-    """A gun-axis tolerance in (0, 90) deg."""
-    try:
-        v = float(text)
-    except ValueError:
-        v = math.nan
-    if not 0.0 < v < 90.0:
-        raise argparse.ArgumentTypeError(f"--axis-tol must be in (0, 90) deg, got {text!r}")
-    return v
+from spraybench.studies.cli.motion.ocp_options import (
+    add_max_iter,
+    add_solver_options,
+    rate_limits_arg,
+    report_failure,
+    torque_limits_arg,
+)
+from spraybench.studies.cli.motion.ocp_paint_cmd import cmd_paint, register_paint
 
 
 def reference_for(name: str, robot: Any) -> Any:
@@ -149,32 +84,6 @@ def transfer_config(args: argparse.Namespace, robot: Any) -> TransferConfig:
     return replace(cfg, torque_limits=limits)
 
 
-def _failure_json(err: SolveFailed) -> dict[str, Any]:
-    sol = err.result
-    out: dict[str, Any] = {"status": "failed", "message": str(err)}
-    if isinstance(sol, OCPSolution):
-        out.update({"status": sol.status, "solver": sol.solver, "iterations": sol.iterations,
-                    "wall_s": sol.wall_s, "objective_value": sol.objective,
-                    "max_violation": sol.max_violation.as_dict(),
-                    "violations": {k: v.as_dict() for k, v in sol.violations.items()}})
-    return out
-
-
-def _report_failure(err: SolveFailed, as_json: bool, max_iter: int) -> int:
-    """Report a failed solve (the field ``max_iter`` named ``--max-iter``), or re-raise it.
-
-    With ``--json`` the failure object goes to stdout and the one line to stderr, and the
-    error's exit code is returned.
-    """
-    err = SolveFailed(str(err).replace(iteration_limit_advice(max_iter), iteration_limit_advice(
-        max_iter, "--max-iter")), result=err.result)
-    if not as_json:
-        raise err
-    print_json(_failure_json(err))
-    print(f"spraybench: error: {err}", file=sys.stderr)
-    return err.exit_code
-
-
 def cmd_transfer(args: argparse.Namespace) -> int:
     """Solve the terminal transfer and compare it with the law."""
     robot = load_robot(args.robot)
@@ -187,7 +96,7 @@ def cmd_transfer(args: argparse.Namespace) -> int:
                                  solver_options=SolverOptions(max_iter=args.max_iter),
                                  starts=starts)
     except SolveFailed as err:
-        return _report_failure(err, args.json, args.max_iter)
+        return report_failure(err, args.json, args.max_iter)
     rep = res.summary()
     if args.json:
         print_json(rep)
@@ -220,47 +129,6 @@ def cmd_transfer(args: argparse.Namespace) -> int:
         fs = rep["fatrop_structure"]
         print(f"  fatrop structure: N = {fs['N']}, nx = {fs['nx_first']}, nu = {fs['nu_first']} "
               f"({'detected' if fs['detected'] else 'NOT the stage structure'})")
-    return 0
-
-
-def cmd_paint(args: argparse.Namespace) -> int:
-    """Solve a painting OCP and compare it with the reference through the closed loop."""
-    from spraybench.ocp.paint.phases import PhaseOptions
-
-    if args.ramp_up is not None and args.on_path:
-        raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up)", "drop --ramp-up")
-    robot = load_robot(args.robot)
-    text = _ramp_text(PAINT_DEFAULTS.phases.ramp_up_s) if args.ramp_up is None else args.ramp_up
-    ramp = None if text == "free" else float(text)
-    phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
-    cfg = PaintConfig(speed=args.speed, phases=phases, from_rest=not args.on_path,
-                      roll=args.roll, axis_tol_deg=args.axis_tol,
-                      torque_limits=args.torque_limits,
-                      solver_options=SolverOptions(max_iter=args.max_iter))
-    try:
-        with options_for({"solver": "ocp paint --solver", "step_s": "ocp paint --step"}):
-            cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
-                                closed_loop=not args.no_compare)
-    except SolveFailed as err:
-        return _report_failure(err, args.json, args.max_iter)
-    rep = cmp.summary()
-    if args.json:
-        print_json(rep)
-        return 0
-    print(f"painting OCP '{args.scenario}': {rep['N']} intervals, S = {rep['speed_m_s']:g} m/s, "
-          f"roll {rep['roll']}, ramp-up {rep['ramp_up_s']:.3f} s "
-          f"({'free' if ramp is None else 'fixed'}), objective {describe_objective(cfg)}")
-    print(f"  {rep['solver']}: {rep['status']} in {rep['iterations']} iterations, "
-          f"{rep['wall_s']:.3f} s (build {rep['build_s']:.2f} s)")
-    rows = [("OCP", rep)] + ([("closed loop", rep["closed_loop"])] if "closed_loop" in rep
-                             else [])
-    print(f"  {'':<12} {'energy J':>10} {'∫τᵀτ':>11} {'path mm':>9} {'speed %':>8} "
-          f"{'axis deg':>9}  peak |tau| N m")
-    for name, r in rows:
-        print(f"  {name:<12} {r['energy_J']:10.4g} {r['effort_N2m2s']:11.5g} "
-              f"{r['max_path_error_m'] * 1e3:9.3g} {r['speed_error_rel'] * 100:8.3g} "
-              f"{r['max_orientation_error_deg']:9.3g}  "
-              + " ".join(f"{v:.4g}" for v in r["peak_torque_Nm"]))
     return 0
 
 
@@ -301,20 +169,8 @@ def cmd_mpc(args: argparse.Namespace) -> int:
 #: Defaults of the options, from the dataclasses and functions that own them.
 TRANSFER_DEFAULTS = TransferConfig()
 MPC_DEFAULTS = MPCConfig()
-PAINT_DEFAULTS = PaintConfig()
-MAX_ITER: int = field_default(SolverOptions, "max_iter")
 #: The transfer objectives without a motor model (``electrical`` needs one).
 CLI_OBJECTIVES: tuple[str, ...] = tuple(o for o in OBJECTIVES if o != "electrical")
-
-
-def _add_solver_options(p: argparse.ArgumentParser, solver: str) -> None:
-    p.add_argument("--solver", choices=tuple(SOLVERS), default=solver,
-                   help=f"default {solver}")
-
-
-def _add_max_iter(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--max-iter", type=positive_int("--max-iter"), default=MAX_ITER,
-                   help=f"solver iteration limit (default {MAX_ITER})")
 
 
 def _register_transfer(ocp_sub: argparse._SubParsersAction) -> None:
@@ -332,7 +188,7 @@ def _register_transfer(ocp_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--objective", choices=CLI_OBJECTIVES, default=cfg.objective,
                    help="u: the seed's index (4.8), ∫uᵀu with u = qdd − qdd_d; tau: ∫τᵀτ "
                         f"(multi-start, non-convex). Default {cfg.objective}")
-    _add_solver_options(p, keyword_default(solve_transfer, "solver"))
+    add_solver_options(p, keyword_default(solve_transfer, "solver"))
     p.add_argument("--reference", choices=reference_names(), default="quintic",
                    help="joint reference: the default quintic (painting-like speeds) or a "
                         "scenario's (IK of its path or teach-in)")
@@ -362,53 +218,9 @@ def _register_transfer(ocp_sub: argparse._SubParsersAction) -> None:
                         "points); auto: for tau only (default)")
     p.add_argument("--codegen", action="store_true",
                    help="compile the stage functions to C (slow build, faster solve)")
-    _add_max_iter(p)
+    add_max_iter(p)
     add_common(p)
     p.set_defaults(func=cmd_transfer)
-
-
-def _register_paint(ocp_sub: argparse._SubParsersAction) -> None:
-    """The ``ocp paint`` parser."""
-    cfg = PAINT_DEFAULTS
-    low, high = cfg.phases.ramp_bounds_s
-    p = ocp_sub.add_parser(
-        "paint", help="problem 2: a painting path as an OCP (path constraints, free roll, free "
-                      "ramp-up)",
-        description="From rest at the reference's q_d(0): a ramp-up with the gun off (free "
-                    "duration), then the spray spot on the path at the standoff, the gun axis "
-                    "along the surface normal within a tolerance, the roll about the gun axis "
-                    "free and the spot speed constant; on a raster the turnarounds between "
-                    f"passes are free too. Minimises {describe_objective(cfg)} over the whole "
-                    "motion and compares with the scenario's reference (IK of the curve or the "
-                    "cubic teach-in) run through the computed-torque closed loop. Every error is "
-                    "measured with the robot's own FK on a 1 ms reconstruction.")
-    p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
-                   help="one of " + ", ".join(PAINT_SCENARIOS))
-    _add_solver_options(p, keyword_default(compare_paint, "solver"))
-    p.add_argument("--speed", type=positive_float("--speed"), default=cfg.speed,
-                   help=f"spot speed S [m/s] (default: the scenario's, {SCENARIO_SPEED:g})")
-    p.add_argument("--roll", choices=ROLL_MODES, default=cfg.roll,
-                   help="free: the roll about the gun axis is the optimiser's (default); path: "
-                        "the path frame's roll, as the reference")
-    p.add_argument("--ramp-up", default=None, metavar="SECONDS", type=_ramp_arg,
-                   help=f"ramp-up duration [s], or 'free' (default "
-                        f"{_ramp_text(cfg.phases.ramp_up_s)}, bounds {low:g}-{high:g} s)")
-    p.add_argument("--on-path", action="store_true",
-                   help="start on the path at speed (the reference's state) instead of from "
-                        "rest with a ramp-up")
-    p.add_argument("--axis-tol", type=_axis_tol_arg, default=cfg.axis_tol_deg, metavar="DEG",
-                   help=f"gun-axis tolerance about the surface normal [deg] (default "
-                        f"{cfg.axis_tol_deg:g})")
-    p.add_argument("--step", type=positive_float("--step"), default=cfg.phases.step_s,
-                   help=f"target interval length on the painting segments [s] (default "
-                        f"{cfg.phases.step_s:g})")
-    p.add_argument("--torque-limits", type=torque_limits_arg, default=cfg.torque_limits,
-                   metavar="LIMITS", help="|τ| limits: 'none' (default), one number or six [N m]")
-    p.add_argument("--no-compare", action="store_true",
-                   help="skip the closed-loop comparison")
-    _add_max_iter(p)
-    add_common(p)
-    p.set_defaults(func=cmd_paint)
 
 
 def _register_mpc(ocp_sub: argparse._SubParsersAction) -> None:
@@ -420,7 +232,7 @@ def _register_mpc(ocp_sub: argparse._SubParsersAction) -> None:
                     "terminal OCP over [t, t + T] on the full robot, re-solved every T/N) and "
                     "under the law with the same fixed time-to-go T; report tracking, energy, "
                     "torques and the time per solve.")
-    _add_solver_options(p, cfg.solver)
+    add_solver_options(p, cfg.solver)
     p.add_argument("--horizon", type=positive_float("--horizon"), default=cfg.horizon_s,
                    metavar="T", help=f"time-to-go T [s] (default {cfg.horizon_s:g})")
     p.add_argument("--N", type=positive_int("--N"), default=cfg.intervals,
@@ -443,7 +255,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "the seed's control law.")
     ocp_sub = group.add_subparsers(dest="ocp_command", metavar="PROBLEM")
     _register_transfer(ocp_sub)
-    _register_paint(ocp_sub)
+    register_paint(ocp_sub)
     _register_mpc(ocp_sub)
 
 

@@ -1,0 +1,157 @@
+"""The ``spraybench ocp paint`` subcommand: a painting path as an OCP (problem 2).
+
+Solves the painting OCP of a scenario (the path constraints, free roll and free ramp-up) and
+compares it with the scenario's reference through the computed-torque closed loop.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from spraybench.models.exceptions import SolveFailed
+from spraybench.models.paths.scenarios import SCENARIO_SPEED
+from spraybench.models.robot.model import load_robot
+from spraybench.ocp.nlp.solvers import SolverOptions
+from spraybench.ocp.paint.compare import compare_paint
+from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
+from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
+from spraybench.studies.cli.common import (
+    add_common,
+    keyword_default,
+    no_effect,
+    options_for,
+    positive_float,
+    print_json,
+)
+from spraybench.studies.cli.motion.ocp_options import (
+    add_max_iter,
+    add_solver_options,
+    report_failure,
+    torque_limits_arg,
+)
+
+#: Defaults of the options, from the dataclass that owns them.
+PAINT_DEFAULTS = PaintConfig()
+
+
+def _ramp_arg(text: str) -> str:
+    """``free`` or a duration > 0 [s]."""
+    if text.strip().lower() == "free":
+        return "free"
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"--ramp-up must be 'free' or a duration > 0 [s], got "
+                                         f"{text!r}")
+    return text
+
+
+def _ramp_text(ramp_up_s: float | None) -> str:
+    """The ``--ramp-up`` text of a ramp-up duration: ``free`` for ``None``."""
+    return "free" if ramp_up_s is None else f"{ramp_up_s:g}"
+
+
+def _axis_tol_arg(text: str) -> float:
+    """A gun-axis tolerance in (0, 90) deg."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not 0.0 < v < 90.0:
+        raise argparse.ArgumentTypeError(f"--axis-tol must be in (0, 90) deg, got {text!r}")
+    return v
+
+
+
+def cmd_paint(args: argparse.Namespace) -> int:
+    """Solve a painting OCP and compare it with the reference through the closed loop."""
+    from spraybench.ocp.paint.phases import PhaseOptions
+
+    if args.ramp_up is not None and args.on_path:
+        raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up)", "drop --ramp-up")
+    robot = load_robot(args.robot)
+    text = _ramp_text(PAINT_DEFAULTS.phases.ramp_up_s) if args.ramp_up is None else args.ramp_up
+    ramp = None if text == "free" else float(text)
+    phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
+    cfg = PaintConfig(speed=args.speed, phases=phases, from_rest=not args.on_path,
+                      roll=args.roll, axis_tol_deg=args.axis_tol,
+                      torque_limits=args.torque_limits,
+                      solver_options=SolverOptions(max_iter=args.max_iter))
+    try:
+        with options_for({"solver": "ocp paint --solver", "step_s": "ocp paint --step"}):
+            cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
+                                closed_loop=not args.no_compare)
+    except SolveFailed as err:
+        return report_failure(err, args.json, args.max_iter)
+    rep = cmp.summary()
+    if args.json:
+        print_json(rep)
+        return 0
+    print(f"painting OCP '{args.scenario}': {rep['N']} intervals, S = {rep['speed_m_s']:g} m/s, "
+          f"roll {rep['roll']}, ramp-up {rep['ramp_up_s']:.3f} s "
+          f"({'free' if ramp is None else 'fixed'}), objective {describe_objective(cfg)}")
+    print(f"  {rep['solver']}: {rep['status']} in {rep['iterations']} iterations, "
+          f"{rep['wall_s']:.3f} s (build {rep['build_s']:.2f} s)")
+    rows = [("OCP", rep)] + ([("closed loop", rep["closed_loop"])] if "closed_loop" in rep
+                             else [])
+    print(f"  {'':<12} {'energy J':>10} {'∫τᵀτ':>11} {'path mm':>9} {'speed %':>8} "
+          f"{'axis deg':>9}  peak |tau| N m")
+    for name, r in rows:
+        print(f"  {name:<12} {r['energy_J']:10.4g} {r['effort_N2m2s']:11.5g} "
+              f"{r['max_path_error_m'] * 1e3:9.3g} {r['speed_error_rel'] * 100:8.3g} "
+              f"{r['max_orientation_error_deg']:9.3g}  "
+              + " ".join(f"{v:.4g}" for v in r["peak_torque_Nm"]))
+    return 0
+
+
+
+def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
+    """The ``ocp paint`` parser."""
+    cfg = PAINT_DEFAULTS
+    low, high = cfg.phases.ramp_bounds_s
+    p = ocp_sub.add_parser(
+        "paint", help="problem 2: a painting path as an OCP (path constraints, free roll, free "
+                      "ramp-up)",
+        description="From rest at the reference's q_d(0): a ramp-up with the gun off (free "
+                    "duration), then the spray spot on the path at the standoff, the gun axis "
+                    "along the surface normal within a tolerance, the roll about the gun axis "
+                    "free and the spot speed constant; on a raster the turnarounds between "
+                    f"passes are free too. Minimises {describe_objective(cfg)} over the whole "
+                    "motion and compares with the scenario's reference (IK of the curve or the "
+                    "cubic teach-in) run through the computed-torque closed loop. Every error is "
+                    "measured with the robot's own FK on a 1 ms reconstruction.")
+    p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
+                   help="one of " + ", ".join(PAINT_SCENARIOS))
+    add_solver_options(p, keyword_default(compare_paint, "solver"))
+    p.add_argument("--speed", type=positive_float("--speed"), default=cfg.speed,
+                   help=f"spot speed S [m/s] (default: the scenario's, {SCENARIO_SPEED:g})")
+    p.add_argument("--roll", choices=ROLL_MODES, default=cfg.roll,
+                   help="free: the roll about the gun axis is the optimiser's (default); path: "
+                        "the path frame's roll, as the reference")
+    p.add_argument("--ramp-up", default=None, metavar="SECONDS", type=_ramp_arg,
+                   help=f"ramp-up duration [s], or 'free' (default "
+                        f"{_ramp_text(cfg.phases.ramp_up_s)}, bounds {low:g}-{high:g} s)")
+    p.add_argument("--on-path", action="store_true",
+                   help="start on the path at speed (the reference's state) instead of from "
+                        "rest with a ramp-up")
+    p.add_argument("--axis-tol", type=_axis_tol_arg, default=cfg.axis_tol_deg, metavar="DEG",
+                   help=f"gun-axis tolerance about the surface normal [deg] (default "
+                        f"{cfg.axis_tol_deg:g})")
+    p.add_argument("--step", type=positive_float("--step"), default=cfg.phases.step_s,
+                   help=f"target interval length on the painting segments [s] (default "
+                        f"{cfg.phases.step_s:g})")
+    p.add_argument("--torque-limits", type=torque_limits_arg, default=cfg.torque_limits,
+                   metavar="LIMITS", help="|τ| limits: 'none' (default), one number or six [N m]")
+    p.add_argument("--no-compare", action="store_true",
+                   help="skip the closed-loop comparison")
+    add_max_iter(p)
+    add_common(p)
+    p.set_defaults(func=cmd_paint)
+
+
+
+
+__all__ = ["cmd_paint", "register_paint"]
