@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.paths.geometry.paint_path import PaintPath
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import SampledTrajectory
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState
@@ -51,23 +52,32 @@ class PaintConfig(PaintFormulation):
 
 
 def paint_problem(name: str, robot: Robot, config: PaintConfig | None = None,
-                  reference: SampledTrajectory | None = None) -> tuple[PaintProblem,
-                                                                        SampledTrajectory]:
-    """The painting OCP of a scenario and its reference.
+                  reference: SampledTrajectory | None = None,
+                  path: PaintPath | None = None) -> tuple[PaintProblem, SampledTrajectory]:
+    """The painting OCP of a scenario (or of a given path and its reference) and its reference.
+
+    Args:
+        name: a scenario of :data:`PAINT_SCENARIOS`, or any name with ``path``.
+        robot: the robot.
+        config: the settings.
+        reference: the joint reference (default: the scenario's); required with ``path``.
+        path: a user's path (a curve or a raster polyline) instead of the scenario's.
 
     Raises:
         InputError: unknown scenario or inconsistent settings (before any solve).
     """
     from spraybench.models.paths.scenarios import SCENARIO_SPEED, paint_path, reference_trajectory
 
-    if name not in PAINT_SCENARIOS:
+    if path is None and name not in PAINT_SCENARIOS:
         raise InputError("ocp paint scenario", f"no painting OCP for {name!r}; use one of "
                          f"{', '.join(PAINT_SCENARIOS)}")
+    if path is not None and reference is None:
+        raise InputError("ocp paint path", "a user's path needs its reference trajectory")
     cfg = config or PaintConfig()
     speed = SCENARIO_SPEED if cfg.speed is None else cfg.speed
     ref = reference if reference is not None else reference_trajectory(name, robot,
                                                                        speed=speed)
-    path = paint_path(name)
+    path = paint_path(name) if path is None else path
     phases = path_phases(path, speed, cfg.phases, ramp_up=cfg.from_rest)
     q0, qd0, _ = ref.sample(np.array([0.0]))
     initial = JointState(q0[0], np.zeros(N_JOINTS) if cfg.from_rest else qd0[0])

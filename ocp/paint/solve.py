@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.models.paths.geometry.paint_path import PaintPath
 from spraybench.models.robot.model import Robot
 from spraybench.models.tolerances import COUNT_SLACK
 from spraybench.models.trajectory import JointMotion, SampledTrajectory
@@ -205,7 +206,8 @@ def describe_violation(problem: PaintProblem, x: np.ndarray, v: Violation) -> st
 
 def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
                 solver: str = "ipopt", reference: SampledTrajectory | None = None,
-                nlp: TranscribedOCP | None = None, guess: Guess | None = None) -> PaintResult:
+                nlp: TranscribedOCP | None = None, guess: Guess | None = None,
+                path: PaintPath | None = None) -> PaintResult:
     """Solve the painting OCP of a scenario and measure it with the robot's functions.
 
     Args:
@@ -216,6 +218,7 @@ def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
         reference: the scenario reference (default: built from the scenario).
         nlp: an NLP built before for the same problem (re-solve without rebuilding).
         guess: the initial point (default: from the reference).
+        path: a user's path instead of the scenario's (then ``reference`` is required).
 
     Returns:
         The :class:`PaintResult`.
@@ -228,7 +231,7 @@ def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
     cfg = config or PaintConfig()
     if solver in UNSUPPORTED_SOLVERS:
         raise InputError("solver", f"{solver} {UNSUPPORTED_SOLVERS[solver]}; use ipopt")
-    problem, ref = paint_problem(name, robot, cfg, reference)
+    problem, ref = paint_problem(name, robot, cfg, reference, path)
     windows = reference_windows(problem.path, ref, problem.speed)
     start = guess if guess is not None else reference_guess(problem, ref, windows)
     ocp = nlp if nlp is not None else build_paint_nlp(problem, start, cfg.transcription)

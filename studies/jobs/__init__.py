@@ -7,6 +7,7 @@
 """
 
 from spraybench.studies.jobs.load import load_job, parse_job
+from spraybench.studies.jobs.run import JobResult, run_job
 from spraybench.studies.jobs.spec import Job
 
-__all__ = ["Job", "load_job", "parse_job"]
+__all__ = ["Job", "JobResult", "load_job", "parse_job", "run_job"]
