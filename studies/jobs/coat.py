@@ -2,74 +2,73 @@
 
 Each motion (:class:`studies.jobs.stages.StageMotion`) goes through the robot's FK to a
 gun-pose history (nozzle position, gun axis, pattern axis), sprayed where the motion's gun is
-on, and is deposited on the part (:func:`models.paint.coating.coat_plate` for the seed plate:
-distance and incidence per sample cell, with the ray account of the paint that misses).
+on, and is deposited on the part's faces with distance, incidence and self-occlusion
+(:func:`models.paint.mesh_film.film_on_mesh`; the seed plate is meshed on its film grid).
 
-Metrics (:func:`film_metrics`): ``thickness_mean_um``, ``thickness_cv``, ``thickness_min_um``,
-``thickness_max_um`` over the part, ``coverage`` (fraction of the part's area with any film,
-thicker than :data:`COVERAGE_FILM_M`), ``overspray_fraction``, ``transfer_efficiency`` and the
-interior statistics. The film is written as ``thickness.ply`` (per-vertex ``thickness_um``)
-for ParaView or MeshLab.
+Metrics (:meth:`models.paint.mesh_film.MeshFilm.metrics`): ``thickness_mean_um``,
+``thickness_cv``, ``thickness_min_um``, ``thickness_max_um`` over the area to paint,
+``coverage`` (its fraction with any film), ``overspray_fraction``, ``transfer_efficiency``.
+The film is written as ``thickness.ply`` (per-vertex ``thickness_um``) for ParaView or MeshLab
+(:func:`models.paint.mesh_film.write_thickness_ply`).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
+import sys
 from typing import Any
 
-import numpy as np
-
-from spraybench.models.fileio import atomic_write_bytes
-from spraybench.models.paint.coating import CoatingResult, coat_plate
 from spraybench.models.paint.gun import SprayGun
-from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.paint.mesh_film import FilmOptions, MeshFilm, film_on_mesh
+from spraybench.models.parts.mesh import MeshPart
 from spraybench.models.robot.model import Robot
-from spraybench.studies.coating.executed import history_from_joints
 from spraybench.studies.jobs.stages import StageMotion
 
-#: A sample counts as covered above this film [m] (1 nm: any paint at all).
-COVERAGE_FILM_M = 1e-9
 
-
-def coat_motion(robot: Robot, plate: RectangularPlate, gun: SprayGun, sm: StageMotion
-                ) -> CoatingResult:
-    """The film of one motion on the plate (the gun on where the motion says)."""
+def motion_history(robot: Robot, sm: StageMotion) -> GunHistory:
+    """The gun-pose history of a motion through the robot's FK (trigger = the gun state)."""
     m = sm.motion
-    hist = history_from_joints(robot, m.t - m.t[0], m.q, plate, standoff=gun.standoff,
-                               trigger="always", planned=sm.gun_on)
-    return coat_plate(hist, plate, gun)
+    return GunHistory.from_nozzle_frames(m.t - m.t[0], robot.fk_nozzle(m.q), pattern_column=1,
+                                         trigger=sm.gun_on.astype(float))
 
 
-def film_metrics(result: CoatingResult) -> dict[str, Any]:
-    """The coat stage's JSON of one film (see the module docstring)."""
-    out = result.metrics.as_dict()
-    part = result.surface.on_part
-    w = result.surface.weights[part]
-    out["coverage"] = float(w @ (result.thickness[part] > COVERAGE_FILM_M) / w.sum())
-    out["wall_s"] = result.wall_s
-    return out
+def _bar(desc: str, show: bool) -> Any:
+    """A tqdm progress callback ``(done, total)`` on a terminal, else ``None``."""
+    if not (show and sys.stderr.isatty()):
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(desc=desc, leave=False, unit="pose")
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+        if done >= total:
+            bar.close()
+
+    return update
 
 
-def write_plate_ply(path: str | Path, result: CoatingResult) -> Path:
-    """Write a plate's film as a PLY mesh (the cell centres, per-vertex ``thickness_um``).
+def coat_motion(robot: Robot, part: MeshPart, gun: SprayGun, sm: StageMotion, *,
+                occlusion: bool = True, show_progress: bool = False) -> MeshFilm:
+    """The film of one motion on the part (the gun on where the motion says).
 
-    The grid of sample cells (part and margin) is triangulated, two triangles per square of
-    four neighbouring cell centres.
+    Args:
+        robot: the robot (its FK gives the nozzle frames).
+        part: the part.
+        gun: the gun.
+        sm: the motion.
+        occlusion: cast rays for self-occlusion.
+        show_progress: a progress bar on a terminal.
     """
-    import trimesh
-
-    surf = result.surface
-    if surf.grid_shape is None:  # pragma: no cover - a plate is always a grid
-        raise ValueError("a PLY of a plate needs its grid")
-    nv, nu = surf.grid_shape
-    idx = np.arange(nv * nu).reshape(nv, nu)
-    a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, 1:], idx[1:, :-1]
-    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
-                            np.stack([a, c, d], -1).reshape(-1, 3)])
-    mesh = trimesh.Trimesh(surf.points, faces, process=False)
-    mesh.vertex_attributes["thickness_um"] = result.thickness * 1e6
-    data = trimesh.exchange.ply.export_ply(mesh, encoding="binary")
-    return atomic_write_bytes(Path(path), data)
+    return film_on_mesh(part, gun, motion_history(robot, sm), FilmOptions(occlusion=occlusion),
+                        progress=_bar(f"film of {sm.stage}", show_progress))
 
 
-__all__ = ["COVERAGE_FILM_M", "coat_motion", "film_metrics", "write_plate_ply"]
+def film_metrics(film: MeshFilm) -> dict[str, Any]:
+    """The coat stage's JSON of one film (see the module docstring)."""
+    return {**film.metrics(), "engine": film.engine, "wall_s": film.wall_s}
+
+
+__all__ = ["coat_motion", "film_metrics", "motion_history"]

@@ -1,13 +1,13 @@
 """The figures of a job a user opens: thickness maps, the 3-D scene, the painting animation.
 
-- ``thickness_<stage>.png``: the part coloured by the film of each motion, labelled colour bar
-  in µm (:func:`studies.coating.plots.plot_thickness_map`).
+- ``thickness_<stage>.png``: the part coloured by the film of each motion (per face, seen
+  along the mean normal of the area to paint), labelled colour bar in µm.
 - ``scene.png``: robot (its links at the start, middle and end of the primary motion), the
   part, the planned path (passes solid, turnarounds dashed) and the executed spray spot, on
   equal axis scales.
 - ``painting.gif``: the robot painting, the part's film growing frame by frame
-  (:data:`GIF_FRAMES` frames, a coarse film grid of :data:`GIF_RESOLUTION_M`; matplotlib's
-  PillowWriter).
+  (:data:`GIF_FRAMES` frames; the seed plate's film on a coarse grid of
+  :data:`GIF_RESOLUTION_M`; matplotlib's PillowWriter).
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SprayGun
-from spraybench.models.parts.plate import RectangularPlate
+from spraybench.models.paint.mesh_film import MeshFilm
+from spraybench.models.parts.mesh import MeshPart
 from spraybench.models.robot.model import Robot
-from spraybench.studies.coating.plots import plot_thickness_map, pyplot
+from spraybench.studies.coating.plots import pyplot
 from spraybench.studies.io import save_figure
 from spraybench.studies.jobs.coat import coat_motion
 from spraybench.studies.jobs.geometry import JobPath
@@ -48,24 +48,55 @@ def equal_axes(ax: Any, points: np.ndarray) -> None:
     ax.set_zlabel("z [m]")
 
 
-def _draw_part(ax: Any, plate: RectangularPlate, film: np.ndarray | None = None,
+def _draw_part(ax: Any, part: MeshPart, film: np.ndarray | None = None,
                vmax: float = 1.0) -> None:
-    corners = plate.corners()
-    if film is None:
-        loop = np.vstack([corners, corners[:1]])
-        ax.plot(*loop.T, color="k", lw=1.0)
-        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-        ax.add_collection3d(Poly3DCollection([corners], facecolor="0.85", alpha=0.6))
-        return
-    surf = plate.samples()
-    nv, nu = surf.grid_shape or (1, surf.points.shape[0])
-    P = surf.points.reshape(nv, nu, 3)
+    """The part's faces on a 3-D axes: grey, or coloured by a face film [m]."""
     from matplotlib import cm
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    colours = cm.viridis(np.clip(film.reshape(nv, nu) / max(vmax, 1e-12), 0.0, 1.0))
-    ax.plot_surface(P[..., 0], P[..., 1], P[..., 2], facecolors=colours, shade=False,
-                    rstride=1, cstride=1, linewidth=0)
+    tri = np.asarray(part.mesh.vertices)[np.asarray(part.mesh.faces)]
+    if film is None:
+        colours: Any = "0.8"
+    else:
+        colours = cm.viridis(np.clip(film / max(vmax, 1e-12), 0.0, 1.0))
+    ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolor="none",
+                                         alpha=0.9 if film is not None else 0.5))
+
+
+def view_axes(part: MeshPart) -> tuple[np.ndarray, np.ndarray]:
+    """Two in-plane axes ``(e1, e2)`` ⊥ the mean normal of the area to paint (part x first)."""
+    n = (part.face_normals[part.paint_mask] * part.face_areas[part.paint_mask, None]).sum(0)
+    n /= np.linalg.norm(n)
+    x = part.part_to_base[:3, 0] - (part.part_to_base[:3, 0] @ n) * n
+    if np.linalg.norm(x) < 1e-6:
+        x = part.part_to_base[:3, 1] - (part.part_to_base[:3, 1] @ n) * n
+    e1 = x / np.linalg.norm(x)
+    return e1, np.cross(n, e1)
+
+
+def thickness_figure(path: Path, part: MeshPart, film: MeshFilm, title: str,
+                     vmax_um: float | None = None) -> Path:
+    """Save the part coloured by the film per face [µm], seen along its mean normal."""
+    plt = pyplot()
+    e1, e2 = view_axes(part)
+    v = np.asarray(part.mesh.vertices)
+    fig, ax = plt.subplots(figsize=(7.0, 4.8))
+    um = np.asarray(film.face_thickness) * 1e6
+    top = float(um.max()) if vmax_um is None else vmax_um
+    tpc = ax.tripcolor(v @ e1, v @ e2, np.asarray(part.mesh.faces), facecolors=um,
+                       cmap="viridis", vmin=0.0, vmax=max(top, 1e-12))
+    fig.colorbar(tpc, ax=ax, label="dry film thickness [µm]")
+    m = film.metrics()
+    ax.set_title(f"{title}\nmean {m['thickness_mean_um']:.1f} µm, CV {m['thickness_cv']:.3f}, "
+                 f"coverage {m['coverage']:.1%}, overspray {m['overspray_fraction']:.1%}",
+                 fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlabel("along the part's x [m]")
+    ax.set_ylabel("across [m]")
+    fig.tight_layout()
+    out = save_figure(fig, path)
+    plt.close(fig)
+    return out
 
 
 def _spots(robot: Robot, q: np.ndarray, standoff: float) -> np.ndarray:
@@ -73,19 +104,18 @@ def _spots(robot: Robot, q: np.ndarray, standoff: float) -> np.ndarray:
     return fr[:, :3, 3] + standoff * fr[:, :3, 2]
 
 
-def scene_figure(path: Path, robot: Robot, plate: RectangularPlate, jp: JobPath,
+def scene_figure(path: Path, robot: Robot, part: MeshPart, jp: JobPath,
                  sm: StageMotion, standoff: float) -> Path:
     """Save the 3-D view of robot, part, planned path and executed spray spot."""
     plt = pyplot()
     fig = plt.figure(figsize=(7.0, 6.0))
     ax = fig.add_subplot(projection="3d")
-    _draw_part(ax, plate)
-    pts = [plate.corners()]
-    if jp.polyline is not None:
-        v = jp.polyline.vertices
-        for k in range(len(v) - 1):
-            ax.plot(*v[k:k + 2].T, color="tab:blue" if k % 2 == 0 else "0.5",
-                    ls="-" if k % 2 == 0 else "--", lw=1.2)
+    _draw_part(ax, part)
+    pts = [np.asarray(part.mesh.vertices)]
+    for i in range(-1, jp.n_passes):
+        seg = np.where(jp.pass_index == i, 1.0, np.nan)[:, None] * jp.points
+        ax.plot(*seg.T, color="tab:blue" if i >= 0 else "0.5", ls="-" if i >= 0 else "--",
+                lw=1.0)
     ax.scatter(*jp.knots.points.T, s=4, color="tab:blue", label="knots")
     step = max(1, sm.motion.t.size // 2000)
     spots = _spots(robot, sm.motion.q[::step], standoff)
@@ -103,24 +133,29 @@ def scene_figure(path: Path, robot: Robot, plate: RectangularPlate, jp: JobPath,
     return out
 
 
-def animation_gif(path: Path, robot: Robot, plate: RectangularPlate, gun: SprayGun,
-                  sm: StageMotion, frames: int = GIF_FRAMES) -> Path:
-    """Save ``painting.gif``: the robot painting with the film growing (coarse grid)."""
+def animation_gif(path: Path, robot: Robot, part: MeshPart, gun: SprayGun,
+                  sm: StageMotion, frames: int = GIF_FRAMES,
+                  coarse_part: MeshPart | None = None) -> Path:
+    """Save ``painting.gif``: the robot painting with the film growing.
+
+    ``coarse_part`` (default the part) is the mesh the film is computed on, once per frame.
+    """
     from matplotlib.animation import PillowWriter
 
-    coarse = replace(plate, resolution=GIF_RESOLUTION_M)
+    coarse = part if coarse_part is None else coarse_part
     times = np.linspace(sm.motion.t[0], sm.motion.t[-1], frames)
     films = []
     for tk in times:
-        part = replace(sm, gun_on=sm.gun_on & (sm.motion.t <= tk))
-        films.append(coat_motion(robot, coarse, gun, part).thickness
-                     if part.gun_on.sum() >= 2 else np.zeros(coarse.samples().points.shape[0]))
+        upto = replace(sm, gun_on=sm.gun_on & (sm.motion.t <= tk))
+        films.append(coat_motion(robot, coarse, gun, upto, occlusion=False).face_thickness
+                     if upto.gun_on.sum() >= 2 else np.zeros(len(coarse.mesh.faces)))
     vmax = float(max(f.max() for f in films))
     spots = _spots(robot, sm.motion.q[::max(1, sm.motion.t.size // 1000)], gun.standoff)
     plt = pyplot()
     fig = plt.figure(figsize=(5.0, 4.5))
     ax = fig.add_subplot(projection="3d")
-    bounds = np.vstack([plate.corners(), spots, robot.origins(sm.motion.q[0]).T])
+    bounds = np.vstack([np.asarray(part.mesh.vertices), spots,
+                        robot.origins(sm.motion.q[0]).T])
     writer = PillowWriter(fps=GIF_FPS)
     tmp = path.with_name(path.name + ".part.gif")
     with writer.saving(fig, str(tmp), dpi=70):
@@ -138,26 +173,28 @@ def animation_gif(path: Path, robot: Robot, plate: RectangularPlate, gun: SprayG
     return path
 
 
-def job_figures(out: Path, job: Job, robot: Robot, plate: RectangularPlate, jp: JobPath,
-                motions: dict[str, StageMotion], films: dict[str, CoatingResult],
-                gun: SprayGun, *, figures: bool = True, animation: bool = False) -> list[str]:
+def job_figures(out: Path, job: Job, robot: Robot, part: MeshPart, jp: JobPath,
+                motions: dict[str, StageMotion], films: dict[str, MeshFilm],
+                gun: SprayGun, *, figures: bool = True, animation: bool = False,
+                coarse_part: MeshPart | None = None) -> list[str]:
     """Write the job's figures into ``out``; returns their file names."""
     files = []
     shown = [s for s in MOTION_STAGES if s in motions and (s in job.stages.run or s == "teach")]
     main = motions[[s for s in MOTION_STAGES if s in job.stages.run and s in motions]
                    [-1] if any(s in job.stages.run for s in MOTION_STAGES) else "teach"]
     if figures:
-        vmax = max((float(f.thickness.max()) * 1e6 for f in films.values()), default=None)
+        vmax = max((float(f.face_thickness.max()) * 1e6 for f in films.values()), default=None)
         for stage, film in films.items():
-            plot_thickness_map(film, out / f"thickness_{stage}.png", vmax_um=vmax,
-                               title=f"{job.name}: film of the {stage} motion")
+            thickness_figure(out / f"thickness_{stage}.png", part, film, vmax_um=vmax,
+                             title=f"{job.name}: film of the {stage} motion")
             files.append(f"thickness_{stage}.png")
-        scene_figure(out / "scene.png", robot, plate, jp, main, gun.standoff)
+        scene_figure(out / "scene.png", robot, part, jp, main, gun.standoff)
         files.append("scene.png")
     if animation and shown:
-        animation_gif(out / "painting.gif", robot, plate, gun, main)
+        animation_gif(out / "painting.gif", robot, part, gun, main, coarse_part=coarse_part)
         files.append("painting.gif")
     return files
 
 
-__all__ = ["GIF_FRAMES", "animation_gif", "equal_axes", "job_figures", "scene_figure"]
+__all__ = ["GIF_FRAMES", "animation_gif", "equal_axes", "job_figures", "scene_figure",
+           "thickness_figure", "view_axes"]

@@ -1,8 +1,8 @@
 """Reach before planning: every sample of a job's path on every IK branch, failures named.
 
-The path is sampled every :data:`REACH_STEP_M` along its arc length (a raster: the polyline;
-a knot file: the straight chords between its knots) and every closed-form IK branch is solved
-at every sample with the teach-in's tolerances
+The path's dense samples (a raster: its samples every few mm; a knot file: the straight
+chords between its knots, :class:`studies.jobs.geometry.JobPath`): every closed-form IK branch
+is solved at every sample with the teach-in's tolerances
 (:func:`models.paths.branch_choice.check_branch`). When one branch reaches every sample the
 teach-in goes on and picks the branch by :data:`models.paths.branch_choice.BRANCH_RULE`; when
 none does, the error names the unreachable stretches of the branch that fails least: which
@@ -17,29 +17,12 @@ import numpy as np
 from spraybench.models.exceptions import InputError
 from spraybench.models.paths.branch_choice import BranchCheck, check_branch
 from spraybench.models.paths.path_trajectory import IKOptions, poses
-from spraybench.models.paths.teach import chord_samples
 from spraybench.models.robot.ik import ALL_BRANCHES, REACH_TOL_M
 from spraybench.models.robot.model import Robot
 from spraybench.studies.jobs.geometry import JobPath
 
-#: Arc-length step of the reach scan [m].
-REACH_STEP_M = 0.005
 #: At most this many stretches are named in the error.
 MAX_STRETCHES = 4
-
-
-def path_samples(jp: JobPath) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``(s, p, t, n)``: arc lengths (M,) [m] and the surface points and tool frames (M, 3)."""
-    if jp.polyline is not None:
-        length = jp.polyline.length
-        s = np.linspace(0.0, length, max(2, int(np.ceil(length / REACH_STEP_M)) + 1))
-        fr = jp.polyline.frame(s)
-        return s, fr.p, fr.t, fr.n
-    chords = np.linalg.norm(np.diff(jp.knots.points, axis=0), axis=1)
-    per = max(1, int(np.ceil(chords.max() / REACH_STEP_M)))
-    p, t, n = chord_samples(jp.knots, per)
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    return s, p, t, n
 
 
 def _reason(chk: BranchCheck, idx: np.ndarray, tols: tuple[float, float, float]) -> str:
@@ -56,8 +39,8 @@ def _reason(chk: BranchCheck, idx: np.ndarray, tols: tuple[float, float, float])
     return f"elbow stretched or folded (|sin q3| < {sin_q3_tol:g})"
 
 
-def stretches(jp: JobPath, s: np.ndarray, bad: np.ndarray) -> list[tuple[int, int]]:
-    """Runs of consecutive failing samples ``(first, last)`` split at pass boundaries."""
+def stretches(jp: JobPath, bad: np.ndarray) -> list[tuple[int, int]]:
+    """Runs ``(first, last)`` of consecutive failing samples within one pass or turnaround."""
     runs: list[tuple[int, int]] = []
     k = 0
     while k < bad.size:
@@ -65,22 +48,21 @@ def stretches(jp: JobPath, s: np.ndarray, bad: np.ndarray) -> list[tuple[int, in
             k += 1
             continue
         j = k
-        where = jp.describe(float(s[k])).split(" at ")[0]
-        while j + 1 < bad.size and bad[j + 1] and jp.describe(float(s[j + 1])).split(
-                " at ")[0] == where:
+        while j + 1 < bad.size and bad[j + 1] and jp.pass_index[j + 1] == jp.pass_index[k]:
             j += 1
         runs.append((k, j))
         k = j + 1
     return runs
 
 
-def name_stretch(jp: JobPath, s: np.ndarray, first: int, last: int) -> str:
-    """``"pass 2 from 0.100 to 0.250 m"`` (metres from the pass start)."""
-    a, b = float(s[first]), float(s[last])
-    for i, (p0, p1) in enumerate(jp.passes):
-        if p0 - 1e-9 <= a <= p1 + 1e-9:
-            return f"pass {i + 1} from {a - p0:.3f} to {b - p0:.3f} m"
-    return f"the turnaround at {a:.3f}-{b:.3f} m along the path (gun off)"
+def name_stretch(jp: JobPath, first: int, last: int) -> str:
+    """``"pass 2 from 0.100 to 0.250 m"`` (metres from the pass start) or a turnaround."""
+    i = int(jp.pass_index[first])
+    if i < 0:
+        before = int(jp.pass_index[:first][jp.pass_index[:first] >= 0][-1]) + 1
+        return f"the turnaround after pass {before} (gun off)"
+    what = f"pass {i + 1}" if jp.raster is not None else "the knot path"
+    return f"{what} from {jp.pass_s[first]:.3f} to {jp.pass_s[last]:.3f} m"
 
 
 def check_reach(robot: Robot, jp: JobPath, options: IKOptions) -> dict[str, object]:
@@ -93,7 +75,7 @@ def check_reach(robot: Robot, jp: JobPath, options: IKOptions) -> dict[str, obje
         InputError: no branch reaches every sample; names up to :data:`MAX_STRETCHES`
             stretches of the branch with the fewest failures.
     """
-    s, p, t, n = path_samples(jp)
+    p, t, n = jp.points, jp.tangents, jp.normals
     lever = options.lever(robot)
     T = poses(p - lever * n, t, np.cross(n, t), n)
     tols = options.tolerances
@@ -105,10 +87,10 @@ def check_reach(robot: Robot, jp: JobPath, options: IKOptions) -> dict[str, obje
         fails[br] = chk.failures(*tols)
     counts = {br.label: int(f.sum()) for br, f in fails.items()}
     if min(counts.values()) == 0:
-        return {"reach_samples": int(s.size), "reach_failures_by_branch": counts}
+        return {"reach_samples": int(p.shape[0]), "reach_failures_by_branch": counts}
     best = min(ALL_BRANCHES, key=lambda br: int(fails[br].sum()))
-    runs = stretches(jp, s, fails[best])
-    names = [f"{name_stretch(jp, s, a, b)}: "
+    runs = stretches(jp, fails[best])
+    names = [f"{name_stretch(jp, a, b)}: "
              f"{_reason(checks[best], np.arange(a, b + 1), tols)}" for a, b in runs[:MAX_STRETCHES]]
     more = f" and {len(runs) - MAX_STRETCHES} more" if len(runs) > MAX_STRETCHES else ""
     raise InputError(jp.knots.label(), f"no IK branch reaches the whole path; on "
@@ -116,5 +98,4 @@ def check_reach(robot: Robot, jp: JobPath, options: IKOptions) -> dict[str, obje
                      + "; move the part (position) closer or change the standoff")
 
 
-__all__ = ["MAX_STRETCHES", "REACH_STEP_M", "check_reach", "name_stretch", "path_samples",
-           "stretches"]
+__all__ = ["MAX_STRETCHES", "check_reach", "name_stretch", "stretches"]

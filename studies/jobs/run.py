@@ -21,12 +21,12 @@ from pathlib import Path
 from typing import Any
 
 from spraybench.models.fileio import atomic_write_text
-from spraybench.models.paint.coating import CoatingResult
+from spraybench.models.paint.mesh_film import MeshFilm, write_thickness_ply
 from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.robot.robot_file import data_file
-from spraybench.studies.jobs.coat import coat_motion, film_metrics, write_plate_ply
-from spraybench.studies.jobs.geometry import job_plate, knot_path, plate_raster
-from spraybench.studies.jobs.spec import MOTION_STAGES, Job
+from spraybench.studies.jobs.coat import coat_motion, film_metrics
+from spraybench.studies.jobs.geometry import job_part, job_path
+from spraybench.studies.jobs.spec import MOTION_STAGES, SEED_PLATE, Job
 from spraybench.studies.jobs.stages import (
     StageMotion,
     closed_loop_stage,
@@ -58,7 +58,7 @@ class JobResult:
     out_dir: Path
     stages: dict[str, dict[str, Any]]
     motions: dict[str, StageMotion] = field(repr=False)
-    films: dict[str, CoatingResult] = field(repr=False)
+    films: dict[str, MeshFilm] = field(repr=False)
     files: tuple[str, ...] = ()
 
     def summary(self) -> dict[str, Any]:
@@ -143,29 +143,33 @@ def run_job(job: Job, out_dir: str | Path, *, dt: float | None = None, quick: bo
     out.mkdir(parents=True, exist_ok=True)
     robot = robot_for(job)
     gun = job.gun.gun(job.process.standoff_m)
-    plate = job_plate(job)
-    jp = plate_raster(job, plate, gun) if job.path.kind == "raster" else knot_path(job)
+    part = job_part(job)
+    jp = job_path(job, part, gun)
     motions = _motions(job, robot, jp, solver, show_progress)
     stages = {s: motions[s].metrics for s in MOTION_STAGES if s in job.stages.run}
     files = _write_motions(out, {s: m for s, m in motions.items() if s in stages}
                            or {"teach": motions["teach"]}, job.process.dt_s if dt is None
                            else dt)
-    films: dict[str, CoatingResult] = {}
+    films: dict[str, MeshFilm] = {}
     if "coat" in job.stages.run:
+        occlusion = job.coat.occlusion and job.part.mesh != SEED_PLATE
         coated = {s: m for s, m in motions.items() if s in stages} or {"teach": motions["teach"]}
         for stage in progress(list(coated), desc=f"{job.name}: coat", enabled=show_progress):
-            films[stage] = coat_motion(robot, plate, gun, coated[stage])
+            films[stage] = coat_motion(robot, part, gun, coated[stage], occlusion=occlusion,
+                                       show_progress=show_progress)
         main = primary_stage(coated)
         stages["coat"] = {"motion": main, **film_metrics(films[main]),
                           "by_motion": {s: film_metrics(f) for s, f in films.items()}}
-        write_plate_ply(out / "thickness.ply", films[main])
+        write_thickness_ply(out / "thickness.ply", part, films[main])
         files.append("thickness.ply")
     anim = job.outputs.animation if animation is None else animation
     if job.outputs.figures or anim:
-        from spraybench.studies.jobs.figures import job_figures
+        from spraybench.studies.jobs.figures import GIF_RESOLUTION_M, job_figures
 
-        files += job_figures(out, job, robot, plate, jp, motions, films, gun,
-                             figures=job.outputs.figures, animation=anim)
+        coarse = (job_part(job, GIF_RESOLUTION_M) if anim and job.part.mesh == SEED_PLATE
+                  else None)
+        files += job_figures(out, job, robot, part, jp, motions, films, gun,
+                             figures=job.outputs.figures, animation=anim, coarse_part=coarse)
     res = JobResult(job, out, stages, motions, films, (*files, "result.json"))
     atomic_write_text(out / "result.json", json.dumps(res.summary(), indent=2, default=float)
                       + "\n")

@@ -173,6 +173,9 @@ class CoatSpec:
     resolution_m: float = field(default=0.005, metadata=doc(
         "m", "sample cell of the seed plate's film grid (a mesh part is sampled at its "
              "faces)", "float"))
+    occlusion: bool = field(default=True, metadata=doc(
+        "-", "self-occlusion by ray casting on a mesh part (the flat seed plate cannot shadow "
+             "itself: never cast there)", "bool"))
 
 
 @dataclass(frozen=True)

@@ -7,11 +7,11 @@ motions through the robot's FK (:mod:`studies.jobs.coat`).
 
 - ``teach``: reach scan on every branch (:mod:`studies.jobs.reach`), then the teach-in through
   the knots at the process speed and standoff, branch ``"auto"``
-  (:func:`models.paths.teach.teach_trajectory`); the gun sprays inside each pass's time window
-  (between the knot times of the pass's two corners), everywhere for a knot file.
+  (:func:`models.paths.teach.teach_trajectory`); the gun sprays between the knots of a pass
+  (off on the turnarounds), everywhere for a knot file.
 - ``closed_loop``: that reference through the computed-torque closed loop from rest
   (:class:`ocp.control.simulate.Simulator`, the ``[controller]`` settings), the gun on the
-  reference's windows.
+  reference's knot times.
 - ``ocp``: the painting OCP along the raster (:func:`ocp.paint.solve.solve_paint` with the
   job's polyline and the teach-in as reference and warm start); gun on its painting phases.
 """
@@ -28,8 +28,7 @@ from spraybench.models.paths.path_trajectory import time_grid
 from spraybench.models.paths.teach import TeachOptions, teach_info, teach_trajectory
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion, SampledTrajectory
-from spraybench.ocp.paint.evaluate import DENSE_DT_S, PaintWindow
-from spraybench.ocp.paint.guess import reference_windows
+from spraybench.ocp.paint.evaluate import DENSE_DT_S
 from spraybench.studies.jobs.geometry import JobPath
 from spraybench.studies.jobs.reach import check_reach
 from spraybench.studies.jobs.spec import Job
@@ -76,25 +75,16 @@ def torque_metrics(motion: JointMotion) -> dict[str, Any]:
             "duration_s": float(motion.t[-1] - motion.t[0])}
 
 
-def windows_mask(t: np.ndarray, windows: tuple[PaintWindow, ...]) -> np.ndarray:
-    """True at times ``t`` inside a painting window."""
-    on = np.zeros(t.size, dtype=bool)
-    for w in windows:
-        on |= (t >= w.t0 - 1e-9) & (t <= w.t1 + 1e-9)
-    return on
+def gun_state(t: np.ndarray, knot_times: np.ndarray, knot_gun_on: np.ndarray) -> np.ndarray:
+    """The gun state at times ``t`` [s]: that of the knot interval they fall in (M,) bool."""
+    k = np.clip(np.searchsorted(knot_times, t, side="right") - 1, 0, knot_times.size - 1)
+    return np.asarray(knot_gun_on, bool)[k]
 
 
 def teach_options(job: Job) -> TeachOptions:
     """The teach-in settings of a job: process speed and standoff, branch ``"auto"``."""
     return TeachOptions(speed=job.process.speed_m_s, standoff=job.process.standoff_m,
                         dt=DENSE_DT_S)
-
-
-def windows_of(jp: JobPath, ref: SampledTrajectory, speed: float) -> tuple[PaintWindow, ...]:
-    """Where the reference paints: each pass's window, or the whole motion for knots."""
-    if jp.polyline is None:
-        return (PaintWindow(0.0, ref.duration, 0.0, float(jp.passes[0][1])),)
-    return reference_windows(jp.polyline, ref, speed)
 
 
 def teach_stage(robot: Robot, job: Job, jp: JobPath) -> tuple[StageMotion, SampledTrajectory]:
@@ -114,13 +104,13 @@ def teach_stage(robot: Robot, job: Job, jp: JobPath) -> tuple[StageMotion, Sampl
     info = teach_info(ref)
     sel = taught.selection.summary() if taught.selection is not None else {}
     metrics = {"knots": len(jp.knots), "path_length_m": info.path_length_m,
-               "passes": len(jp.passes), "pass_spacing_m": jp.spacing_m,
+               "passes": jp.n_passes, "pass_spacing_m": jp.spacing_m,
                "speed_m_s": info.speed_m_s, "standoff_m": info.standoff_m,
                **sel, "singularity_margins": {
                    "min_abs_sin_q5": info.min_abs_sin_q5, "min_abs_sin_q3": info.min_abs_sin_q3,
                    "max_cond_jacobian": info.max_cond_jacobian},
                **reach, **torque_metrics(motion)}
-    on = windows_mask(t, windows_of(jp, ref, job.process.speed_m_s))
+    on = gun_state(t, taught.knot_times, jp.knot_gun_on)
     return StageMotion("teach", motion, on, metrics), ref
 
 
@@ -139,7 +129,7 @@ def closed_loop_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajector
     metrics = {k: m[k] for k in keep if k in m}
     metrics.update({"horizon_s": job.controller.horizon_s, "rate_hz": job.controller.rate_hz,
                     "policy": job.controller.policy, **torque_metrics(motion)})
-    on = windows_mask(res.t, windows_of(jp, ref, job.process.speed_m_s))
+    on = gun_state(res.t, teach_info(ref).knot_times_s, jp.knot_gun_on)
     return StageMotion("closed_loop", motion, on, metrics)
 
 
@@ -157,9 +147,9 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
     from spraybench.ocp.paint.solve import solve_paint
 
     if jp.polyline is None:
-        raise InputError("[stages] run", "the \"ocp\" stage needs [path] kind = \"raster\" (its "
-                                         "passes and turnarounds); a knot file runs teach, "
-                                         "closed_loop and coat")
+        raise InputError("[stages] run", "the \"ocp\" stage takes a raster of straight passes "
+                         f"with a constant gun axis, not this path ({jp.polyline_reason}); run "
+                         "teach, closed_loop and coat on it")
     cfg = PaintConfig(speed=job.process.speed_m_s, axis_tol_deg=job.ocp.axis_tol_deg,
                       phases=PhaseOptions(step_s=job.ocp.step_s),
                       solver_options=SolverOptions(max_iter=job.ocp.max_iter))
@@ -175,5 +165,5 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
     return StageMotion("ocp", motion, dense.painting(), metrics)
 
 
-__all__ = ["StageMotion", "closed_loop_stage", "ocp_stage", "teach_options", "teach_stage",
-           "torque_metrics", "windows_mask", "windows_of"]
+__all__ = ["StageMotion", "closed_loop_stage", "gun_state", "ocp_stage", "teach_options",
+           "teach_stage", "torque_metrics"]
