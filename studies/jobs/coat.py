@@ -22,6 +22,7 @@ from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.paint.mesh_film import FilmOptions, MeshFilm, film_on_mesh
 from spraybench.models.parts.mesh import MeshPart
 from spraybench.models.robot.model import Robot
+from spraybench.studies.jobs.spec import SEED_PLATE, Job
 from spraybench.studies.jobs.stages import StageMotion
 
 
@@ -66,9 +67,14 @@ def coat_motion(robot: Robot, part: MeshPart, gun: SprayGun, sm: StageMotion, *,
                         progress=_bar(f"film of {sm.stage}", show_progress))
 
 
+def occlusion_for(job: Job) -> bool:
+    """Cast occlusion rays for this job: ``[coat] occlusion`` on a mesh part, never on the plate."""
+    return job.coat.occlusion and job.part.mesh != SEED_PLATE
+
+
 def film_metrics(film: MeshFilm) -> dict[str, Any]:
     """The coat stage's JSON of one film (see the module docstring)."""
     return {**film.metrics(), "engine": film.engine, "wall_s": film.wall_s}
 
 
-__all__ = ["coat_motion", "film_metrics", "motion_history"]
+__all__ = ["coat_motion", "film_metrics", "motion_history", "occlusion_for"]

@@ -24,7 +24,7 @@ from spraybench.models.fileio import atomic_write_text
 from spraybench.models.paint.mesh_film import MeshFilm, write_thickness_ply
 from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.robot.robot_file import data_file
-from spraybench.studies.jobs.coat import coat_motion, film_metrics
+from spraybench.studies.jobs.coat import coat_motion, film_metrics, occlusion_for
 from spraybench.studies.jobs.geometry import job_part, job_path
 from spraybench.studies.jobs.spec import MOTION_STAGES, SEED_PLATE, Job
 from spraybench.studies.jobs.stages import (
@@ -152,7 +152,7 @@ def run_job(job: Job, out_dir: str | Path, *, dt: float | None = None, quick: bo
                            else dt)
     films: dict[str, MeshFilm] = {}
     if "coat" in job.stages.run:
-        occlusion = job.coat.occlusion and job.part.mesh != SEED_PLATE
+        occlusion = occlusion_for(job)
         coated = {s: m for s, m in motions.items() if s in stages} or {"teach": motions["teach"]}
         for stage in progress(list(coated), desc=f"{job.name}: coat", enabled=show_progress):
             films[stage] = coat_motion(robot, part, gun, coated[stage], occlusion=occlusion,

@@ -114,15 +114,24 @@ def teach_stage(robot: Robot, job: Job, jp: JobPath) -> tuple[StageMotion, Sampl
     return StageMotion("teach", motion, on, metrics), ref
 
 
+def simulated_motion(robot: Robot, res: Any) -> JointMotion:
+    """A closed-loop run (:class:`ocp.control.simulate.SimResult`) as a joint motion.
+
+    τ is the applied, held torque (the last period's repeated at the end), q̈ the plant's
+    forward dynamics under it.
+    """
+    tau = np.vstack([res.tau, res.tau[-1:]])
+    qdd = robot.forward_dynamics(res.q, res.qd, tau)
+    return JointMotion("closed_loop", res.t, res.q, res.qd, qdd, tau=tau)
+
+
 def closed_loop_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory
                       ) -> StageMotion:
     """The reference through the computed-torque closed loop from rest."""
     from spraybench.ocp.control.simulate import Simulator
 
     res = Simulator(robot, job.controller.sim_config()).run(ref)
-    tau = np.vstack([res.tau, res.tau[-1:]])
-    qdd = robot.forward_dynamics(res.q, res.qd, tau)
-    motion = JointMotion("closed_loop", res.t, res.q, res.qd, qdd, tau=tau)
+    motion = simulated_motion(robot, res)
     m = res.metrics()
     keep = ("max_position_error_rad", "final_position_error_rad", "max_speed_error_rad_s",
             "energy_J", "model_updates", "steps", "wall_s")
@@ -165,5 +174,5 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
     return StageMotion("ocp", motion, dense.painting(), metrics)
 
 
-__all__ = ["StageMotion", "closed_loop_stage", "gun_state", "ocp_stage", "teach_options",
-           "teach_stage", "torque_metrics"]
+__all__ = ["StageMotion", "closed_loop_stage", "gun_state", "ocp_stage", "simulated_motion",
+           "teach_options", "teach_stage", "torque_metrics"]

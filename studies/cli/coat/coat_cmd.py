@@ -14,6 +14,8 @@ import math
 import time
 from pathlib import Path
 
+import numpy as np
+
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SprayGun
@@ -179,12 +181,73 @@ def cmd_plate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_job(args: argparse.Namespace) -> int:
+    """Coat a job's part with its teach-in, or with a trajectory file's motion."""
+    from spraybench.models.paint.mesh_film import write_thickness_ply
+    from spraybench.studies.jobs import load_job
+    from spraybench.studies.jobs.coat import coat_motion, film_metrics, occlusion_for
+    from spraybench.studies.jobs.figures import thickness_figure
+    from spraybench.studies.jobs.geometry import job_part, job_path
+    from spraybench.studies.jobs.run import robot_for
+    from spraybench.studies.jobs.stages import StageMotion, teach_stage
+    from spraybench.studies.motion_csv import read_motion_csv
+
+    job = load_job(args.job)
+    robot = robot_for(job)
+    part = job_part(job)
+    gun = job.gun.gun(job.process.standoff_m)
+    if args.trajectory is None:
+        sm, _ = teach_stage(robot, job, job_path(job, part, gun))
+    else:
+        motion, on = read_motion_csv(args.trajectory)
+        sm = StageMotion("trajectory", motion,
+                         on if on is not None else np.ones(motion.t.size, bool), {})
+    film = coat_motion(robot, part, gun, sm, occlusion=occlusion_for(job),
+                       show_progress=not args.json)
+    out = {"job": job.name, "motion": "teach" if args.trajectory is None else
+           str(args.trajectory), **film_metrics(film), "files": []}
+    if args.out is not None:
+        d = Path(args.out)
+        d.mkdir(parents=True, exist_ok=True)
+        write_thickness_ply(d / "thickness.ply", part, film)
+        thickness_figure(d / "thickness.png", part, film, f"{job.name}: film of {out['motion']}")
+        out["files"] = ["thickness.ply", "thickness.png"]
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"job '{job.name}', motion {out['motion']}: mean {out['thickness_mean_um']:.2f} µm, "
+          f"CV {out['thickness_cv']:.4f}, min {out['thickness_min_um']:.2f}, max "
+          f"{out['thickness_max_um']:.2f} µm, coverage {out['coverage']:.1%}, overspray "
+          f"{out['overspray_fraction']:.1%}")
+    if out["files"]:
+        print(f"  written to {args.out}: " + ", ".join(out["files"]))
+    return 0
+
+
+def _register_job(coat_sub: argparse._SubParsersAction) -> None:
+    """The ``coat job`` parser."""
+    p = coat_sub.add_parser(
+        "job", help="the film on a job's part: its teach-in, or a trajectory.csv",
+        description="Coat the part of a job file (a mesh or the seed plate, placed by the job) "
+                    "with the gun of the job: along the job's teach-in motion, or along the "
+                    "motion of a trajectory.csv (its gun_on column; on everywhere without it) "
+                    "through the robot's FK. --out writes thickness.ply (per-vertex "
+                    "thickness_um) and thickness.png.")
+    p.add_argument("job", metavar="JOB.toml", help="the job file (docs/job-file.md)")
+    p.add_argument("--trajectory", metavar="FILE", default=None,
+                   help="a trajectory.csv to coat instead of the job's teach-in")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write DIR/thickness.ply and DIR/thickness.png")
+    add_common(p, robot=False)
+    p.set_defaults(func=cmd_job)
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``coat`` subcommand group."""
     from spraybench.studies.coating.overlap import overlap_summary
     from spraybench.studies.coating.plate import seed_plate
 
-    coat = sub.add_parser("coat", help="paint deposition: overlap and plate coating",
+    coat = sub.add_parser("coat", help="paint deposition: overlap, plate and a job's part",
                           description="Paint deposition model: film thickness, uniformity "
                                       "and overspray of spray-gun motions.")
     coat_sub = coat.add_subparsers(dest="coat_command", metavar="WHAT")
@@ -230,3 +293,4 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "the JSON's heatmap_png is then null)")
     add_common(p, robot=False)
     p.set_defaults(func=cmd_plate)
+    _register_job(coat_sub)

@@ -8,14 +8,19 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
-from spraybench.models.exceptions import SolveFailed
+from spraybench.models.exceptions import InputError, SolveFailed
+from spraybench.models.paths.path_trajectory import DEFAULT_DT
 from spraybench.models.paths.scenarios import SCENARIO_SPEED
-from spraybench.models.robot.model import load_robot
+from spraybench.models.robot.model import Robot, load_robot
+from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.paint.compare import compare_paint
+from spraybench.ocp.paint.evaluate import DenseMotion
 from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
 from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
+from spraybench.ocp.paint.solve import PaintResult, solve_paint
 from spraybench.studies.cli.common import (
     add_common,
     keyword_default,
@@ -30,6 +35,7 @@ from spraybench.studies.cli.motion.ocp_options import (
     report_failure,
     torque_limits_arg,
 )
+from spraybench.studies.jobs.inputs import MotionInput, is_file_input, motion_input
 
 #: Defaults of the options, from the dataclass that owns them.
 PAINT_DEFAULTS = PaintConfig()
@@ -66,13 +72,60 @@ def _axis_tol_arg(text: str) -> float:
 
 
 
+def scenario_input(text: str, robot_file: str | None) -> MotionInput | None:
+    """``None`` for a scenario name, the read job for a job file.
+
+    Raises:
+        InputError: an unknown scenario, or a file that is not a job with a raster.
+    """
+    if not is_file_input(text):
+        if text not in PAINT_SCENARIOS:
+            raise InputError("ocp paint SCENARIO", f"unknown scenario {text!r}; use one of "
+                             f"{', '.join(PAINT_SCENARIOS)} or a job file (.toml)")
+        return None
+    given = motion_input(text, robot_file)
+    if given.path is None:
+        raise InputError("ocp paint SCENARIO", f"{text}: the painting OCP takes a job file "
+                         "(.toml) whose path is a raster; knot and trajectory files have no "
+                         "passes and turnarounds")
+    return given
+
+
+def job_ocp(given: MotionInput, robot: Robot, cfg: PaintConfig, solver: str) -> PaintResult:
+    """Solve the painting OCP along a job's raster, warm-started from its teach-in.
+
+    Raises:
+        InputError: the job's raster is not flat (straight passes, constant gun axis).
+    """
+    assert given.path is not None
+    if given.path.polyline is None:
+        raise InputError("ocp paint SCENARIO", "the painting OCP takes straight passes with a "
+                         f"constant gun axis, not this raster ({given.path.polyline_reason})")
+    return solve_paint(given.name, robot, cfg, solver=solver,
+                       reference=given.reference,  # type: ignore[arg-type]
+                       path=given.path.polyline)
+
+
+def write_ocp_trajectory(motion: DenseMotion, out: Path, dt: float) -> Path:
+    """Write the OCP's motion as ``out/trajectory.csv`` at ``dt``, the gun on its passes."""
+    from spraybench.studies.jobs.stages import StageMotion
+    from spraybench.studies.motion_csv import write_motion_csv
+
+    m = JointMotion("ocp", motion.t, motion.q, motion.qd, motion.qdd, tau=motion.motion.tau)
+    resampled, on = StageMotion("ocp", m, motion.painting(), {}).resampled(dt)
+    return write_motion_csv(out / "trajectory.csv", resampled, on)
+
+
 def cmd_paint(args: argparse.Namespace) -> int:
     """Solve a painting OCP and compare it with the reference through the closed loop."""
     from spraybench.ocp.paint.phases import PhaseOptions
 
     if args.ramp_up is not None and args.on_path:
         raise no_effect("ocp paint --ramp-up", "with --on-path (no ramp-up)", "drop --ramp-up")
-    robot = load_robot(args.robot)
+    given = scenario_input(args.scenario, args.robot)
+    robot = load_robot(args.robot) if given is None else given.robot
+    if given is not None and given.job is not None and args.speed is None:
+        args.speed = given.job.process.speed_m_s
     text = _ramp_text(PAINT_DEFAULTS.phases.ramp_up_s) if args.ramp_up is None else args.ramp_up
     ramp = None if text == "free" else float(text)
     phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
@@ -82,11 +135,18 @@ def cmd_paint(args: argparse.Namespace) -> int:
                       solver_options=SolverOptions(max_iter=args.max_iter))
     try:
         with options_for({"solver": "ocp paint --solver", "step_s": "ocp paint --step"}):
-            cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
-                                closed_loop=not args.no_compare)
+            if given is None:
+                cmp = compare_paint(args.scenario, robot, cfg, solver=args.solver,
+                                    closed_loop=not args.no_compare)
+            else:
+                cmp = compare_paint(given.name, robot, cfg, solver=args.solver,
+                                    closed_loop=not args.no_compare,
+                                    result=job_ocp(given, robot, cfg, args.solver))
     except SolveFailed as err:
         return report_failure(err, args.json, args.max_iter)
     rep = cmp.summary()
+    if args.out is not None:
+        rep["files"] = [write_ocp_trajectory(cmp.ocp.motion, Path(args.out), args.dt).name]
     if args.json:
         print_json(rep)
         return 0
@@ -104,6 +164,8 @@ def cmd_paint(args: argparse.Namespace) -> int:
               f"{r['max_path_error_m'] * 1e3:9.3g} {r['speed_error_rel'] * 100:8.3g} "
               f"{r['max_orientation_error_deg']:9.3g}  "
               + " ".join(f"{v:.4g}" for v in r["peak_torque_Nm"]))
+    if args.out is not None:
+        print(f"  written to {args.out}: trajectory.csv")
     return 0
 
 
@@ -123,8 +185,9 @@ def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
                     "motion and compares with the scenario's reference (IK of the curve or the "
                     "cubic teach-in) run through the computed-torque closed loop. Every error is "
                     "measured with the robot's own FK on a 1 ms reconstruction.")
-    p.add_argument("scenario", choices=PAINT_SCENARIOS, metavar="SCENARIO",
-                   help="one of " + ", ".join(PAINT_SCENARIOS))
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="one of " + ", ".join(PAINT_SCENARIOS) + ", or a job file (.toml) "
+                        "whose path is a raster (its teach-in is the reference)")
     add_solver_options(p, keyword_default(compare_paint, "solver"))
     p.add_argument("--speed", type=positive_float("--speed"), default=cfg.speed,
                    help=f"spot speed S [m/s] (default: the scenario's, {SCENARIO_SPEED:g})")
@@ -147,6 +210,10 @@ def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
                    metavar="LIMITS", help="|τ| limits: 'none' (default), one number or six [N m]")
     p.add_argument("--no-compare", action="store_true",
                    help="skip the closed-loop comparison")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write the OCP's motion as DIR/trajectory.csv")
+    p.add_argument("--dt", type=positive_float("--dt"), default=DEFAULT_DT, metavar="DT",
+                   help=f"sample interval of trajectory.csv [s] (default {DEFAULT_DT:g})")
     add_max_iter(p)
     add_common(p)
     p.set_defaults(func=cmd_paint)
@@ -154,4 +221,4 @@ def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
 
 
 
-__all__ = ["cmd_paint", "register_paint"]
+__all__ = ["cmd_paint", "job_ocp", "register_paint", "scenario_input", "write_ocp_trajectory"]

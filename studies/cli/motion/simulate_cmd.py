@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.paths.path_trajectory import DEFAULT_DT
 from spraybench.ocp.control.simulate import POLICIES, SimConfig
 from spraybench.studies.cli.common import (
     add_common,
@@ -61,6 +62,23 @@ def write_timeseries(res: object, out: Path) -> Path:
     return write_csv(out / "timeseries.csv", header, data.tolist())
 
 
+def write_trajectory(res: object, robot: object, out: Path, dt: float, given: object = None
+                     ) -> Path:
+    """Write ``trajectory.csv`` of a closed-loop run, sampled at ``dt`` (:mod:`studies.motion_csv`).
+
+    The gun state is the input file's (a job's passes, a trajectory's ``gun_on``), else on.
+    """
+    from spraybench.studies.jobs.inputs import MotionInput
+    from spraybench.studies.jobs.stages import StageMotion, simulated_motion
+    from spraybench.studies.motion_csv import write_motion_csv
+
+    motion = simulated_motion(robot, res)  # type: ignore[arg-type]
+    on = (given.gun_on(motion.t) if isinstance(given, MotionInput)
+          else np.ones(motion.t.size, bool))
+    resampled, gun = StageMotion("closed_loop", motion, on, {}).resampled(dt)
+    return write_motion_csv(out / "trajectory.csv", resampled, gun)
+
+
 def _check_combination(args: argparse.Namespace) -> None:
     """Options without effect in the given combination are errors; then resolve the defaults.
 
@@ -92,13 +110,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from spraybench.models.robot.model import Robot, load_robot
     from spraybench.models.robot.variants import with_mass_scale, with_payload
     from spraybench.ocp.control.simulate import SimConfig, Simulator
+    from spraybench.studies.jobs.inputs import is_file_input, motion_input
 
-    if args.scenario not in scenario_names():
+    given = motion_input(args.scenario, args.robot) if is_file_input(args.scenario) else None
+    if given is None and args.scenario not in scenario_names():
         raise InputError("simulate SCENARIO",
                          f"unknown scenario {args.scenario!r}; choose one of "
-                         f"{', '.join(scenario_names())}")
+                         f"{', '.join(scenario_names())}, or give a job, knot or trajectory "
+                         "file")
     _check_combination(args)
-    robot = load_robot(args.robot)
+    robot = load_robot(args.robot) if given is None else given.robot
     plant = robot
     if args.payload:
         plant = Robot(with_payload(plant.params, args.payload))
@@ -117,7 +138,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         noise_q_rad=args.noise_q, noise_qd_rad_s=args.noise_qd, seed=args.seed,
         start_at_rest=not args.start_on_path,
         sample_and_hold=not args.continuous)
-    traj = reference_trajectory(args.scenario, robot)
+    traj = reference_trajectory(args.scenario, robot) if given is None else given.reference
     with options_for({"rate_hz": "simulate --rate", "n_sub": "simulate --substeps"}):
         res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
     m = res.metrics()
@@ -130,8 +151,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         out = Path(args.out)
         write_timeseries(res, out)
-        figs = simulation_figures(res, out, args.scenario)
-        m["files"] = ["timeseries.csv"] + [f for f, _ in figs]
+        write_trajectory(res, robot, out, args.dt, given)
+        figs = simulation_figures(res, out, Path(args.scenario).stem)
+        m["files"] = ["timeseries.csv", "trajectory.csv"] + [f for f, _ in figs]
     if args.json:
         print_json(m)
         return 0
@@ -157,7 +179,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "along a built-in scenario: line, helix, parabola, teach-helix, "
                     "teach-plate.")
     p.add_argument("scenario", metavar="SCENARIO",
-                   help="line | helix | parabola | teach-helix | teach-plate")
+                   help="line | helix | parabola | teach-helix | teach-plate, or a job file "
+                        "(.toml: its raster or knots, taught), a knot CSV (taught at 0.5 m/s) "
+                        "or a trajectory.csv (replayed as the reference)")
     p.add_argument("--horizon", type=positive_float("--horizon"), default=SIM.horizon_s,
                    metavar="T", help=f"time-to-go T of the law [s] (default {SIM.horizon_s:g})")
     p.add_argument("--horizon-mode", choices=("receding", "shrinking"), default=SIM.horizon_mode,
@@ -192,6 +216,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"seed of the measurement noise (default {SIM.seed})")
     p.add_argument("--start-on-path", action="store_true",
                    help="start on the reference instead of at rest")
-    p.add_argument("--out", metavar="DIR", help="write timeseries.csv and PNG plots to DIR")
+    p.add_argument("--dt", type=positive_float("--dt"), default=DEFAULT_DT, metavar="DT",
+                   help=f"sample interval of trajectory.csv [s] (default {DEFAULT_DT:g})")
+    p.add_argument("--out", metavar="DIR",
+                   help="write timeseries.csv, trajectory.csv and PNG plots to DIR")
     add_common(p)
     p.set_defaults(func=cmd_simulate)
