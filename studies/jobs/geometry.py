@@ -26,6 +26,7 @@ from scipy.spatial.transform import Rotation
 
 from spraybench.models.exceptions import InputError
 from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.raster import RasterSpec
 from spraybench.models.parts.mesh import MeshPart, load_part, placement, plate_part
 from spraybench.models.parts.plate import PLATE_SIZE, RectangularPlate, seed_plate
 from spraybench.models.paths.geometry.polyline import PolylinePath
@@ -34,8 +35,8 @@ from spraybench.models.paths.surface_raster import SurfaceRaster, raster_on_mesh
 from spraybench.models.paths.teach import chord_samples
 from spraybench.studies.jobs.spec import SEED_PLATE, Job
 
-#: Raster overlap when neither overlap nor spacing_m is given (the painter's rule, 50 %).
-DEFAULT_OVERLAP = 0.5
+#: Raster overlap when neither overlap nor spacing_m is given (the ideal raster's, 50 %).
+DEFAULT_OVERLAP = RasterSpec().overlap
 #: Arc-length step of a knot file's reach samples along its chords [m].
 CHORD_STEP_M = 0.005
 
