@@ -59,6 +59,10 @@ STUDIES: tuple[StudyEntry, ...] = (
     StudyEntry("sensitivity", "coating.sensitivity",
                "coating: film against standoff and speed errors"),
     StudyEntry("plate", "coating.plate", "coating: the seed's 3-pass plate", weight=3),
+    # --- job files (issue 16)
+    StudyEntry("jobs_study", "jobs.study",
+               "job files: the seed plate, a curved panel and a step panel through teach-in, "
+               "closed loop, OCP and coat", weight=3),
 )
 
 

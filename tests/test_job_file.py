@@ -128,7 +128,7 @@ def test_a_missing_file_is_one_line(tmp_path: Path) -> None:
 def test_every_field_is_documented_with_its_unit() -> None:
     doc = (ROOT / "docs/job-file.md").read_text()
     missing = []
-    for key, meta in TOP_LEVEL.items():
+    for key in TOP_LEVEL:
         if f"| `{key}` |" not in doc:
             missing.append(key)
     for sec, cls in SECTIONS.items():

@@ -1,7 +1,8 @@
 """The figures of a job a user opens: thickness maps, the 3-D scene, the painting animation.
 
-- ``thickness_<stage>.png``: the part coloured by the film of each motion (per face, seen
-  along the mean normal of the area to paint), labelled colour bar in µm.
+- ``thickness_<stage>.png``: the part coloured by the film of each motion (per face, projected
+  along its mean normal; :func:`studies.coating.mesh_plots.plot_mesh_thickness_map`), labelled
+  colour bar in µm.
 - ``scene.png``: robot (its links at the start, middle and end of the primary motion), the
   part, the planned path (passes solid, turnarounds dashed) and the executed spray spot, on
   equal axis scales.
@@ -22,6 +23,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.mesh_film import MeshFilm
 from spraybench.models.parts.mesh import MeshPart
 from spraybench.models.robot.model import Robot
+from spraybench.studies.coating.mesh_plots import plot_mesh_thickness_map
 from spraybench.studies.coating.plots import pyplot
 from spraybench.studies.io import save_figure
 from spraybench.studies.jobs.coat import coat_motion
@@ -61,42 +63,6 @@ def _draw_part(ax: Any, part: MeshPart, film: np.ndarray | None = None,
         colours = cm.viridis(np.clip(film / max(vmax, 1e-12), 0.0, 1.0))
     ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolor="none",
                                          alpha=0.9 if film is not None else 0.5))
-
-
-def view_axes(part: MeshPart) -> tuple[np.ndarray, np.ndarray]:
-    """Two in-plane axes ``(e1, e2)`` ⊥ the mean normal of the area to paint (part x first)."""
-    n = (part.face_normals[part.paint_mask] * part.face_areas[part.paint_mask, None]).sum(0)
-    n /= np.linalg.norm(n)
-    x = part.part_to_base[:3, 0] - (part.part_to_base[:3, 0] @ n) * n
-    if np.linalg.norm(x) < 1e-6:
-        x = part.part_to_base[:3, 1] - (part.part_to_base[:3, 1] @ n) * n
-    e1 = x / np.linalg.norm(x)
-    return e1, np.cross(n, e1)
-
-
-def thickness_figure(path: Path, part: MeshPart, film: MeshFilm, title: str,
-                     vmax_um: float | None = None) -> Path:
-    """Save the part coloured by the film per face [µm], seen along its mean normal."""
-    plt = pyplot()
-    e1, e2 = view_axes(part)
-    v = np.asarray(part.mesh.vertices)
-    fig, ax = plt.subplots(figsize=(7.0, 4.8))
-    um = np.asarray(film.face_thickness) * 1e6
-    top = float(um.max()) if vmax_um is None else vmax_um
-    tpc = ax.tripcolor(v @ e1, v @ e2, np.asarray(part.mesh.faces), facecolors=um,
-                       cmap="viridis", vmin=0.0, vmax=max(top, 1e-12))
-    fig.colorbar(tpc, ax=ax, label="dry film thickness [µm]")
-    m = film.metrics()
-    ax.set_title(f"{title}\nmean {m['thickness_mean_um']:.1f} µm, CV {m['thickness_cv']:.3f}, "
-                 f"coverage {m['coverage']:.1%}, overspray {m['overspray_fraction']:.1%}",
-                 fontsize=9)
-    ax.set_aspect("equal")
-    ax.set_xlabel("along the part's x [m]")
-    ax.set_ylabel("across [m]")
-    fig.tight_layout()
-    out = save_figure(fig, path)
-    plt.close(fig)
-    return out
 
 
 def _spots(robot: Robot, q: np.ndarray, standoff: float) -> np.ndarray:
@@ -185,8 +151,8 @@ def job_figures(out: Path, job: Job, robot: Robot, part: MeshPart, jp: JobPath,
     if figures:
         vmax = max((float(f.face_thickness.max()) * 1e6 for f in films.values()), default=None)
         for stage, film in films.items():
-            thickness_figure(out / f"thickness_{stage}.png", part, film, vmax_um=vmax,
-                             title=f"{job.name}: film of the {stage} motion")
+            plot_mesh_thickness_map(part, film, out / f"thickness_{stage}.png", vmax_um=vmax,
+                                    title=f"{job.name}: film of the {stage} motion")
             files.append(f"thickness_{stage}.png")
         scene_figure(out / "scene.png", robot, part, jp, main, gun.standoff)
         files.append("scene.png")
@@ -196,5 +162,4 @@ def job_figures(out: Path, job: Job, robot: Robot, part: MeshPart, jp: JobPath,
     return files
 
 
-__all__ = ["GIF_FRAMES", "animation_gif", "equal_axes", "job_figures", "scene_figure",
-           "thickness_figure", "view_axes"]
+__all__ = ["GIF_FRAMES", "animation_gif", "equal_axes", "job_figures", "scene_figure"]

@@ -184,9 +184,9 @@ def cmd_plate(args: argparse.Namespace) -> int:
 def cmd_job(args: argparse.Namespace) -> int:
     """Coat a job's part with its teach-in, or with a trajectory file's motion."""
     from spraybench.models.paint.mesh_film import write_thickness_ply
+    from spraybench.studies.coating.mesh_plots import plot_mesh_thickness_map
     from spraybench.studies.jobs import load_job
     from spraybench.studies.jobs.coat import coat_motion, film_metrics, occlusion_for
-    from spraybench.studies.jobs.figures import thickness_figure
     from spraybench.studies.jobs.geometry import job_part, job_path
     from spraybench.studies.jobs.run import robot_for
     from spraybench.studies.jobs.stages import StageMotion, teach_stage
@@ -210,7 +210,8 @@ def cmd_job(args: argparse.Namespace) -> int:
         d = Path(args.out)
         d.mkdir(parents=True, exist_ok=True)
         write_thickness_ply(d / "thickness.ply", part, film)
-        thickness_figure(d / "thickness.png", part, film, f"{job.name}: film of {out['motion']}")
+        plot_mesh_thickness_map(part, film, d / "thickness.png",
+                                title=f"{job.name}: film of {out['motion']}")
         out["files"] = ["thickness.ply", "thickness.png"]
     if args.json:
         print_json(out)
