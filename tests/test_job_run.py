@@ -96,7 +96,8 @@ def test_trajectory_csv_reads_back_and_sprays_on_the_part(full_run) -> None:
 
 def test_cli_run_json_keys(capsys, tmp_path: Path) -> None:
     job = _job(tmp_path, '"teach", "coat"', extra="[outputs]\nfigures = false\n")
-    rc = main(["run", str(job), "--out", str(tmp_path / "o"), "--json", "--quick"])
+    rc = main(["run", str(job), "--out", str(tmp_path / "o"), "--json", "--quick",
+               "--animation"])
     out, _ = capsys.readouterr()
     assert rc == 0
     data = json.loads(out)
@@ -105,6 +106,11 @@ def test_cli_run_json_keys(capsys, tmp_path: Path) -> None:
         assert k in data["stages"]["coat"], k
     assert (tmp_path / "o" / "thickness.ply").read_bytes().startswith(b"ply")
     assert b"thickness_um" in (tmp_path / "o" / "thickness.ply").read_bytes()[:400]
+    from PIL import Image
+
+    with Image.open(tmp_path / "o" / "painting.gif") as gif:
+        assert gif.n_frames > 2
+    assert "painting.gif" in data["files"] and "scene.png" not in data["files"]
 
 
 def test_knot_csv_job(tmp_path: Path) -> None:

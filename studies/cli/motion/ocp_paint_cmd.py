@@ -72,6 +72,15 @@ def _axis_tol_arg(text: str) -> float:
 
 
 
+def _scenario_arg(text: str) -> str:
+    """A painting scenario's name or a job file (argparse's one-line error otherwise)."""
+    if is_file_input(text) or text in PAINT_SCENARIOS:
+        return text
+    choices = ", ".join(repr(c) for c in PAINT_SCENARIOS)
+    raise argparse.ArgumentTypeError(f"invalid choice: {text!r} (choose from {choices}, or a "
+                                     "job file JOB.toml)")
+
+
 def scenario_input(text: str, robot_file: str | None) -> MotionInput | None:
     """``None`` for a scenario name, the read job for a job file.
 
@@ -185,7 +194,7 @@ def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
                     "motion and compares with the scenario's reference (IK of the curve or the "
                     "cubic teach-in) run through the computed-torque closed loop. Every error is "
                     "measured with the robot's own FK on a 1 ms reconstruction.")
-    p.add_argument("scenario", metavar="SCENARIO",
+    p.add_argument("scenario", metavar="SCENARIO", type=_scenario_arg,
                    help="one of " + ", ".join(PAINT_SCENARIOS) + ", or a job file (.toml) "
                         "whose path is a raster (its teach-in is the reference)")
     add_solver_options(p, keyword_default(compare_paint, "solver"))
