@@ -127,8 +127,9 @@ def test_knot_csv_job(tmp_path: Path) -> None:
     _, on = read_motion_csv(tmp_path / "o" / "trajectory.csv")
     assert on is not None and on.all()  # a knot file sprays along all of it
     p.write_text(p.read_text().replace('"closed_loop", "coat"', '"ocp"'))
-    with pytest.raises(InputError, match="ocp"):
+    with pytest.raises(InputError, match=r"knots.toml: \[stages\] run: the \"ocp\" stage"):
         run_job(load_job(p), tmp_path / "o2", quick=True, show_progress=False)
+    assert not (tmp_path / "o2" / "trajectory.csv").exists()  # refused before any stage
 
 
 def test_unreachable_stretches_are_named(tmp_path: Path) -> None:

@@ -29,6 +29,7 @@ from spraybench.studies.jobs.geometry import job_part, job_path
 from spraybench.studies.jobs.spec import MOTION_STAGES, SEED_PLATE, Job
 from spraybench.studies.jobs.stages import (
     StageMotion,
+    check_ocp_path,
     closed_loop_stage,
     ocp_stage,
     teach_stage,
@@ -145,6 +146,7 @@ def run_job(job: Job, out_dir: str | Path, *, dt: float | None = None, quick: bo
     gun = job.gun.gun(job.process.standoff_m)
     part = job_part(job)
     jp = job_path(job, part, gun)
+    check_ocp_path(job, jp)
     motions = _motions(job, robot, jp, solver, show_progress)
     stages = {s: motions[s].metrics for s in MOTION_STAGES if s in job.stages.run}
     files = _write_motions(out, {s: m for s, m in motions.items() if s in stages}

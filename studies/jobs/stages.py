@@ -142,6 +142,19 @@ def closed_loop_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajector
     return StageMotion("closed_loop", motion, on, metrics)
 
 
+def check_ocp_path(job: Job, jp: JobPath) -> None:
+    """Raise before any stage runs if the job asks for the OCP on a path it cannot take.
+
+    Raises:
+        InputError: naming the job file and ``[stages] run``.
+    """
+    if "ocp" in job.stages.run and jp.polyline is None:
+        where = f"{job.source}: [stages] run" if job.source is not None else "[stages] run"
+        raise InputError(where, "the \"ocp\" stage takes a raster of straight passes with a "
+                         f"constant gun axis, not this path ({jp.polyline_reason}); run teach, "
+                         "closed_loop and coat on it")
+
+
 def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
               solver: str = "ipopt") -> StageMotion:
     """The painting OCP along the job's raster, warm-started from the teach-in.
@@ -155,10 +168,9 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
     from spraybench.ocp.paint.scenario import PaintConfig
     from spraybench.ocp.paint.solve import solve_paint
 
-    if jp.polyline is None:
-        raise InputError("[stages] run", "the \"ocp\" stage takes a raster of straight passes "
-                         f"with a constant gun axis, not this path ({jp.polyline_reason}); run "
-                         "teach, closed_loop and coat on it")
+    check_ocp_path(job, jp)
+    if jp.polyline is None:  # pragma: no cover - check_ocp_path raised (a job without "ocp")
+        raise InputError("[stages] run", "the painting OCP needs a raster polyline")
     cfg = PaintConfig(speed=job.process.speed_m_s, axis_tol_deg=job.ocp.axis_tol_deg,
                       phases=PhaseOptions(step_s=job.ocp.step_s),
                       solver_options=SolverOptions(max_iter=job.ocp.max_iter))
@@ -174,5 +186,5 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
     return StageMotion("ocp", motion, dense.painting(), metrics)
 
 
-__all__ = ["StageMotion", "closed_loop_stage", "gun_state", "ocp_stage", "simulated_motion",
-           "teach_options", "teach_stage", "torque_metrics"]
+__all__ = ["StageMotion", "check_ocp_path", "closed_loop_stage", "gun_state", "ocp_stage",
+           "simulated_motion", "teach_options", "teach_stage", "torque_metrics"]
