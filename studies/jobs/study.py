@@ -35,6 +35,8 @@ margin_m = 0.05
 [process]
 speed_m_s = 0.5
 standoff_m = 0.2
+[coat]
+resolution_m = 0.01
 [stages]
 run = ["teach", "closed_loop", "ocp", "coat"]
 """),
@@ -117,7 +119,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
 
     Args:
         out_dir: output directory.
-        quick: the jobs' quick settings (1 cm film grid on the plate, 0.1 s OCP intervals).
+        quick: the jobs' quick settings (0.1 s OCP intervals; the plate's film grid is 1 cm
+            in both modes, so the key numbers, the closed loop's films, are the same).
 
     Returns:
         The study result.
@@ -147,10 +150,11 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         "part", "passes", "knots", "path length [m]", "branch", "min |sin q5|",
         "min |sin q3|", "max cond J"], reach_rows(results), digits=4)
     key = {}
-    for name, _, res in results:
-        c = res.stages["coat"]
-        key[f"{name}_cv"] = float(c["thickness_cv"])
-        key[f"{name}_mean_um"] = float(c["thickness_mean_um"])
+    for name, _, res in results:  # the closed loop's film: the same with and without quick
+        c = res.stages["coat"]["by_motion"]["closed_loop"]
+        key[f"{name}_closed_loop_cv"] = float(c["thickness_cv"])
+        key[f"{name}_closed_loop_mean_um"] = float(c["thickness_mean_um"])
+        key[f"{name}_closed_loop_overspray"] = float(c["overspray_fraction"])
     intro = ("Job files (docs/job-file.md) run end to end, as `spraybench run JOB.toml --out "
              "DIR` runs them: " + "; ".join(f"**{n}**: {w}" for n, w, _ in JOBS) + ". The "
              "teach-in knots are the raster's, the branch is chosen automatically after every "
