@@ -143,3 +143,14 @@ DH_TWIST_TOL_DEG = 1e-9
 INERTIA_TRIANGLE_SLACK = 1e-9
 #: |cos pitch| below this is the gimbal lock of roll-pitch-yaw [-]: the roll is set to 0.
 GIMBAL_LOCK_TOL = 1e-12
+
+# ---- URDF robots and drives (docs/urdf-robots.md)
+#: Joint rate at which the smooth Coulomb friction ``coulomb · tanh(q̇ / eps)`` reaches 76 % of
+#: its full value [rad/s]: small against working speeds (0.1–3 rad/s), large enough that the
+#: OCPs and RK4 at 1 kHz stay smooth (the slope at rest is ``coulomb / eps``).
+COULOMB_SMOOTHING_RAD_S = 0.01
+#: A URDF ``<axis>`` whose norm differs from 1 by more than this is an error [-] (below it the
+#: axis is normalised).
+URDF_AXIS_NORM_TOL = 1e-6
+#: An exported link segment shorter than this is drawn as a sphere, not a cylinder [m].
+URDF_MIN_SEGMENT_M = 1e-9

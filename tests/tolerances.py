@@ -44,3 +44,10 @@ OCP_STATE_AGREEMENT = 1e-6
 #: of the robot's functions: measured 1e-17 rad apart on the line; the stable loop damps the
 #: round-off, so 1e-12 rad leaves margin without hiding a changed update or gain.
 SIMULATION_AGREEMENT = 1e-12
+
+# ---- URDF robots (tests/test_urdf_robots.py)
+#: The issue's requirement: our model against Pinocchio loading the same URDF, relative to the
+#: size of the quantity (the norm over a state's entries).
+URDF_PIN_RTOL = 1e-10
+#: Load, export, load again: only the 15 significant digits of the export's numbers differ.
+URDF_ROUNDTRIP_RTOL = 1e-12

@@ -1,31 +1,23 @@
 """Symbolic forward kinematics and the geometric Jacobian (seed 3.1–3.3, 3.30–3.35).
 
 All builders take :class:`models.robot.robot_file.RobotParams` and return CasADi ``SX`` expressions
-or ``Function`` objects with named inputs and outputs. Frames follow standard DH:
-``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` and ``T = A_1 … A_6 = [t b n P]``.
+or ``Function`` objects with named inputs and outputs. They work on the robot's joints
+(:mod:`models.robot.joints`): frame i in frame i-1 is ``A_i = P_i · Rot(axis_i, q_i) · S_i``.
+Standard DH is the case ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` and ``T = A_1 … A_6 =
+[t b n P]``.
 """
 
 from __future__ import annotations
 
-import math
-
 import casadi as ca
+import numpy as np
 
+from spraybench.models.robot.joints import IDENTITY4, Joint, link_constants
 from spraybench.models.robot.robot_file import LinkParams, RobotParams
-from spraybench.models.tolerances import TRIG_SNAP_TOL
 
-
-def _clean(x: float, tol: float = TRIG_SNAP_TOL) -> float:
-    """Snap values like ``cos(pi/2) = 6e-17`` to exact zeros/ones so SX stays sparse."""
-    for exact in (0.0, 1.0, -1.0):
-        if abs(x - exact) < tol:
-            return exact
-    return x
-
-
-def link_constants(link: LinkParams) -> tuple[float, float]:
-    """``(cos alpha, sin alpha)`` of a link with round-off snapped to exact values."""
-    return _clean(math.cos(link.alpha)), _clean(math.sin(link.alpha))
+__all__ = ["axis_rotation", "build_kinematics", "dh_transform", "frame_transforms",
+           "geometric_jacobian", "joint_transform", "link_constants", "static_transform",
+           "tool_offset"]
 
 
 def dh_transform(theta: ca.SX, link: LinkParams) -> ca.SX:
@@ -48,11 +40,57 @@ def static_transform(link: LinkParams) -> ca.DM:
     )
 
 
+def _unit_index(axis: tuple[float, float, float]) -> tuple[int, float] | None:
+    """``(k, sign)`` when the axis is ``±e_k`` exactly, else ``None``."""
+    for k in range(3):
+        if abs(axis[k]) == 1.0 and all(axis[j] == 0.0 for j in range(3) if j != k):
+            return k, axis[k]
+    return None
+
+
+def axis_rotation(axis: tuple[float, float, float], theta: ca.SX) -> ca.SX:
+    """Rotation by ``theta`` about a unit ``axis`` (3x3).
+
+    Explicit for ``±x, ±y, ±z``, else Rodrigues' formula ``c I + s [k]× + (1 − c) k kᵀ``.
+    """
+    c, s = ca.cos(theta), ca.sin(theta)
+    unit = _unit_index(axis)
+    if unit is not None:
+        k, sign = unit
+        s = s if sign > 0 else -s
+        if k == 2:
+            return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+        if k == 1:
+            return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
+        return ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c))
+    x, y, z = axis
+    K = ca.DM([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    kk = ca.DM(np.outer(axis, axis))
+    return c * ca.DM.eye(3) + s * K + (1 - c) * kk
+
+
+def _homogeneous(R: ca.SX) -> ca.SX:
+    return ca.vertcat(ca.horzcat(R, ca.SX.zeros(3, 1)), ca.horzcat(0, 0, 0, 1))
+
+
+def joint_transform(theta: ca.SX, joint: Joint) -> ca.SX:
+    """``A_i = P_i · Rot(axis_i, theta) · S_i``: frame i in frame i-1 (4x4).
+
+    A DH joint (``P = I``, axis z) gives exactly the entries of :func:`dh_transform`.
+    """
+    A = _homogeneous(axis_rotation(joint.axis, theta))
+    if joint.pre != IDENTITY4:
+        A = ca.DM(joint.pre_matrix) @ A
+    if joint.post != IDENTITY4:
+        A = A @ ca.DM(joint.post_matrix)
+    return A
+
+
 def frame_transforms(params: RobotParams, q: ca.SX) -> list[ca.SX]:
     """Transforms ``T_0^i`` of frames 0…6 in the base frame (index 0 is the identity)."""
     frames = [ca.SX.eye(4)]
-    for i, link in enumerate(params.links):
-        frames.append(frames[-1] @ dh_transform(q[i], link))
+    for i, joint in enumerate(params.joints):
+        frames.append(frames[-1] @ joint_transform(q[i], joint))
     return frames
 
 
@@ -63,15 +101,30 @@ def tool_offset(params: RobotParams) -> ca.DM:
     return T
 
 
-def geometric_jacobian(frames: list[ca.SX], point: ca.SX) -> ca.SX:
+def joint_axes(params: RobotParams, frames: list[ca.SX]) -> list[tuple[ca.SX, ca.SX]]:
+    """Each joint's axis direction and a point on it, in the base frame."""
+    out = []
+    for i, joint in enumerate(params.joints):
+        R, o = frames[i][:3, :3], frames[i][:3, 3]
+        unit = _unit_index(tuple(joint.axis_in_parent))  # type: ignore[arg-type]
+        if unit is not None and unit == (2, 1.0):
+            z = R[:, 2]
+        else:
+            z = R @ ca.DM(joint.axis_in_parent)
+        offset = joint.pre_offset
+        point = o if not np.any(offset) else o + R @ ca.DM(offset)
+        out.append((z, point))
+    return out
+
+
+def geometric_jacobian(axes: list[tuple[ca.SX, ca.SX]], point: ca.SX) -> ca.SX:
     """Geometric Jacobian of ``point`` (base frame) for revolute joints, rows ``[v; ω]``.
 
-    Implements (3.30)–(3.35): column i is ``[z_{i-1} × (p − o_{i-1}); z_{i-1}]``.
+    Implements (3.30)–(3.35): column i is ``[z_i × (p − o_i); z_i]`` with ``z_i`` the axis of
+    joint i and ``o_i`` a point on it (the origin of DH frame i-1).
     """
     cols = []
-    for i in range(6):
-        z = frames[i][:3, 2]
-        o = frames[i][:3, 3]
+    for z, o in axes:
         cols.append(ca.vertcat(ca.cross(z, point - o), z))
     return ca.horzcat(*cols)
 
@@ -90,10 +143,11 @@ def build_kinematics(params: RobotParams) -> dict[str, ca.Function]:
     """
     q = ca.SX.sym("q", 6)
     frames = frame_transforms(params, q)
+    axes = joint_axes(params, frames)
     T6 = frames[6]
     Tn = T6 @ tool_offset(params)
-    J6 = geometric_jacobian(frames, T6[:3, 3])
-    Jn = geometric_jacobian(frames, Tn[:3, 3])
+    J6 = geometric_jacobian(axes, T6[:3, 3])
+    Jn = geometric_jacobian(axes, Tn[:3, 3])
     origins = ca.horzcat(*[F[:3, 3] for F in frames], Tn[:3, 3])
     return {
         "fk": ca.Function("fk", [q], [T6], ["q"], ["T"]),

@@ -19,7 +19,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.evaluation.codegen import compile_function
-from spraybench.models.exceptions import IKUnsupported, UnknownName
+from spraybench.models.exceptions import IKUnsupported, InputError, UnknownName
 from spraybench.models.robot.checks.lagrange import build_lagrange
 from spraybench.models.robot.dynamics import build_dynamics
 from spraybench.models.robot.ik import (
@@ -85,6 +85,9 @@ class Robot:
 
         See :mod:`models.robot.checks.lagrange`.
         """
+        if self.params.chain is not None:
+            raise InputError(f"robot {self.name!r}", "the Lagrangian check is built for DH "
+                             "robots only; a URDF robot is checked against Pinocchio")
         if self._lagrange is None:
             self._lagrange = build_lagrange(self.params)
         return self._lagrange
@@ -292,14 +295,24 @@ class Robot:
 
     # ------------------------------------------------------------------ misc
     def to_urdf(self) -> str:
-        """A URDF with links ``link1``…``link6`` (``link6`` is DH frame 6) and ``tool``."""
+        """A URDF with links ``link1``…``link6`` (``link6`` is frame 6) and ``tool``.
+
+        It carries the limits, the drives' friction and simple geometry; reading it back
+        (base ``link0``, tip ``link6``) gives the same robot (:mod:`models.robot.urdf.export`).
+        """
         from spraybench.models.robot.urdf import robot_to_urdf
 
         return robot_to_urdf(self.params)
 
     def summary(self) -> dict[str, Any]:
-        """A JSON-friendly description of the robot."""
+        """A JSON-friendly description of the robot.
+
+        A URDF robot lists its joints (name, axis, mass, com, inertia, limits) instead of DH
+        links, and its reach is the length of the chain of frame origins at q = 0.
+        """
         p = self.params
+        if p.chain is not None:
+            return self._chain_summary()
         return {
             "name": p.name,
             "source": p.source,
@@ -316,7 +329,35 @@ class Robot:
             "ik_supported": p.ik_unsupported_reason() is None,
             "ik_note": p.ik_unsupported_reason(),
             "reach_m": p.links[1].a + p.links[2].a + p.links[3].a,
+        } | self._drive_summary()
+
+    def _chain_summary(self) -> dict[str, Any]:
+        p = self.params
+        P = np.array(self.origins(np.zeros(6)))[:, 1:7]
+        out: dict[str, Any] = {
+            "name": p.name, "source": p.source, "urdf": p.urdf,
+            "gravity_m_s2": list(p.gravity),
+            "tool": {"length_m": p.tool.length, "standoff_m": p.tool.standoff,
+                     "thrust_N": p.tool.thrust},
+            "joints": [
+                {"name": jt.name, "axis": list(jt.axis), "mass_kg": jt.mass,
+                 "com_m": list(jt.com), "inertia_kg_m2": list(jt.inertia),
+                 "limits_deg": [round(math.degrees(x), 9) for x in jt.limits]}
+                for jt in p.joints
+            ],
+            "total_mass_kg": sum(jt.mass for jt in p.joints),
+            "ik_supported": False,
+            "ik_note": p.ik_unsupported_reason(),
+            "reach_m": float(np.linalg.norm(np.diff(P, axis=1), axis=0).sum()),
         }
+        return out | self._drive_summary()
+
+    def _drive_summary(self) -> dict[str, Any]:
+        d = self.params.drive_list
+        if d is None:
+            return {}
+        return {"drives": [{"armature_kg_m2": x.armature, "viscous_N_m_s_rad": x.viscous,
+                            "coulomb_N_m": x.coulomb} for x in d]}
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, source={self.params.source!r})"

@@ -38,18 +38,33 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import RobotFileError
-from spraybench.models.fileio import decode_text, visible
+from spraybench.models.fileio import decode_text
+from spraybench.models.robot.fields import (
+    N_JOINTS,
+    check_fields,
+    check_inertia,
+    number,
+    optional_positive,
+    parse_drives,
+    vector,
+)
+from spraybench.models.robot.joints import Drive, Joint, dh_joints
+from spraybench.models.robot.urdf.read import read_urdf_chain
 from spraybench.models.tolerances import (
     DH_TWIST_TOL_DEG,
-    INERTIA_TRIANGLE_SLACK,
     MAX_PLAUSIBLE_LENGTH_M,
     MAX_PLAUSIBLE_MASS_KG,
 )
 from spraybench.models.validate import degrees_not_radians, plausible_magnitude
 
-N_JOINTS = 6
+__all__ = ["N_JOINTS", "LinkParams", "RobotParams", "ToolParams", "data_file", "parse_robot",
+           "read_robot_file", "robot_to_toml", "seed_robot_path", "warn_units"]
 
 _TOP_FIELDS = ("name", "gravity", "tool", "link")
+#: Fields of the URDF form (``docs/urdf-robots.md``).
+URDF_FORM_FIELDS = ("name", "urdf", "base_link", "tip_link", "gravity", "tool")
+#: Optional top-level tables of either form.
+OPTIONAL_TOP_FIELDS = ("drives",)
 _TOOL_FIELDS = ("length", "standoff", "thrust")
 _LINK_FIELDS = ("a", "d", "alpha_deg", "mass", "com", "inertia", "limits_deg")
 #: Optional fields of a ``[[link]]``: the actuator limits.
@@ -106,14 +121,18 @@ class LinkParams:
 
 @dataclass(frozen=True)
 class RobotParams:
-    """All parameters of a 6R robot of the seed's structure.
+    """All parameters of a 6R robot: six DH links, or a URDF chain.
 
     Attributes:
         name: robot name.
         gravity: gravitational acceleration in the base frame [m/s^2].
         tool: the spray gun.
-        links: exactly six links, base to gun.
+        links: exactly six DH links, base to gun (empty for a URDF robot).
         source: the file the parameters came from (``None`` if built in code).
+        chain: the six joints of a URDF robot (``None`` for a DH robot, whose joints follow
+            from ``links``; see :attr:`joints`).
+        drives: per-joint drives (armature, friction), or ``None`` (none, as in the seed).
+        urdf: the URDF file of a URDF robot.
     """
 
     name: str
@@ -121,11 +140,26 @@ class RobotParams:
     tool: ToolParams
     links: tuple[LinkParams, ...]
     source: str | None = None
+    chain: tuple[Joint, ...] | None = None
+    drives: tuple[Drive, ...] | None = None
+    urdf: str | None = None
+
+    @property
+    def joints(self) -> tuple[Joint, ...]:
+        """The six joints the kinematics and dynamics use (:mod:`models.robot.joints`)."""
+        return self.chain if self.chain is not None else dh_joints(self.links)
+
+    @property
+    def drive_list(self) -> tuple[Drive, ...] | None:
+        """The drives, or ``None`` when there are none or all are zero."""
+        if self.drives is None or all(d.is_zero for d in self.drives):
+            return None
+        return self.drives
 
     @property
     def limits(self) -> np.ndarray:
         """Joint limits as a (6, 2) array [rad]."""
-        return np.array([lk.limits for lk in self.links])
+        return np.array([jt.limits for jt in self.joints])
 
     @property
     def rate_limits(self) -> np.ndarray | None:
@@ -133,7 +167,7 @@ class RobotParams:
 
         A joint without ``max_speed_deg_s`` has ``inf``.
         """
-        return _actuator_limits([lk.max_speed for lk in self.links])
+        return _actuator_limits([jt.max_speed for jt in self.joints])
 
     @property
     def torque_limits(self) -> np.ndarray | None:
@@ -141,7 +175,7 @@ class RobotParams:
 
         A joint without ``max_torque_Nm`` has ``inf``.
         """
-        return _actuator_limits([lk.max_torque for lk in self.links])
+        return _actuator_limits([jt.max_torque for jt in self.joints])
 
     def ik_unsupported_reason(self, tol: float = 1e-12) -> str | None:
         """Why the closed-form IK (seed 3.4-3.25) cannot handle this DH structure.
@@ -153,6 +187,8 @@ class RobotParams:
         Returns:
             ``None`` if supported, else a sentence naming the first offending field.
         """
+        if self.chain is not None:
+            return "the robot is a URDF chain; the closed form needs the seed's DH structure"
         expected_alpha = (90.0, 0.0, 0.0, -90.0, 90.0, 0.0)
         for i, (lk, al) in enumerate(zip(self.links, expected_alpha, strict=True), start=1):
             if abs(math.degrees(lk.alpha) - al) > DH_TWIST_TOL_DEG:
@@ -190,72 +226,25 @@ def data_file(name: str) -> Path:
 
 # ----------------------------------------------------------------------------- parsing
 
-def _number(path: Path | None, field: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RobotFileError(path, field, f"must be a number, got {type(value).__name__} {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise RobotFileError(path, field, f"must be finite, got {value!r}")
-    return x
-
-
-def _vector(path: Path | None, field: str, value: Any, n: int) -> tuple[float, ...]:
-    if not isinstance(value, list):
-        raise RobotFileError(
-            path, field, f"must be a list of {n} numbers, got {type(value).__name__} {value!r}"
-        )
-    if len(value) != n:
-        raise RobotFileError(path, field, f"must have {n} numbers, got {len(value)}")
-    return tuple(_number(path, f"{field}[{k}]", v) for k, v in enumerate(value))
-
-
-def _check_fields(path: Path | None, where: str, table: Any, fields: tuple[str, ...],
-                  optional: tuple[str, ...] = ()) -> None:
-    if not isinstance(table, dict):
-        raise RobotFileError(path, where, f"must be a table, got {type(table).__name__}")
-    for key in table:
-        if key not in fields and key not in optional:
-            raise RobotFileError(
-                path, f"{where}.{visible(key)}" if where else visible(key),
-                f"unknown field; allowed fields are {', '.join(fields + optional)}",
-            )
-    for key in fields:
-        if key not in table:
-            raise RobotFileError(
-                path, f"{where}.{key}" if where else key, "missing required field"
-            )
-
-
-def _optional_positive(path: Path | None, field: str, table: dict[str, Any], key: str,
-                       unit: str) -> float | None:
-    """An optional field that, when given, is a finite number > 0 (in ``unit``)."""
-    if key not in table:
-        return None
-    x = _number(path, f"{field}.{key}", table[key])
-    if x <= 0.0:
-        raise RobotFileError(path, f"{field}.{key}", f"must be > 0 {unit}, got {x:g}")
-    return x
-
-
-def _check_inertia(path: Path | None, field: str, tensor: np.ndarray) -> None:
-    eig = np.linalg.eigvalsh(tensor)
-    if eig[0] <= 0.0:
-        raise RobotFileError(
-            path, field,
-            f"inertia tensor is not positive definite (principal moments {eig.round(9).tolist()} "
-            "kg m^2); every principal moment must be > 0",
-        )
-    a, b, c = eig
-    if a + b < c * (1.0 - INERTIA_TRIANGLE_SLACK):
-        raise RobotFileError(
-            path, field,
-            f"principal moments {eig.round(9).tolist()} kg m^2 break the triangle inequality "
-            f"({a:.6g} + {b:.6g} < {c:.6g}); no rigid body has this inertia",
-        )
-
-
 def _radians(deg: float | None) -> float | None:
     return None if deg is None else math.radians(deg)
+
+
+def parse_tool(path: Path | None, tool_raw: Any) -> ToolParams:
+    """The ``[tool]`` table (both forms): ``length`` >= 0 m, ``standoff`` > 0 m, ``thrust`` N."""
+    check_fields(path, "tool", tool_raw, _TOOL_FIELDS)
+    tool = ToolParams(
+        length=number(path, "tool.length", tool_raw["length"]),
+        standoff=number(path, "tool.standoff", tool_raw["standoff"]),
+        thrust=number(path, "tool.thrust", tool_raw["thrust"]),
+    )
+    if tool.length < 0.0:
+        raise RobotFileError(path, "tool.length", f"must be >= 0 m, got {tool.length:g}")
+    if tool.standoff <= 0.0:
+        raise RobotFileError(
+            path, "tool.standoff", f"must be > 0 m (typical 0.15-0.30), got {tool.standoff:g}"
+        )
+    return tool
 
 
 def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
@@ -268,27 +257,18 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
     Raises:
         RobotFileError: on any missing/unknown field, wrong type, wrong link count,
             non-positive mass, an actuator limit that is not a finite number > 0, or an
-            inertia that no rigid body can have.
+            inertia that no rigid body can have; for the URDF form (a ``urdf`` field), see
+            :func:`parse_urdf_form`.
     """
-    _check_fields(path, "", data, _TOP_FIELDS)
+    if isinstance(data, dict) and "urdf" in data:
+        return parse_urdf_form(data, path)
+    check_fields(path, "", data, _TOP_FIELDS, OPTIONAL_TOP_FIELDS)
     name = data["name"]
     if not isinstance(name, str) or not name.strip():
         raise RobotFileError(path, "name", f"must be a non-empty string, got {name!r}")
-    gravity = _vector(path, "gravity", data["gravity"], 3)
+    gravity = vector(path, "gravity", data["gravity"], 3)
 
-    tool_raw = data["tool"]
-    _check_fields(path, "tool", tool_raw, _TOOL_FIELDS)
-    tool = ToolParams(
-        length=_number(path, "tool.length", tool_raw["length"]),
-        standoff=_number(path, "tool.standoff", tool_raw["standoff"]),
-        thrust=_number(path, "tool.thrust", tool_raw["thrust"]),
-    )
-    if tool.length < 0.0:
-        raise RobotFileError(path, "tool.length", f"must be >= 0 m, got {tool.length:g}")
-    if tool.standoff <= 0.0:
-        raise RobotFileError(
-            path, "tool.standoff", f"must be > 0 m (typical 0.15-0.30), got {tool.standoff:g}"
-        )
+    tool = parse_tool(path, data["tool"])
 
     links_raw = data["link"]
     if not isinstance(links_raw, list):
@@ -301,29 +281,29 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
     links = []
     for i, raw in enumerate(links_raw, start=1):
         where = f"link[{i}]"
-        _check_fields(path, where, raw, _LINK_FIELDS, OPTIONAL_LINK_FIELDS)
-        mass = _number(path, f"{where}.mass", raw["mass"])
+        check_fields(path, where, raw, _LINK_FIELDS, OPTIONAL_LINK_FIELDS)
+        mass = number(path, f"{where}.mass", raw["mass"])
         if mass <= 0.0:
             raise RobotFileError(path, f"{where}.mass", f"must be > 0 kg, got {mass:g}")
-        inertia = _vector(path, f"{where}.inertia", raw["inertia"], 6)
-        lims = _vector(path, f"{where}.limits_deg", raw["limits_deg"], 2)
+        inertia = vector(path, f"{where}.inertia", raw["inertia"], 6)
+        lims = vector(path, f"{where}.limits_deg", raw["limits_deg"], 2)
         if not lims[0] < lims[1]:
             raise RobotFileError(
                 path, f"{where}.limits_deg", f"lower limit must be < upper, got {list(lims)}"
             )
         link = LinkParams(
-            a=_number(path, f"{where}.a", raw["a"]),
-            d=_number(path, f"{where}.d", raw["d"]),
-            alpha=math.radians(_number(path, f"{where}.alpha_deg", raw["alpha_deg"])),
+            a=number(path, f"{where}.a", raw["a"]),
+            d=number(path, f"{where}.d", raw["d"]),
+            alpha=math.radians(number(path, f"{where}.alpha_deg", raw["alpha_deg"])),
             mass=mass,
-            com=_vector(path, f"{where}.com", raw["com"], 3),  # type: ignore[arg-type]
+            com=vector(path, f"{where}.com", raw["com"], 3),  # type: ignore[arg-type]
             inertia=inertia,  # type: ignore[arg-type]
             limits=(math.radians(lims[0]), math.radians(lims[1])),
-            max_speed=_radians(_optional_positive(path, where, raw, "max_speed_deg_s",
+            max_speed=_radians(optional_positive(path, where, raw, "max_speed_deg_s",
                                                   "deg/s")),
-            max_torque=_optional_positive(path, where, raw, "max_torque_Nm", "N m"),
+            max_torque=optional_positive(path, where, raw, "max_torque_Nm", "N m"),
         )
-        _check_inertia(path, f"{where}.inertia", link.inertia_matrix())
+        check_inertia(path, f"{where}.inertia", link.inertia_matrix())
         links.append(link)
     params = RobotParams(
         name=name.strip(),
@@ -331,7 +311,41 @@ def parse_robot(data: dict[str, Any], path: Path | None = None) -> RobotParams:
         tool=tool,
         links=tuple(links),
         source=str(path) if path is not None else None,
+        drives=parse_drives(path, data.get("drives")),
     )
+    warn_units(params, path)
+    return params
+
+
+def _text(path: Path | None, data: dict[str, Any], key: str) -> str:
+    value = data[key]
+    if not isinstance(value, str) or not value.strip():
+        raise RobotFileError(path, key, f"must be a non-empty string, got {value!r}")
+    return value.strip()
+
+
+def parse_urdf_form(data: dict[str, Any], path: Path | None = None) -> RobotParams:
+    """The URDF form of a robot file (``docs/urdf-robots.md``).
+
+    Fields: ``name``, ``urdf`` (relative to the TOML file), ``base_link``, ``tip_link``
+    (frame 6), ``gravity``, ``[tool]`` and the optional ``[drives]`` (whose fields override
+    the URDF's ``<dynamics>``); the chain is read by
+    :func:`models.robot.urdf.read.read_urdf_chain`.
+
+    Raises:
+        RobotFileError: a field of the TOML or an element of the URDF is wrong (one line).
+    """
+    check_fields(path, "", data, URDF_FORM_FIELDS, OPTIONAL_TOP_FIELDS)
+    urdf = Path(_text(path, data, "urdf"))
+    if not urdf.is_absolute():
+        urdf = (path.parent if path is not None else Path.cwd()) / urdf
+    gravity = vector(path, "gravity", data["gravity"], 3)
+    tool = parse_tool(path, data["tool"])
+    chain = read_urdf_chain(urdf, _text(path, data, "base_link"), _text(path, data, "tip_link"))
+    params = RobotParams(name=_text(path, data, "name"), gravity=gravity,  # type: ignore[arg-type]
+                         tool=tool, links=(), source=str(path) if path is not None else None,
+                         chain=chain.joints, urdf=str(urdf),
+                         drives=parse_drives(path, data.get("drives"), chain.drives))
     warn_units(params, path)
     return params
 

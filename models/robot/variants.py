@@ -1,13 +1,17 @@
-"""Variants of a robot's parameters: payloads and mass errors, for model-mismatch studies."""
+"""Variants of a robot's parameters: payloads and mass errors, for model-mismatch studies.
+
+Both forms: the DH links or, for a URDF robot, its chain of joints.
+"""
 
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.robot.robot_file import LinkParams, RobotParams
+from spraybench.models.robot.robot_file import RobotParams
 
 
 def with_payload(params: RobotParams, mass_kg: float,
@@ -25,7 +29,7 @@ def with_payload(params: RobotParams, mass_kg: float,
     """
     if not mass_kg >= 0.0:
         raise InputError("payload mass", f"must be >= 0 kg, got {mass_kg}")
-    lk = params.links[5]
+    lk = params.joints[5] if params.chain is not None else params.links[5]
     p = np.array(com_in_frame6_m if com_in_frame6_m is not None
                  else (0.0, 0.0, params.tool.length))
     m0, c0 = lk.mass, np.array(lk.com)
@@ -38,8 +42,10 @@ def with_payload(params: RobotParams, mass_kg: float,
     I = lk.inertia_matrix() + shift(m0, c0 - c) + shift(mass_kg, p - c)
     new = replace(lk, mass=m, com=tuple(c.tolist()),  # type: ignore[arg-type]
                   inertia=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
-    return replace(params, name=f"{params.name}+payload{mass_kg:g}kg",
-                   links=(*params.links[:5], new))
+    name = f"{params.name}+payload{mass_kg:g}kg"
+    if params.chain is not None:
+        return replace(params, name=name, chain=(*params.chain[:5], new))  # type: ignore[arg-type]
+    return replace(params, name=name, links=(*params.links[:5], new))  # type: ignore[arg-type]
 
 
 def with_mass_scale(params: RobotParams, factor: float) -> RobotParams:
@@ -47,9 +53,16 @@ def with_mass_scale(params: RobotParams, factor: float) -> RobotParams:
     if not factor > 0.0:
         raise InputError("mass scale", f"must be > 0, got {factor}")
 
-    def scaled(lk: LinkParams) -> LinkParams:
+    def scaled(lk: Any) -> Any:
         return replace(lk, mass=lk.mass * factor,
                        inertia=tuple(x * factor for x in lk.inertia))  # type: ignore[arg-type]
 
-    return replace(params, name=f"{params.name}*{factor:g}",
-                   links=tuple(scaled(lk) for lk in params.links))
+    name = f"{params.name}*{factor:g}"
+    if params.chain is not None:
+        return replace(params, name=name, chain=tuple(scaled(jt) for jt in params.chain))
+    return replace(params, name=name, links=tuple(scaled(lk) for lk in params.links))
+
+
+def without_drives(params: RobotParams) -> RobotParams:
+    """The rigid-body robot: no armature and no friction (an unmodelled-drive controller model)."""
+    return replace(params, name=f"{params.name}-no-drives", drives=None)

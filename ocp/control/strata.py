@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from spraybench.models.exceptions import InputError
+from spraybench.models.exceptions import IKUnsupported, InputError
 from spraybench.models.robot.ik import Branch
 from spraybench.models.robot.model import Robot
 from spraybench.models.tolerances import SWEEP_REACH_TOL_M
@@ -121,6 +121,9 @@ def trace_profile(robot: Robot, rule: StrataRule = StrataRule()) -> TraceProfile
     x0–z0 plane; the gun axis stays along the ray (``sin q5 = 1``, far from the wrist
     singularity), as on the seed's "linear path".
     """
+    reason = robot.params.ik_unsupported_reason()
+    if reason is not None:  # the profile is walked by closed-form IK
+        raise IKUnsupported(robot.name, reason)
     reach = robot.params.links[1].a + robot.params.links[2].a
     r_max = rule.r_max_m if rule.r_max_m is not None else 0.98 * reach
     r_min = rule.r_min_m if rule.r_min_m is not None else 0.25 * reach

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from spraybench.models.robot.kinematics import frame_transforms, tool_offset
+from spraybench.models.robot.kinematics import frame_transforms, joint_axes, tool_offset
 from spraybench.models.robot.robot_file import RobotParams
 
 
@@ -26,8 +26,9 @@ def lagrangian_terms(params: RobotParams, q: ca.SX, qd: ca.SX) -> dict[str, ca.S
     pe = 0
     g = ca.DM(params.gravity)
     w = ca.SX.zeros(3)
-    for i, link in enumerate(params.links):
-        w = w + frames[i][:3, 2] * qd[i]  # base-frame angular velocity of link i+1
+    axes = joint_axes(params, frames)
+    for i, link in enumerate(params.joints):
+        w = w + axes[i][0] * qd[i]  # base-frame angular velocity of link i+1
         T = frames[i + 1]
         R = T[:3, :3]
         pc = T[:3, 3] + R @ ca.DM(link.com)

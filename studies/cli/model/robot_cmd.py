@@ -41,15 +41,26 @@ def cmd_summary(args: argparse.Namespace) -> int:
         print_json(s)
         return 0
     print(f"robot {s['name']}  ({s['source']})")
+    reach = "arm reach a2+a3+a4" if "links" in s else "chain length at q = 0"
     print(f"  gravity {s['gravity_m_s2']} m/s^2, total mass {s['total_mass_kg']:g} kg, "
-          f"arm reach a2+a3+a4 = {s['reach_m']:g} m")
+          f"{reach} = {s['reach_m']:g} m")
     t = s["tool"]
     print(f"  tool: length {t['length_m']:g} m, standoff {t['standoff_m']:g} m, "
           f"thrust {t['thrust_N']:g} N")
-    print("  link      a [m]     d [m]  alpha [deg]  mass [kg]  com [m]")
-    for i, lk in enumerate(s["links"], start=1):
-        print(f"  {i:4d} {lk['a_m']:9.4f} {lk['d_m']:9.4f} {lk['alpha_deg']:12.1f} "
-              f"{lk['mass_kg']:10.3f}  {lk['com_m']}")
+    if "links" in s:
+        print("  link      a [m]     d [m]  alpha [deg]  mass [kg]  com [m]")
+        for i, lk in enumerate(s["links"], start=1):
+            print(f"  {i:4d} {lk['a_m']:9.4f} {lk['d_m']:9.4f} {lk['alpha_deg']:12.1f} "
+                  f"{lk['mass_kg']:10.3f}  {lk['com_m']}")
+    else:
+        print(f"  urdf: {s['urdf']}")
+        print("  joint              axis                 mass [kg]  com [m]")
+        for jt in s["joints"]:
+            axis = " ".join(f"{a:+.3f}" for a in jt["axis"])
+            print(f"  {jt['name']:18s} {axis:20s} {jt['mass_kg']:10.3f}  {jt['com_m']}")
+    for i, d in enumerate(s.get("drives", []), start=1):
+        print(f"  drive {i}: armature {d['armature_kg_m2']:g} kg m^2, viscous "
+              f"{d['viscous_N_m_s_rad']:g} N m s/rad, Coulomb {d['coulomb_N_m']:g} N m")
     print(f"  closed-form IK: {'yes' if s['ik_supported'] else 'no: ' + str(s['ik_note'])}")
     return 0
 

@@ -90,7 +90,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     """Run one closed-loop simulation."""
     from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
     from spraybench.models.robot.model import Robot, load_robot
-    from spraybench.models.robot.variants import with_mass_scale, with_payload
+    from spraybench.models.robot.variants import with_mass_scale, with_payload, without_drives
     from spraybench.ocp.control.simulate import SimConfig, Simulator
 
     if args.scenario not in scenario_names():
@@ -104,6 +104,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         plant = Robot(with_payload(plant.params, args.payload))
     if args.mass_scale != 1.0:
         plant = Robot(with_mass_scale(plant.params, args.mass_scale))
+    if args.unmodelled_drives:  # the controller's model without the plant's drives
+        robot = Robot(without_drives(robot.params))
     strata = None
     if args.strata_boundaries:
         from spraybench.ocp.control.strata import Strata, shoulder
@@ -184,6 +186,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="model mismatch: extra mass at the nozzle of the true robot [kg]")
     p.add_argument("--mass-scale", type=positive_float("--mass-scale"), default=1.0,
                    metavar="F", help="model mismatch: true masses = F × nominal")
+    p.add_argument("--unmodelled-drives", action="store_true",
+                   help="model mismatch: the controller's model leaves out the robot file's "
+                        "drives (armature, friction); the true robot keeps them")
     p.add_argument("--noise-q", type=float, default=SIM.noise_q_rad, metavar="RAD",
                    help="std of the joint-position measurement noise [rad]")
     p.add_argument("--noise-qd", type=float, default=SIM.noise_qd_rad_s, metavar="RAD_S",
