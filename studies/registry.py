@@ -65,3 +65,9 @@ STUDIES: tuple[StudyEntry, ...] = (
 def study_keys() -> list[str]:
     """The ``--only`` keys, in report order."""
     return [s.key for s in STUDIES]
+
+
+# ---- issue 15: the shipped URDF arms beside the seed robot
+STUDIES = (*STUDIES, StudyEntry(
+    "arms_study", "robot.arms",
+    "URDF arms (UR5, PUMA 560) beside the seed: law, closed loop, transfer OCP", weight=2))

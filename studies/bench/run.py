@@ -16,6 +16,7 @@ from pathlib import Path
 
 from spraybench.studies.bench.ocp import bench_ocp
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
+from spraybench.studies.bench.robots import bench_urdf_robots
 from spraybench.studies.bench.timing import BenchRow
 from spraybench.studies.io import atomic_write_text, csv_text, format_number
 
@@ -23,6 +24,7 @@ from spraybench.studies.io import atomic_write_text, csv_text, format_number
 GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
     "dynamics": bench_dynamics,
     "simulation": bench_simulation,
+    "urdf": bench_urdf_robots,
     "ocp": bench_ocp,
 }
 
