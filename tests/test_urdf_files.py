@@ -185,3 +185,36 @@ def test_drives_table_overrides_the_urdf(tmp_path: Path) -> None:
     toml.write_text(toml.read_text() + "coulomb_N_m = [1, 2, 3, 4, 5, -6]\n")
     with pytest.raises(RobotFileError, match=r"drives.coulomb_N_m\[5\]: must be >= 0"):
         load_robot(toml)
+
+
+def test_cli_with_urdf_robots(tmp_path: Path) -> None:
+    """summary, fk, urdf, simulate quintic take a URDF robot; IK commands stop in one line."""
+    import json
+    import subprocess
+    import sys
+
+    from spraybench.models.robot.robot_file import data_file
+
+    def run(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "spraybench.studies.cli", *args],
+                              capture_output=True, text=True, cwd=tmp_path, check=False)
+
+    puma = str(data_file("puma560.toml"))
+    s = run("summary", "--robot", puma, "--json")
+    assert s.returncode == 0, s.stderr
+    summary = json.loads(s.stdout)
+    assert summary["name"] == "puma560" and len(summary["joints"]) == 6
+    assert summary["drives"][1]["armature_kg_m2"] > 0
+    assert run("fk", "0", "0", "0", "0", "0", "0", "--robot", puma).returncode == 0
+    out = tmp_path / "p.urdf"
+    assert run("urdf", "--robot", puma, "--out", str(out)).returncode == 0
+    assert "<dynamics damping=" in out.read_text()
+    ik = run("path", "line", "--robot", puma)
+    assert ik.returncode == 2 and ik.stderr.count("\n") == 1 and "IK" in ik.stderr
+    ran = {}
+    for flag in ((), ("--unmodelled-drives",)):
+        r = run("simulate", "quintic", "--robot", puma, "--rate", "500", "--json", *flag)
+        assert r.returncode == 0, r.stderr
+        ran[flag] = json.loads(r.stdout)["final_position_error_rad"]
+    # unmodelled armature and friction (the wrist's armature is ~100x its link inertia)
+    assert ran[("--unmodelled-drives",)] > 100 * ran[()]

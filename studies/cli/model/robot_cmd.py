@@ -194,8 +194,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_ik)
 
     p = sub.add_parser("urdf", help="export the robot as URDF",
-                       description="URDF with links link0 (base), link1..link6 (link6 = DH frame "
-                                   "6) and tool (the nozzle).")
+                       description="URDF with links link0 (base), link1..link6 (link6 = frame "
+                                   "6) and tool (the nozzle), the robot file's limits and "
+                                   "friction, and simple geometry (a cylinder per link, a "
+                                   "cone for the gun); it loads back as a URDF robot with "
+                                   "base_link link0 and tip_link link6.")
     p.add_argument("--out", metavar="FILE", help="write to FILE instead of stdout")
     add_common(p)
     p.set_defaults(func=cmd_urdf)

@@ -88,15 +88,15 @@ def _check_combination(args: argparse.Namespace) -> None:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run one closed-loop simulation."""
-    from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
     from spraybench.models.robot.model import Robot, load_robot
     from spraybench.models.robot.variants import with_mass_scale, with_payload, without_drives
     from spraybench.ocp.control.simulate import SimConfig, Simulator
+    from spraybench.studies.cli.motion.ocp_cmd import reference_for, reference_names
 
-    if args.scenario not in scenario_names():
+    if args.scenario not in reference_names():
         raise InputError("simulate SCENARIO",
                          f"unknown scenario {args.scenario!r}; choose one of "
-                         f"{', '.join(scenario_names())}")
+                         f"{', '.join(reference_names())}")
     _check_combination(args)
     robot = load_robot(args.robot)
     plant = robot
@@ -119,7 +119,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         noise_q_rad=args.noise_q, noise_qd_rad_s=args.noise_qd, seed=args.seed,
         start_at_rest=not args.start_on_path,
         sample_and_hold=not args.continuous)
-    traj = reference_trajectory(args.scenario, robot)
+    traj = reference_for(args.scenario, robot)  # "quintic" is in joint space: needs no IK
     with options_for({"rate_hz": "simulate --rate", "n_sub": "simulate --substeps"}):
         res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
     m = res.metrics()
@@ -157,9 +157,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Simulate the computed-torque controller with the minimum-energy law "
                     "u = 6/T²·e + 4/T·ė on the full nonlinear robot, from rest (as the seed), "
                     "along a built-in scenario: line, helix, parabola, teach-helix, "
-                    "teach-plate.")
+                    "teach-plate, or the joint-space quintic of 'ocp transfer' (no IK: any "
+                    "robot).")
     p.add_argument("scenario", metavar="SCENARIO",
-                   help="line | helix | parabola | teach-helix | teach-plate")
+                   help="line | helix | parabola | teach-helix | teach-plate | quintic")
     p.add_argument("--horizon", type=positive_float("--horizon"), default=SIM.horizon_s,
                    metavar="T", help=f"time-to-go T of the law [s] (default {SIM.horizon_s:g})")
     p.add_argument("--horizon-mode", choices=("receding", "shrinking"), default=SIM.horizon_mode,
