@@ -188,7 +188,7 @@ def test_drives_table_overrides_the_urdf(tmp_path: Path) -> None:
 
 
 def test_cli_with_urdf_robots(tmp_path: Path) -> None:
-    """summary, fk, urdf, simulate quintic take a URDF robot; IK commands stop in one line."""
+    """summary, fk, urdf, law, simulate quintic take a URDF robot; IK commands: one line."""
     import json
     import subprocess
     import sys
@@ -209,6 +209,9 @@ def test_cli_with_urdf_robots(tmp_path: Path) -> None:
     out = tmp_path / "p.urdf"
     assert run("urdf", "--robot", puma, "--out", str(out)).returncode == 0
     assert "<dynamics damping=" in out.read_text()
+    law = run("law", "--horizon", "0.3", "--quick", "--json", "--robot", puma)
+    assert law.returncode == 0, law.stderr
+    assert json.loads(law.stdout)["robot_transfer"]["tau_effort_N2m2s"] > 0
     ik = run("path", "line", "--robot", puma)
     assert ik.returncode == 2 and ik.stderr.count("\n") == 1 and "IK" in ik.stderr
     ran = {}

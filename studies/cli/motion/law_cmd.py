@@ -96,6 +96,8 @@ def cmd_law(args: argparse.Namespace) -> int:
         QUICK_INTERVALS if args.quick else DEFAULT_INTERVALS)
     with options_for({"intervals": "law --N-list"}):
         rep = law_report(args.horizon, intervals, e0=args.e0, edot0=args.edot0, rho=args.rho)
+    if args.robot is not None:
+        rep["robot_transfer"] = law_on_robot(args.robot, args.horizon)
     if args.json:
         print_json(rep)
         return 0
@@ -116,7 +118,30 @@ def cmd_law(args: argparse.Namespace) -> int:
               f"{r['midpoint_error']:12.4e}")
     print(f"  observed order in N: {rep['observed_order']:.3f} "
           f"(vs the midpoint value: {rep['observed_order_midpoint']:.3f})")
+    if "robot_transfer" in rep:
+        r = rep["robot_transfer"]
+        print(f"  on robot {r['robot']}: transfer from rest onto the joint quintic in T: "
+              f"int tau^T tau = {r['tau_effort_N2m2s']:.6g} N^2 m^2 s, peak |tau| [N m]: "
+              + " ".join(f"{x:.1f}" for x in r["peak_torque_Nm"]))
     return 0
+
+
+def law_on_robot(path: str, horizon: float) -> dict[str, Any]:
+    """The law's transfer on a robot (either robot-file form; joint space, no IK).
+
+    From rest onto the joint quintic of :func:`ocp.robot.transfer.default_reference` in the
+    horizon, exact computed torque (:func:`ocp.robot.law_transfer.law_motion`).
+    """
+    from spraybench.models.robot.model import load_robot
+    from spraybench.ocp.robot.law_transfer import law_motion, motion_trajectory
+    from spraybench.ocp.robot.transfer import TransferConfig, default_reference, transfer_problem
+
+    robot = load_robot(path)
+    problem = transfer_problem(robot, default_reference(), TransferConfig(horizon_s=horizon))
+    traj = motion_trajectory(problem, law_motion(problem), "law")
+    return {"robot": robot.name, "horizon_s": horizon,
+            "tau_effort_N2m2s": float(traj.energy("tau")),
+            "peak_torque_Nm": traj.peak_torque().tolist()}
 
 
 def _metrics_dict(T: float | None, m: LoopMetrics) -> dict[str, Any]:
@@ -241,6 +266,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"initial velocity error [rad/s] (default {EDOT0:g})")
     p.add_argument("--rho", type=positive_float("--rho"), default=RHO,
                    help=f"control weight rho (drops out of the law; default {RHO:g})")
+    p.add_argument("--robot", metavar="FILE", default=None,
+                   help="also report the law's transfer from rest onto the joint quintic on "
+                        "this robot (either robot-file form; no IK)")
     add_common(p, robot=False)
     p.set_defaults(func=cmd_law)
 
