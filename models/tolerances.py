@@ -143,3 +143,17 @@ DH_TWIST_TOL_DEG = 1e-9
 INERTIA_TRIANGLE_SLACK = 1e-9
 #: |cos pitch| below this is the gimbal lock of roll-pitch-yaw [-]: the roll is set to 0.
 GIMBAL_LOCK_TOL = 1e-12
+
+# ---- numerical IK (models/robot/ik/numeric.py)
+#: A numerical IK solution counts when FK reproduces the target pose to this in position [m].
+IK_FK_TOL_M = 1e-9
+#: ... and to this in rotation (angle of the residual rotation) [rad].
+IK_FK_TOL_RAD = 1e-9
+#: The Levenberg–Marquardt iterations of a start stop once both the position error [m] and the
+#: rotation error [rad] are below this: round-off level, so that two starts reaching the same
+#: solution agree to far better than IK_NUMERIC_DUPLICATE_TOL_RAD.
+IK_POLISH_TOL = 1e-13
+#: Two numerical solutions whose joint angles differ by less than this (after wrapping) are
+#: one [rad]: a polished solution is known to ~1e-13 / σ_min(J), and distinct solutions of a
+#: non-singular pose are far more than this apart.
+IK_NUMERIC_DUPLICATE_TOL_RAD = 1e-6

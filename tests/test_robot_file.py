@@ -110,7 +110,8 @@ def test_ik_unsupported_structure_still_allows_fk_and_dynamics(tmp_path: Path) -
     from spraybench.models import IKUnsupported
 
     with pytest.raises(IKUnsupported, match=r"closed-form IK unavailable: link\[2\]\.d"):
-        robot.ik(robot.fk(q))
+        load_robot(f, ik_method="closed-form").ik(robot.fk(q))
+    assert not robot.closed_form  # "auto": the numerical search (tests/test_ik_numeric.py)
 
 
 def test_cli_bad_file_is_one_line_without_traceback(tmp_path: Path) -> None:

@@ -44,3 +44,14 @@ OCP_STATE_AGREEMENT = 1e-6
 #: of the robot's functions: measured 1e-17 rad apart on the line; the stable loop damps the
 #: round-off, so 1e-12 rad leaves margin without hiding a changed update or gain.
 SIMULATION_AGREEMENT = 1e-12
+
+# ---- numerical IK (tests/test_ik_numeric.py)
+#: A numerical IK solution matches a closed-form one when their angles agree to this [rad]:
+#: both are polished to round-off, so they agree to ~1e-13 / σ_min(J); 1e-7 leaves room for
+#: a condition number of 1e6 and stays far below the distance between distinct solutions.
+IK_MATCH_ATOL = 1e-7
+#: Poses whose closed-form solutions all have |sin q5|, |sin q3| and the wrist point's distance
+#: from the base axis [m] above this are "away from singularities": near one, the solutions
+#: are nearly a continuum and their Levenberg-Marquardt basins are thin (the benchmark reports
+#: the success rate on every pose, singular ones included).
+IK_NONSINGULAR_MARGIN = 1e-2

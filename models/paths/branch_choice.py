@@ -136,6 +136,8 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
     Raises:
         UnreachablePose, WristSingularity, ShoulderSingularity: always.
     """
+    if np.isinf(chk.outside_m[k]):  # numerical IK: the branch has no solution at the start
+        raise InputError(where, "the numerical IK finds no solution on this branch at the start")
     if chk.outside_m[k] > REACH_TOL_M:
         far = float(chk.outside_m.max())
         raise UnreachablePose(float(chk.outside_m[k]), where,
@@ -165,7 +167,9 @@ def knot_problem(robot: Robot, T: np.ndarray, branch: Branch, tols: tuple[float,
     """
     chk = check_branch(robot, T[None], branch)
     sin_q5_tol, sin_q3_tol, axis_tol = tols
-    if chk.outside_m[0] > REACH_TOL_M:
+    if np.isinf(chk.outside_m[0]):
+        msg = f"the numerical IK finds no solution on branch {branch.label} at this knot"
+    elif chk.outside_m[0] > REACH_TOL_M:
         msg = (f"knot out of reach on branch {branch.label}: its wrist point is "
                f"{chk.outside_m[0] * 1000:.1f} mm outside the workspace")
     elif chk.radius_m[0] < axis_tol:

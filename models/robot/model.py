@@ -19,7 +19,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.evaluation.codegen import compile_function
-from spraybench.models.exceptions import IKUnsupported, UnknownName
+from spraybench.models.exceptions import IKUnsupported, InputError, UnknownName, UnreachablePose
 from spraybench.models.robot.checks.lagrange import build_lagrange
 from spraybench.models.robot.dynamics import build_dynamics
 from spraybench.models.robot.ik import (
@@ -30,6 +30,13 @@ from spraybench.models.robot.ik import (
     branch_solution,
     ik_all,
     wrist_pose_from_paint_point,
+)
+from spraybench.models.robot.ik.follow import numeric_branch, solve_near
+from spraybench.models.robot.ik.numeric import (
+    Kinematics,
+    all_solutions,
+    ik_numeric,
+    solutions_by_branch,
 )
 from spraybench.models.robot.kinematics import build_kinematics
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
@@ -42,6 +49,9 @@ from spraybench.models.validate import (
     within_joint_limits,
 )
 
+#: The IK methods of :class:`Robot` (``ik_method``).
+IK_METHODS = ("auto", "closed-form", "numeric")
+
 
 class Robot:
     """A 6R robot of the seed's structure.
@@ -51,10 +61,18 @@ class Robot:
         codegen: evaluate through generated C code compiled with gcc (cached on disk) instead
             of CasADi's virtual machine. Same results; faster for large batches.
         sin_q5_tol: wrist-singularity tolerance of :meth:`ik` (``|sin q5|`` below it raises).
+        ik_method: ``"auto"`` (the closed form where the structure is the seed's, else the
+            numerical search), ``"closed-form"`` or ``"numeric"`` (:data:`IK_METHODS`; see
+            docs/ik.md).
     """
 
     def __init__(self, params: RobotParams, *, codegen: bool = False,
-                 sin_q5_tol: float = DEFAULT_SIN_Q5_TOL) -> None:
+                 sin_q5_tol: float = DEFAULT_SIN_Q5_TOL, ik_method: str = "auto") -> None:
+        if ik_method not in IK_METHODS:
+            raise InputError("ik_method", f"must be one of {', '.join(IK_METHODS)}, got "
+                                          f"{ik_method!r}")
+        self.ik_method = ik_method
+        self._kin: Kinematics | None = None
         self.params = params
         self._limits = params.limits  # (6, 2) [rad], for the limit warnings of fk
         self.codegen = codegen
@@ -172,39 +190,93 @@ class Robot:
         """Origins of frames 0…6 and the nozzle, (3, 8) or (N, 3, 8) [m], for drawing."""
         return self._eval("origins", q)
 
+    @property
+    def closed_form(self) -> bool:
+        """:meth:`ik` uses the closed form (else the numerical search, docs/ik.md)."""
+        if self.ik_method == "auto":
+            return self.params.ik_unsupported_reason() is None
+        return self.ik_method == "closed-form"
+
     def _require_ik(self) -> None:
         reason = self.params.ik_unsupported_reason()
-        if reason is not None:
+        if reason is not None and self.ik_method == "closed-form":
             raise IKUnsupported(self.name, reason)
 
-    def ik(self, T: np.ndarray, *, respect_limits: bool = True, where: str = "") -> np.ndarray:
-        """All closed-form IK solutions of a frame-6 pose (3.4–3.25, errata applied).
+    def kinematics(self) -> Kinematics:
+        """Batched FK and Jacobian in one call: ``q`` (M, 6) -> ``T`` (M, 4, 4), ``J`` (M, 6, 6)."""
+        if self._kin is None:
+            f, q = self.functions, ca.SX.sym("q", 6)
+            ev = BatchEvaluator(ca.Function("fk_jacobian", [q], [f["fk"](q), f["jacobian"](q)],
+                                            ["q"], ["T", "J"]), compiled=self.codegen)
+
+            def kin(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                T, J = ev(x)
+                return T, J
+
+            self._kin = kin
+        return self._kin
+
+    def ik(self, T: np.ndarray, *, near: np.ndarray | None = None, respect_limits: bool = True,
+           where: str = "") -> np.ndarray:
+        """All IK solutions of a frame-6 pose, closed-form or numerical (:attr:`closed_form`).
+
+        The closed form is (3.4–3.25, errata applied); the numerical search is the multi-start
+        Levenberg–Marquardt of :mod:`models.robot.ik.numeric` (docs/ik.md).
 
         Args:
             T: one pose (4, 4), or a batch (N, 4, 4).
+            near: a start (6,) or one per pose (N, 6) [rad]: return only the solution the
+                Levenberg–Marquardt iterations reach from it (either method).
             respect_limits: drop (single pose) or NaN out (batch) solutions outside limits.
             where: context for error messages (single pose).
 
         Returns:
-            For one pose: (k, 6), k <= 8, distinct solutions. For a batch: (N, 8, 6) in the
-            order of :data:`models.robot.ik.ALL_BRANCHES`, NaN where a branch is unreachable,
-            singular or outside the limits (a batch never raises for one bad pose).
+            For one pose: (k, 6), k <= 8 for the closed form, distinct solutions; with
+            ``near``, (6,). For a batch: (N, 8, 6) in the order of
+            :data:`models.robot.ik.ALL_BRANCHES` (numerically: each branch's first solution),
+            NaN where a branch is unreachable, singular or outside the limits (a batch never
+            raises for one bad pose); with ``near``, (N, 6), NaN where not reached.
 
         Raises:
             InputError: ``T`` is not finite rigid transforms of shape (4, 4) or (N, 4, 4).
             UnreachablePose, WristSingularity, ShoulderSingularity: single pose only.
-            IKUnsupported: the DH structure is not the seed's.
+            IKUnsupported: ``ik_method = "closed-form"`` and the DH structure is not the seed's.
         """
+        T = pose_matrix(T, "Robot.ik: T")
+        if near is not None:
+            return self._ik_near(T, near, respect_limits, where)
         self._require_ik()
-        return self._ik(pose_matrix(T, "Robot.ik: T"), respect_limits, where)
+        return self._ik(T, respect_limits, where)
+
+    def _ik_near(self, T: np.ndarray, near: np.ndarray, respect_limits: bool,
+                 where: str) -> np.ndarray:
+        """:meth:`ik` with ``near``, of checked poses."""
+        q0 = vector_batch(near, "Robot.ik: near", 6)
+        TT = T[None] if T.ndim == 2 else T
+        q0 = np.broadcast_to(q0, (len(TT), 6))
+        q, reached = solve_near(self.kinematics(), TT, q0, self.params.limits, respect_limits)
+        if T.ndim == 3:
+            return q
+        if not reached[0]:
+            raise UnreachablePose(0.0, where, "the numerical IK from the given start does "
+                                              "not reach the pose")
+        if np.isnan(q[0, 0]):
+            raise UnreachablePose(0.0, where, "the solution reached violates the joint limits")
+        return q[0]
 
     def _ik(self, T: np.ndarray, respect_limits: bool, where: str) -> np.ndarray:
         """:meth:`ik` of checked poses."""
+        lim = self.params.limits
+        if not self.closed_form:
+            if T.ndim == 2:
+                return ik_numeric(self.kinematics(), T, lim, respect_limits=respect_limits,
+                                  where=where)
+            sols = all_solutions(self.kinematics(), T, lim, respect_limits=respect_limits)[0]
+            return solutions_by_branch(sols, T)
         if T.ndim == 2:
             return ik_all(self.params, T, sin_q5_tol=self.sin_q5_tol,
                           respect_limits=respect_limits, where=where)
         out = np.full((T.shape[0], len(ALL_BRANCHES), 6), np.nan)
-        lim = self.params.limits
         for k, br in enumerate(ALL_BRANCHES):
             res = branch_solution(self.params, T, br)
             q = res["q"]
@@ -217,12 +289,18 @@ class Robot:
         return out
 
     def ik_branch(self, T: np.ndarray, branch: Branch) -> dict[str, np.ndarray]:
-        """One IK branch for a batch of poses, vectorised.
+        """One IK branch for a batch of poses, vectorised (closed form) or continued.
 
-        See :func:`models.robot.ik.branch_solution`.
+        Numerically, the branch is continued from pose to pose in the order given
+        (:mod:`models.robot.ik.follow`). See :func:`models.robot.ik.branch_solution`.
         """
         self._require_ik()
-        return branch_solution(self.params, pose_matrix(T, "Robot.ik_branch: T"), branch)
+        T = pose_matrix(T, "Robot.ik_branch: T")
+        if not self.closed_form:
+            T = T[None] if T.ndim == 2 else T
+            return numeric_branch(self.kinematics(), T, ALL_BRANCHES.index(branch),
+                                  self.params.limits)
+        return branch_solution(self.params, T, branch)
 
     def ik_paint(self, point: np.ndarray, tangent: np.ndarray, normal: np.ndarray, *,
                  standoff: float | None = None, tool_length: float | None = None,
@@ -314,6 +392,7 @@ class Robot:
             ],
             "total_mass_kg": sum(lk.mass for lk in p.links),
             "ik_supported": p.ik_unsupported_reason() is None,
+            "ik_method": "closed-form" if self.closed_form else "numeric",
             "ik_note": p.ik_unsupported_reason(),
             "reach_m": p.links[1].a + p.links[2].a + p.links[3].a,
         }
@@ -323,18 +402,20 @@ class Robot:
 
 
 def load_robot(path: str | Path | None = None, *, codegen: bool = False,
-               sin_q5_tol: float = DEFAULT_SIN_Q5_TOL) -> Robot:
+               sin_q5_tol: float = DEFAULT_SIN_Q5_TOL, ik_method: str = "auto") -> Robot:
     """Load a robot from a TOML file.
 
     Args:
         path: robot file; ``None`` loads the seed robot (``models/data/paint6r.toml``).
         codegen: evaluate through compiled C code (see :class:`Robot`).
         sin_q5_tol: wrist-singularity tolerance of :meth:`Robot.ik`.
+        ik_method: ``"auto"``, ``"closed-form"`` or ``"numeric"`` (see :class:`Robot`).
 
     Raises:
         RobotFileError: the file is missing or invalid (names the file, field and reason).
     """
-    return Robot(read_robot_file(path), codegen=codegen, sin_q5_tol=sin_q5_tol)
+    return Robot(read_robot_file(path), codegen=codegen, sin_q5_tol=sin_q5_tol,
+                 ik_method=ik_method)
 
 
-__all__ = ["Branch", "Robot", "load_robot"]
+__all__ = ["IK_METHODS", "Branch", "Robot", "load_robot"]

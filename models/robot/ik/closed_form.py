@@ -161,7 +161,7 @@ def branch_solution(params: RobotParams, T: np.ndarray, branch: Branch) -> dict[
             "radius_m": np.hypot(P[:, 0], P[:, 1])}
 
 
-def _fit_limits(q: np.ndarray, limits: np.ndarray) -> np.ndarray | None:
+def shift_into_limits(q: np.ndarray, limits: np.ndarray) -> np.ndarray | None:
     """Shift each joint by multiples of 2 pi into its limits; ``None`` if impossible."""
     out = q.copy()
     for j in range(6):
@@ -214,7 +214,7 @@ def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SI
             continue
         q = res["q"][0]
         if respect_limits:
-            q = _fit_limits(q, params.limits)
+            q = shift_into_limits(q, params.limits)
             if q is None:
                 continue
         if not any(np.max(np.abs(wrap_angle(q - s))) < IK_DUPLICATE_TOL_RAD for s in sols):
