@@ -31,7 +31,7 @@ from spraybench.models.robot.ik import (
     ik_all,
     wrist_pose_from_paint_point,
 )
-from spraybench.models.robot.ik.follow import numeric_branch, solve_near
+from spraybench.models.robot.ik.follow import BranchFollower, solve_near
 from spraybench.models.robot.ik.numeric import (
     Kinematics,
     all_solutions,
@@ -73,6 +73,7 @@ class Robot:
                                           f"{ik_method!r}")
         self.ik_method = ik_method
         self._kin: Kinematics | None = None
+        self._follower: BranchFollower | None = None
         self.params = params
         self._limits = params.limits  # (6, 2) [rad], for the limit warnings of fk
         self.codegen = codegen
@@ -298,8 +299,9 @@ class Robot:
         T = pose_matrix(T, "Robot.ik_branch: T")
         if not self.closed_form:
             T = T[None] if T.ndim == 2 else T
-            return numeric_branch(self.kinematics(), T, ALL_BRANCHES.index(branch),
-                                  self.params.limits)
+            if self._follower is None:
+                self._follower = BranchFollower(self.kinematics(), self.params.limits)
+            return self._follower.branch(T, ALL_BRANCHES.index(branch))
         return branch_solution(self.params, T, branch)
 
     def ik_paint(self, point: np.ndarray, tangent: np.ndarray, normal: np.ndarray, *,

@@ -1,10 +1,10 @@
 """Numerical IK along a sequence of poses: one branch, continued from sample to sample.
 
 A motion (a path's samples, the taught knots, the points along their chords) keeps one IK
-branch. For a robot without the closed form, :func:`numeric_branch` gives the same record as
-:func:`models.robot.ik.closed_form.branch_solution`, so that :mod:`models.paths.branch_choice`
-checks the same margins, applies the same joint-limit handling and picks branches by the same
-rule:
+branch. For a robot without the closed form, :meth:`BranchFollower.branch` gives the same
+record as :func:`models.robot.ik.closed_form.branch_solution`, so that
+:mod:`models.paths.branch_choice` checks the same margins, applies the same joint-limit
+handling and picks branches by the same rule:
 
 1. at the first pose, the multi-start search (:func:`models.robot.ik.numeric.all_solutions`,
    limits not applied, as the closed form's branches) gives every solution; the branch's is
@@ -26,6 +26,7 @@ infinite.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -40,66 +41,108 @@ FOLLOW_STEP_M = 0.05
 FOLLOW_STEP_RAD = 0.1
 #: Iterations for an interpolated pose on the way (it needs no polish, only to stay near).
 WAYPOINT_ITERATIONS = 8
-
-
-def _reached(pos: float, rot: float) -> bool:
-    return pos <= IK_FK_TOL_M and rot <= IK_FK_TOL_RAD
+#: The first step's damping from the previous sample [-]: that start is near the solution, so
+#: the first steps are (nearly) Newton steps; a step that does not lower the error is rejected
+#: and the damping grows (models/robot/ik/numeric.py).
+FOLLOW_DAMPING = 1e-9
 
 
 def follow(kin: Kinematics, T: np.ndarray, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Solve poses ``T`` (N, 4, 4) in order, each from the previous solution, the first from ``q0``.
 
+    Args:
+        kin: batched FK and Jacobian.
+        T: the poses, in the order of the motion.
+        q0: B starts (B, 6) [rad], followed together (one batched solve per sample).
+
     Returns:
-        ``q`` (N, 6), continuous (not wrapped), and the residual (N,): 0 where the pose is
-        reached, else the larger of the position error [m] and the rotation error [rad] × 1 m
-        (and that of the first miss for every later sample: the continuation stops there).
+        ``q`` (B, N, 6), continuous (not wrapped), and the residual (B, N): 0 where the pose
+        is reached, else the larger of the position error [m] and the rotation error [rad] ×
+        1 m (and that of the first miss for every later sample: that start stops there).
     """
-    n = len(T)
-    q = np.empty((n, 6))
-    resid = np.zeros(n)
-    cur = np.asarray(q0, dtype=float)
+    n, B = len(T), len(q0)
+    q = np.empty((B, n, 6))
+    resid = np.zeros((B, n))
+    cur = np.array(q0, dtype=float)
+    live = np.arange(B)
     for k in range(n):
         if k:
             e = pose_error(T[k - 1][None], T[k][None])[0]
             steps = math.ceil(max(np.linalg.norm(e[:3]) / FOLLOW_STEP_M,
                                   np.linalg.norm(e[3:]) / FOLLOW_STEP_RAD))
-            if steps > 1:
-                way = interpolate_pose(T[k - 1], T[k], np.arange(1, steps) / steps)
-                for W in way:
-                    cur = solve_from(kin, W[None], cur[None], WAYPOINT_ITERATIONS)[0][0]
-        x, pos, rot = solve_from(kin, T[k][None], cur[None])
-        if not _reached(float(pos[0]), float(rot[0])):
-            q[k:] = cur
-            resid[k:] = max(float(pos[0]), float(rot[0]) * 1.0)
+            for W in interpolate_pose(T[k - 1], T[k], np.arange(1, steps) / steps):
+                cur[live] = solve_from(kin, np.broadcast_to(W, (len(live), 4, 4)), cur[live],
+                                       WAYPOINT_ITERATIONS, FOLLOW_DAMPING)[0]
+        x, pos, rot = solve_from(kin, np.broadcast_to(T[k], (len(live), 4, 4)), cur[live],
+                                 damping=FOLLOW_DAMPING)
+        ok = (pos <= IK_FK_TOL_M) & (rot <= IK_FK_TOL_RAD)
+        for i, b in enumerate(live[~ok]):
+            q[b, k:] = cur[b]
+            resid[b, k:] = max(float(pos[~ok][i]), float(rot[~ok][i]) * 1.0)
+        live = live[ok]
+        cur[live] = x[ok]
+        q[live, k] = x[ok]
+        if not len(live):
             break
-        q[k] = cur = x[0]
     return q, resid
 
 
-def numeric_branch(kin: Kinematics, T: np.ndarray, branch: int,
-                   limits: np.ndarray) -> dict[str, np.ndarray]:
-    """The record of :func:`models.robot.ik.closed_form.branch_solution` by continuation.
+class BranchFollower:
+    """Every branch of a motion continued at once, and remembered for the next branch asked.
+
+    :func:`models.paths.branch_choice.select_branch` asks for one branch after another at the
+    same poses; the first request follows all the branches found at the first pose together
+    (one batched solve per sample for all of them) and keeps the result for the others.
 
     Args:
         kin: batched FK and Jacobian.
-        T: frame-6 poses (N, 4, 4), in the order of the motion.
-        branch: index into :data:`models.robot.ik.ALL_BRANCHES`.
-        limits: joint limits (6, 2) [rad] (the multi-start's box; not applied).
-
-    Returns:
-        ``q`` (N, 6) wrapped to (−π, π], ``sin_q5``, ``cos_q3``, ``outside_m`` (the residual
-        of :func:`follow`, ``inf`` where the branch has no solution at the first pose) and
-        ``radius_m`` (distance of the frame-6 origin from the base axis).
+        limits: joint limits (6, 2) [rad] (not applied: branches are followed as the closed
+            form's are, the limits are handled by the caller).
     """
-    first = all_solutions(kin, T[:1], limits, respect_limits=False)[0][0]
-    mine = first[branch_index(first, T[0]) == branch]
-    if len(mine):
-        q, resid = follow(kin, T, mine[0])
-    else:
-        q, resid = np.zeros((len(T), 6)), np.full(len(T), np.inf)
-    q = wrap_angle(q)
-    return {"q": q, "sin_q5": np.sin(q[:, 4]), "cos_q3": np.cos(q[:, 2]), "outside_m": resid,
-            "radius_m": np.hypot(T[:, 0, 3], T[:, 1, 3])}
+
+    #: Motions remembered (the most recent ones).
+    CACHE = 4
+
+    def __init__(self, kin: Kinematics, limits: np.ndarray) -> None:
+        self.kin = kin
+        self.limits = limits
+        self._cache: OrderedDict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = (
+            OrderedDict())
+
+    def _followed(self, T: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        key = np.ascontiguousarray(T).tobytes()
+        hit = self._cache.get(key)
+        if hit is None:
+            first = all_solutions(self.kin, T[:1], self.limits, respect_limits=False)[0][0]
+            idx = branch_index(first, T[0])
+            q, resid = follow(self.kin, T, first) if len(first) else (
+                np.zeros((0, len(T), 6)), np.zeros((0, len(T))))
+            hit = (idx, q, resid)
+            self._cache[key] = hit
+            if len(self._cache) > self.CACHE:
+                self._cache.popitem(last=False)
+        return hit
+
+    def branch(self, T: np.ndarray, branch: int) -> dict[str, np.ndarray]:
+        """The record of :func:`models.robot.ik.closed_form.branch_solution` by continuation.
+
+        Args:
+            T: frame-6 poses (N, 4, 4), in the order of the motion.
+            branch: index into :data:`models.robot.ik.ALL_BRANCHES`.
+
+        Returns:
+            ``q`` (N, 6) wrapped to (−π, π], ``sin_q5``, ``cos_q3``, ``outside_m`` (the
+            residual of :func:`follow`, ``inf`` where the branch has no solution at the first
+            pose) and ``radius_m`` (distance of the frame-6 origin from the base axis).
+        """
+        idx, qs, resid = self._followed(T)
+        mine = np.flatnonzero(idx == branch)
+        if len(mine):
+            q, out = wrap_angle(qs[mine[0]]), resid[mine[0]]
+        else:
+            q, out = np.zeros((len(T), 6)), np.full(len(T), np.inf)
+        return {"q": q, "sin_q5": np.sin(q[:, 4]), "cos_q3": np.cos(q[:, 2]), "outside_m": out,
+                "radius_m": np.hypot(T[:, 0, 3], T[:, 1, 3])}
 
 
 def solve_near(kin: Kinematics, T: np.ndarray, q0: np.ndarray, limits: np.ndarray,
@@ -131,4 +174,4 @@ def solve_near(kin: Kinematics, T: np.ndarray, q0: np.ndarray, limits: np.ndarra
     return out, reached
 
 
-__all__ = ["FOLLOW_STEP_M", "FOLLOW_STEP_RAD", "follow", "numeric_branch", "solve_near"]
+__all__ = ["FOLLOW_STEP_M", "FOLLOW_STEP_RAD", "BranchFollower", "follow", "solve_near"]

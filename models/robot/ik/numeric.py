@@ -88,7 +88,8 @@ def pose_residuals(T: np.ndarray, T_target: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def solve_from(kin: Kinematics, T_target: np.ndarray, q0: np.ndarray,
-               max_iterations: int = MAX_ITERATIONS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               max_iterations: int = MAX_ITERATIONS,
+               damping: float = DAMPING_START) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Run the Levenberg–Marquardt iterations from each start ``q0[i]`` towards ``T_target[i]``.
 
     Args:
@@ -96,6 +97,7 @@ def solve_from(kin: Kinematics, T_target: np.ndarray, q0: np.ndarray,
         T_target: target frame-6 poses (M, 4, 4).
         q0: starts (M, 6) [rad].
         max_iterations: iterations at most.
+        damping: the first step's λ (small for a start known to be near a solution).
 
     Returns:
         ``q`` (M, 6) (unwrapped, continuous from the start) and the FK position [m] and
@@ -105,7 +107,7 @@ def solve_from(kin: Kinematics, T_target: np.ndarray, q0: np.ndarray,
     T, J = kin(q)
     e = pose_error(T, T_target)
     cost = np.einsum("ij,ij->i", e, e)
-    lam = np.full(len(q), DAMPING_START)
+    lam = np.full(len(q), damping)
     active = np.arange(len(q))
     for _ in range(max_iterations):
         a = active

@@ -34,9 +34,9 @@ from spraybench.models.paths.teach import SCHEMES, TeachOptions, teach_trajector
 from spraybench.models.paths.trajectory_info import path_info
 from spraybench.models.robot.ik import BranchChoice, parse_branch_choice
 from spraybench.models.robot.limits import check_motion_limits
-from spraybench.models.robot.model import load_robot
 from spraybench.models.trajectory import JointMotion
 from spraybench.studies.cli.common import add_common, options_for, positive_float, print_json
+from spraybench.studies.cli.model.robot_cmd import add_ik_method, robot_for
 from spraybench.studies.motion_csv import MOTION_COLUMNS, write_motion_csv
 
 PATH_SCENARIOS = tuple(s.name for s in SCENARIOS if s.kind == "path")
@@ -82,7 +82,7 @@ def write_trajectory_csv(out_dir: str | Path, t: np.ndarray, q: np.ndarray, qd: 
 
 def cmd_path(args: argparse.Namespace) -> int:
     """IK trajectory along a seed curve at constant spot speed."""
-    robot = load_robot(args.robot)
+    robot = robot_for(args)
     sc = get_scenario(args.scenario)
     opt = PathTrajectoryOptions(speed=args.speed, dt=args.dt,
                                 branch=args.branch if args.branch is not None else sc.branch,
@@ -142,7 +142,7 @@ def _knots(arg: str) -> KnotSet:
 
 def cmd_teach(args: argparse.Namespace) -> int:
     """Teach-in trajectory through knots."""
-    robot = load_robot(args.robot)
+    robot = robot_for(args)
     knots = _knots(args.knots)
     branch = args.branch
     if branch is None:
@@ -212,6 +212,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
     p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
+    add_ik_method(p)
     add_common(p)
     p.set_defaults(func=cmd_path)
 
@@ -239,5 +240,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
     p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
+    add_ik_method(p)
     add_common(p)
     p.set_defaults(func=cmd_teach)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import inspect
 import sys
 import warnings
 
@@ -10,13 +11,32 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, LimitWarning
 from spraybench.models.robot.ik import ALL_BRANCHES
-from spraybench.models.robot.model import Robot, load_robot
+from spraybench.models.robot.ik.numeric import DEFAULT_STARTS, branch_index
+from spraybench.models.robot.model import IK_METHODS, Robot, load_robot
 from spraybench.models.validate import pose_matrix
 from spraybench.studies.cli.common import add_common, no_effect, print_json
 
+#: ``--ik-method`` default: :class:`models.robot.model.Robot`'s.
+DEFAULT_IK_METHOD: str = inspect.signature(Robot).parameters["ik_method"].default
+IK_METHOD_HELP = ("IK: closed-form (the seed's structure only), numeric (a multi-start "
+                  f"Levenberg-Marquardt search from {DEFAULT_STARTS} fixed starts, any arm; "
+                  "docs/ik.md) or auto: closed-form where the structure allows it "
+                  "(default: %(default)s)")
+
+
+def add_ik_method(p: argparse.ArgumentParser) -> None:
+    """Add ``--ik-method`` (``auto``, ``closed-form`` or ``numeric``)."""
+    p.add_argument("--ik-method", choices=IK_METHODS, default=DEFAULT_IK_METHOD,
+                   help=IK_METHOD_HELP)
+
+
+def robot_for(args: argparse.Namespace) -> Robot:
+    """The ``--robot`` file's robot, with ``--ik-method`` where the command has it."""
+    return load_robot(args.robot, ik_method=getattr(args, "ik_method", DEFAULT_IK_METHOD))
+
 
 def _robot(args: argparse.Namespace) -> Robot:
-    return load_robot(args.robot)
+    return robot_for(args)
 
 
 def _angles(values: list[float], deg: bool, where: str) -> np.ndarray:
@@ -100,24 +120,36 @@ def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
                                        args.standoff)
 
 
-def cmd_ik(args: argparse.Namespace) -> int:
-    """All closed-form IK solutions of a pose."""
-    _check_ik_combination(args)
-    robot = _robot(args)
-    T = _pose_from_args(robot, args)
-    sols = robot.ik(T, respect_limits=not args.ignore_limits, where="the requested pose")
+def _branch_labels(robot: Robot, T: np.ndarray, sols: np.ndarray) -> list[str]:
+    if not robot.closed_form:  # the numerical solutions' own signs (one search, not eight)
+        return [ALL_BRANCHES[k].label for k in branch_index(sols, T)]
     branches = []
     for q in sols:
         res = [br for br in ALL_BRANCHES
                if np.allclose(np.cos(robot.ik_branch(T, br)["q"][0] - q), 1.0, atol=1e-9)]
         branches.append(res[0].label if res else "?")
+    return branches
+
+
+def cmd_ik(args: argparse.Namespace) -> int:
+    """All IK solutions of a pose (closed-form or numerical), or the one reached from --near."""
+    _check_ik_combination(args)
+    robot = _robot(args)
+    T = _pose_from_args(robot, args)
+    if args.near is not None:
+        sols = robot.ik(T, near=_angles(args.near, False, "ik --near"),
+                        respect_limits=not args.ignore_limits, where="the requested pose")[None]
+    else:
+        sols = robot.ik(T, respect_limits=not args.ignore_limits, where="the requested pose")
+    branches = _branch_labels(robot, T, sols)
     with warnings.catch_warnings():  # --ignore-limits lists solutions outside them
         warnings.simplefilter("ignore", LimitWarning)
         errs = [float(np.abs(robot.fk(q) - T).max()) for q in sols]
     if args.json:
         print_json({"T_frame6": T, "solutions_rad": sols,
                     "solutions_deg": np.degrees(sols), "branches": branches,
-                    "fk_residual": errs})
+                    "fk_residual": errs,
+                    "ik_method": "closed-form" if robot.closed_form else "numeric"})
         return 0
     unit = "deg" if args.deg else "rad"
     print(f"{len(sols)} solution(s) [{unit}]  (branch: shoulder/elbow sign/wrist sign)")
@@ -162,8 +194,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_fk)
 
     p = sub.add_parser(
-        "ik", help="all closed-form inverse-kinematics solutions",
-        description="All closed-form IK solutions (up to 8) of a frame-6 pose, given either "
+        "ik", help="all inverse-kinematics solutions (closed-form or numerical)",
+        description="All IK solutions of a frame-6 pose (closed form: up to 8; numerical: "
+                    "every one the multi-start search finds, see --ik-method), given either "
                     "as --pose (16 numbers, row-major) or in paint-point form: a surface point, "
                     "the stroke tangent and the gun axis (pointing at the surface).")
     p.add_argument("--pose", nargs="+", type=float, metavar="X", default=None,
@@ -179,6 +212,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--deg", action="store_true", help="print the angles in degrees")
     p.add_argument("--ignore-limits", action="store_true",
                    help="also list solutions outside the joint limits")
+    p.add_argument("--near", nargs=6, type=float, metavar="Q", default=None,
+                   help="only the solution the Levenberg-Marquardt iterations reach from these "
+                        "six joint angles [rad]")
+    add_ik_method(p)
     add_common(p)
     p.set_defaults(func=cmd_ik)
 
