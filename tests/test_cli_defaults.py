@@ -21,6 +21,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import RasterSpec
 from spraybench.models.paths.path_trajectory import DEFAULT_DT
 from spraybench.models.paths.scenarios import SCENARIO_SPEED
+from spraybench.models.robot.model import IK_METHODS, Robot
 from spraybench.ocp.control.law_numeric import MinEnergyOCP
 from spraybench.ocp.control.simulate import POLICIES, SimConfig
 from spraybench.ocp.nlp.problem import FORMS, HOLDS
@@ -105,6 +106,9 @@ DEFAULTS = [
     ("coat overlap", "samples", lambda: argument_default(overlap_summary, "samples")),
     ("path", "speed", lambda: SCENARIO_SPEED),
     ("path", "dt", lambda: DEFAULT_DT),
+    ("ik", "ik_method", lambda: argument_default(Robot, "ik_method")),
+    ("path", "ik_method", lambda: argument_default(Robot, "ik_method")),
+    ("teach", "ik_method", lambda: argument_default(Robot, "ik_method")),
 ]
 
 
@@ -116,6 +120,11 @@ def test_option_default_is_the_dataclass_default(command: str, dest: str, expect
         assert default == want
     else:
         np.testing.assert_array_equal(np.asarray(default), np.asarray(want))
+
+
+@pytest.mark.parametrize("command", ["ik", "path", "teach"])
+def test_ik_method_choices_are_the_robots(command: str) -> None:
+    assert tuple(option(command, "ik_method").choices) == IK_METHODS
 
 
 def test_flow_default_is_the_gun_flow() -> None:
