@@ -149,8 +149,22 @@ GIMBAL_LOCK_TOL = 1e-12
 #: its full value [rad/s]: small against working speeds (0.1–3 rad/s), large enough that the
 #: OCPs and RK4 at 1 kHz stay smooth (the slope at rest is ``coulomb / eps``).
 COULOMB_SMOOTHING_RAD_S = 0.01
-#: A URDF ``<axis>`` whose norm differs from 1 by more than this is an error [-] (below it the
-#: axis is normalised).
+#: A URDF ``<axis>`` shorter than this is an error (no direction) [-]; a longer one is
+#: normalised, as URDF parsers do.
 URDF_AXIS_NORM_TOL = 1e-6
 #: An exported link segment shorter than this is drawn as a sphere, not a cylinder [m].
 URDF_MIN_SEGMENT_M = 1e-9
+
+# ---- numerical IK (models/robot/ik/numeric.py)
+#: A numerical IK solution counts when FK reproduces the target pose to this in position [m].
+IK_FK_TOL_M = 1e-9
+#: ... and to this in rotation (angle of the residual rotation) [rad].
+IK_FK_TOL_RAD = 1e-9
+#: The Levenberg–Marquardt iterations of a start stop once both the position error [m] and the
+#: rotation error [rad] are below this: round-off level, so that two starts reaching the same
+#: solution agree to far better than IK_NUMERIC_DUPLICATE_TOL_RAD.
+IK_POLISH_TOL = 1e-13
+#: Two numerical solutions whose joint angles differ by less than this (after wrapping) are
+#: one [rad]: a polished solution is known to ~1e-13 / σ_min(J), and distinct solutions of a
+#: non-singular pose are far more than this apart.
+IK_NUMERIC_DUPLICATE_TOL_RAD = 1e-6

@@ -51,3 +51,14 @@ SIMULATION_AGREEMENT = 1e-12
 URDF_PIN_RTOL = 1e-10
 #: Load, export, load again: only the 15 significant digits of the export's numbers differ.
 URDF_ROUNDTRIP_RTOL = 1e-12
+
+# ---- numerical IK (tests/test_ik_numeric.py)
+#: A numerical IK solution matches a closed-form one when their angles agree to this [rad]:
+#: both are polished to round-off, so they agree to ~1e-13 / σ_min(J); 1e-7 leaves room for
+#: a condition number of 1e6 and stays far below the distance between distinct solutions.
+IK_MATCH_ATOL = 1e-7
+#: Poses whose closed-form solutions all have |sin q5|, |sin q3| and the wrist point's distance
+#: from the base axis [m] above this are "away from singularities": near one, the solutions
+#: are nearly a continuum and their Levenberg-Marquardt basins are thin (the benchmark reports
+#: the success rate on every pose, singular ones included).
+IK_NONSINGULAR_MARGIN = 1e-2

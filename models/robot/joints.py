@@ -79,6 +79,12 @@ def link_constants(link: DHLink) -> tuple[float, float]:
     return clean(math.cos(link.alpha)), clean(math.sin(link.alpha))
 
 
+def inertia_tensor(inertia: tuple[float, ...]) -> np.ndarray:
+    """The symmetric 3x3 tensor of ``(ixx, iyy, izz, ixy, ixz, iyz)`` [kg m^2]."""
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
 def as_matrix4(T: np.ndarray) -> Matrix4:
     """A 4x4 array as the nested tuple a frozen :class:`Joint` stores."""
     rows = [tuple(float(x) for x in row) for row in np.asarray(T)]
@@ -126,17 +132,16 @@ class Joint:
     pre: Matrix4
     axis: tuple[float, float, float]
     post: Matrix4
+    limits: tuple[float, float]
     mass: float
     com: tuple[float, float, float]
     inertia: tuple[float, float, float, float, float, float]
-    limits: tuple[float, float]
     max_speed: float | None = None
     max_torque: float | None = None
 
     def inertia_matrix(self) -> np.ndarray:
         """The 3x3 inertia tensor about the com in link-frame-i axes [kg m^2]."""
-        ixx, iyy, izz, ixy, ixz, iyz = self.inertia
-        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        return inertia_tensor(self.inertia)
 
     @property
     def pre_matrix(self) -> np.ndarray:

@@ -48,7 +48,7 @@ from spraybench.models.robot.fields import (
     parse_drives,
     vector,
 )
-from spraybench.models.robot.joints import Drive, Joint, dh_joints
+from spraybench.models.robot.joints import Drive, Joint, dh_joints, inertia_tensor
 from spraybench.models.robot.urdf.read import read_urdf_chain
 from spraybench.models.tolerances import (
     DH_TWIST_TOL_DEG,
@@ -115,8 +115,7 @@ class LinkParams:
 
     def inertia_matrix(self) -> np.ndarray:
         """The 3x3 inertia tensor about the com in frame-i axes [kg m^2]."""
-        ixx, iyy, izz, ixy, ixz, iyz = self.inertia
-        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        return inertia_tensor(self.inertia)
 
 
 @dataclass(frozen=True)

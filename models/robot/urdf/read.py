@@ -33,7 +33,14 @@ import numpy as np
 
 from spraybench.models.exceptions import RobotFileError
 from spraybench.models.robot.fields import N_JOINTS, check_inertia
-from spraybench.models.robot.joints import Drive, Joint, as_matrix4, clean, transform
+from spraybench.models.robot.joints import (
+    Drive,
+    Joint,
+    as_matrix4,
+    clean,
+    inertia_tensor,
+    transform,
+)
 from spraybench.models.tolerances import URDF_AXIS_NORM_TOL
 
 #: ``velocity`` the export writes for a joint without a rate limit [rad/s] (no limit meant);
@@ -186,8 +193,7 @@ def _inertial(path: Path, name: str, el: ET.Element) -> tuple[float, np.ndarray,
         raise RobotFileError(path, f"{where}/mass", f"value must be a number >= 0, got {mass}")
     vals = [_attr(path, f"{where}/inertia", i_el, k, 0.0)
             for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")]
-    ixx, iyy, izz, ixy, ixz, iyz = (float(v) for v in vals)  # type: ignore[arg-type]
-    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    tensor = inertia_tensor(tuple(float(v) for v in vals))  # type: ignore[arg-type]
     if mass > 0.0:
         check_inertia(path, f"{where}/inertia", tensor)
     T = _origin(path, where, inert)
