@@ -190,3 +190,25 @@ def test_puma_link1_mass_does_not_enter_the_torques(rng) -> None:
         0.3, 0.3, j1.inertia[2], 0.0, 0.0, 0.0)), *robot.params.joints[1:])))
     q, qd, qdd = random_states(rng, 10)
     np.testing.assert_allclose(other.rnea(q, qd, qdd), robot.rnea(q, qd, qdd), atol=1e-10)
+
+
+def test_variants_on_a_urdf_robot(rng) -> None:
+    """Mass scale and payload act on a URDF robot's chain as on DH links."""
+    from spraybench.models.robot.variants import with_mass_scale, with_payload, without_drives
+
+    robot = load_robot(data_file("ur5.toml"))
+    q, qd, qdd = random_states(rng, 5)
+    scaled = Robot(with_mass_scale(robot.params, 1.5))
+    np.testing.assert_allclose(scaled.mass_matrix(q), 1.5 * robot.mass_matrix(q), rtol=1e-12)
+    heavy = Robot(with_payload(robot.params, 2.0))
+    # a point mass at the nozzle: its gravity torque is the transposed nozzle Jacobian's
+    Jn = robot.jacobian_nozzle(q)
+    f = 2.0 * np.array(robot.params.gravity)
+    extra = -np.einsum("nij,i->nj", Jn[:, :3, :], f)
+    np.testing.assert_allclose(heavy.gravity(q) - robot.gravity(q), extra, atol=1e-10)
+    puma = load_robot(data_file("puma560.toml"))
+    assert Robot(without_drives(puma.params)).params.drive_list is None
+    np.testing.assert_allclose(
+        puma.rnea(q, qd, qdd) - Robot(without_drives(puma.params)).rnea(q, qd, qdd),
+        np.array([d.armature for d in puma.params.drives]) * qdd + _friction(puma, qd),
+        atol=1e-10)
