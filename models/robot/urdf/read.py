@@ -310,8 +310,9 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
             bodies.append([])
         else:
             pre_acc = pre_acc @ j.origin
-        if bodies:
-            bodies[-1].extend(_body_parts(path, links, children, j.child, pre_acc, on_chain))
+        parts = _body_parts(path, links, children, j.child, pre_acc, on_chain)
+        if bodies:  # links before joint 1 belong to the fixed base (branches still checked)
+            bodies[-1].extend(parts)
     post6 = pre_acc
     joints, drives = [], []
     for k, (j, P, parts) in enumerate(zip(movable, pres, bodies, strict=True)):
