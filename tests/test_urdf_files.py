@@ -219,5 +219,5 @@ def test_cli_with_urdf_robots(tmp_path: Path) -> None:
         r = run("simulate", "quintic", "--robot", puma, "--rate", "500", "--json", *flag)
         assert r.returncode == 0, r.stderr
         ran[flag] = json.loads(r.stdout)["final_position_error_rad"]
-    # unmodelled armature and friction (the wrist's armature is ~100x its link inertia)
+    # unmodelled armature and friction (the wrist's armature is 100-5000x its links' inertia)
     assert ran[("--unmodelled-drives",)] > 100 * ran[()]

@@ -41,7 +41,7 @@ TRANSIENT_S = 0.5
 
 
 def _transfer(robot: Robot, quick: bool) -> TransferResult:
-    cfg = TransferConfig(objective="tau", intervals=15 if quick else 30)
+    cfg = TransferConfig(objective="tau", intervals=12 if quick else 20)
     return solve_transfer(robot, default_reference(), cfg, starts=("law",))
 
 
@@ -124,7 +124,10 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
              "Closed loop: computed torque with the law (receding horizon 0.05 s, sample and "
              "hold) from rest on the same reference. The UR5 and PUMA 560 are URDF robots "
              "(models/data/README.md); the PUMA's drives (armature, viscous, smooth Coulomb) "
-             "are in its plant and, unless unmodelled, in the controller's model.")
+             "are in its plant and, unless unmodelled, in the controller's model. Its wrist "
+             "armature (0.17–0.19 kg m²) is 100 to 5000 times the wrist links' own inertia about "
+             "those axes: a controller model without the drives under-drives the wrist by "
+             "that factor, and the Coulomb friction then holds it, hence the large error.")
     return StudyResult(
         name="arms", title="Shipped URDF arms beside the seed robot",
         intro=("The robot file's URDF form (docs/urdf-robots.md) gives any six-joint serial "
