@@ -182,3 +182,13 @@ def test_method_switch_and_a_robot_without_closed_form(tmp_path, seed_robot, rng
         pos, rot = pose_residuals(auto.fk(sols), np.broadcast_to(T[k], (len(sols), 4, 4)))
         assert pos.max() <= IK_FK_TOL_M and rot.max() <= IK_FK_TOL_RAD
     assert load_robot(ik_method="numeric").summary()["ik_method"] == "numeric"
+
+
+def test_bench_round_trip_counts(numeric_seed) -> None:
+    """The benchmark's round trip (studies/bench/ik.py) on a few poses: its counts are sane."""
+    from spraybench.studies.bench.ik import _closed_form_share, _round_trip
+
+    r = _round_trip(numeric_seed, 24, np.random.default_rng(3))
+    assert r["checked"] == 1.0 and r["success"] >= 0.9 and 1.0 <= r["per_pose"] <= 8.0
+    assert r["per_pose"] == sum(len(s) for s in r["sols"]) / 24
+    assert _closed_form_share(r["T"], r["sols"]) >= 0.9

@@ -23,6 +23,11 @@ For the seed's wrist ``|sin q5|`` is the same on every branch (``q1`` and ``q1 +
 q5`` of opposite sign), so step 1 is decided by the elbow margin ``|sin q3|``. When no branch is
 feasible, one :class:`models.exceptions.InputError` lists every branch with its reason.
 
+For a robot without the closed form (docs/ik.md) a branch is the numerical solution with the
+branch's signs at the first pose, continued from sample to sample
+(:mod:`models.robot.ik.follow`): ``robot.ik_branch`` gives the same record, so the checks, the
+rule and the limit handling here apply unchanged.
+
 **2π representative.** After unwrapping, each joint's whole history is shifted by the multiple
 of 2π that brings it into the joint's limits, if one does (:func:`fit_limits`): a continuous
 motion that fits the limits somewhere is placed there, whichever way it crosses ±180°.

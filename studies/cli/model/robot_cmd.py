@@ -70,7 +70,8 @@ def cmd_summary(args: argparse.Namespace) -> int:
     for i, lk in enumerate(s["links"], start=1):
         print(f"  {i:4d} {lk['a_m']:9.4f} {lk['d_m']:9.4f} {lk['alpha_deg']:12.1f} "
               f"{lk['mass_kg']:10.3f}  {lk['com_m']}")
-    print(f"  closed-form IK: {'yes' if s['ik_supported'] else 'no: ' + str(s['ik_note'])}")
+    print(f"  closed-form IK: {'yes' if s['ik_supported'] else 'no: ' + str(s['ik_note'])}"
+          + ("" if s["ik_supported"] else "; IK by the numerical search (docs/ik.md)"))
     return 0
 
 
