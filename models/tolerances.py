@@ -157,3 +157,14 @@ IK_POLISH_TOL = 1e-13
 #: one [rad]: a polished solution is known to ~1e-13 / σ_min(J), and distinct solutions of a
 #: non-singular pose are far more than this apart.
 IK_NUMERIC_DUPLICATE_TOL_RAD = 1e-6
+
+# ---- URDF robots and drives (docs/urdf-robots.md)
+#: Joint rate at which the smooth Coulomb friction ``coulomb · tanh(q̇ / eps)`` reaches 76 % of
+#: its full value [rad/s]: small against working speeds (0.1–3 rad/s), large enough that the
+#: OCPs and RK4 at 1 kHz stay smooth (the slope at rest is ``coulomb / eps``).
+COULOMB_SMOOTHING_RAD_S = 0.01
+#: A URDF ``<axis>`` whose norm differs from 1 by more than this is an error [-] (below it the
+#: axis is normalised).
+URDF_AXIS_NORM_TOL = 1e-6
+#: An exported link segment shorter than this is drawn as a sphere, not a cylinder [m].
+URDF_MIN_SEGMENT_M = 1e-9

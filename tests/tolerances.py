@@ -55,3 +55,10 @@ IK_MATCH_ATOL = 1e-7
 #: are nearly a continuum and their Levenberg-Marquardt basins are thin (the benchmark reports
 #: the success rate on every pose, singular ones included).
 IK_NONSINGULAR_MARGIN = 1e-2
+
+# ---- URDF robots (tests/test_urdf_robots.py)
+#: The issue's requirement: our model against Pinocchio loading the same URDF, relative to the
+#: size of the quantity (the norm over a state's entries).
+URDF_PIN_RTOL = 1e-10
+#: Load, export, load again: only the 15 significant digits of the export's numbers differ.
+URDF_ROUNDTRIP_RTOL = 1e-12

@@ -19,7 +19,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.evaluation.codegen import compile_function
-from spraybench.models.exceptions import IKUnsupported, InputError, UnknownName, UnreachablePose
+from spraybench.models.exceptions import IKUnsupported, InputError, UnknownName
 from spraybench.models.robot.checks.lagrange import build_lagrange
 from spraybench.models.robot.dynamics import build_dynamics
 from spraybench.models.robot.ik import (
@@ -31,10 +31,11 @@ from spraybench.models.robot.ik import (
     ik_all,
     wrist_pose_from_paint_point,
 )
-from spraybench.models.robot.ik.follow import BranchFollower, solve_near
+from spraybench.models.robot.ik.follow import BranchFollower, ik_near
 from spraybench.models.robot.ik.numeric import (
     Kinematics,
     all_solutions,
+    batched_kinematics,
     ik_numeric,
     solutions_by_branch,
 )
@@ -104,6 +105,9 @@ class Robot:
 
         See :mod:`models.robot.checks.lagrange`.
         """
+        if self.params.chain is not None:
+            raise InputError(f"robot {self.name!r}", "the Lagrangian check is built for DH "
+                             "robots only; a URDF robot is checked against Pinocchio")
         if self._lagrange is None:
             self._lagrange = build_lagrange(self.params)
         return self._lagrange
@@ -206,15 +210,7 @@ class Robot:
     def kinematics(self) -> Kinematics:
         """Batched FK and Jacobian in one call: ``q`` (M, 6) -> ``T`` (M, 4, 4), ``J`` (M, 6, 6)."""
         if self._kin is None:
-            f, q = self.functions, ca.SX.sym("q", 6)
-            ev = BatchEvaluator(ca.Function("fk_jacobian", [q], [f["fk"](q), f["jacobian"](q)],
-                                            ["q"], ["T", "J"]), compiled=self.codegen)
-
-            def kin(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-                T, J = ev(x)
-                return T, J
-
-            self._kin = kin
+            self._kin = batched_kinematics(self.functions, self.codegen)
         return self._kin
 
     def ik(self, T: np.ndarray, *, near: np.ndarray | None = None, respect_limits: bool = True,
@@ -245,25 +241,10 @@ class Robot:
         """
         T = pose_matrix(T, "Robot.ik: T")
         if near is not None:
-            return self._ik_near(T, near, respect_limits, where)
+            return ik_near(self.kinematics(), T, vector_batch(near, "Robot.ik: near", 6),
+                           self.params.limits, respect_limits, where)
         self._require_ik()
         return self._ik(T, respect_limits, where)
-
-    def _ik_near(self, T: np.ndarray, near: np.ndarray, respect_limits: bool,
-                 where: str) -> np.ndarray:
-        """:meth:`ik` with ``near``, of checked poses."""
-        q0 = vector_batch(near, "Robot.ik: near", 6)
-        TT = T[None] if T.ndim == 2 else T
-        q0 = np.broadcast_to(q0, (len(TT), 6))
-        q, reached = solve_near(self.kinematics(), TT, q0, self.params.limits, respect_limits)
-        if T.ndim == 3:
-            return q
-        if not reached[0]:
-            raise UnreachablePose(0.0, where, "the numerical IK from the given start does "
-                                              "not reach the pose")
-        if np.isnan(q[0, 0]):
-            raise UnreachablePose(0.0, where, "the solution reached violates the joint limits")
-        return q[0]
 
     def _ik(self, T: np.ndarray, respect_limits: bool, where: str) -> np.ndarray:
         """:meth:`ik` of checked poses."""
@@ -372,14 +353,24 @@ class Robot:
 
     # ------------------------------------------------------------------ misc
     def to_urdf(self) -> str:
-        """A URDF with links ``link1``…``link6`` (``link6`` is DH frame 6) and ``tool``."""
+        """A URDF with links ``link1``…``link6`` (``link6`` is frame 6) and ``tool``.
+
+        It carries the limits, the drives' friction and simple geometry; reading it back
+        (base ``link0``, tip ``link6``) gives the same robot (:mod:`models.robot.urdf.export`).
+        """
         from spraybench.models.robot.urdf import robot_to_urdf
 
         return robot_to_urdf(self.params)
 
     def summary(self) -> dict[str, Any]:
-        """A JSON-friendly description of the robot."""
+        """A JSON-friendly description of the robot.
+
+        A URDF robot lists its joints (name, axis, mass, com, inertia, limits) instead of DH
+        links, and its reach is the length of the chain of frame origins at q = 0.
+        """
         p = self.params
+        if p.chain is not None:
+            return self._chain_summary()
         return {
             "name": p.name,
             "source": p.source,
@@ -397,7 +388,36 @@ class Robot:
             "ik_method": "closed-form" if self.closed_form else "numeric",
             "ik_note": p.ik_unsupported_reason(),
             "reach_m": p.links[1].a + p.links[2].a + p.links[3].a,
+        } | self._drive_summary()
+
+    def _chain_summary(self) -> dict[str, Any]:
+        p = self.params
+        P = np.array(self.origins(np.zeros(6)))[:, 1:7]
+        out: dict[str, Any] = {
+            "name": p.name, "source": p.source, "urdf": p.urdf,
+            "gravity_m_s2": list(p.gravity),
+            "tool": {"length_m": p.tool.length, "standoff_m": p.tool.standoff,
+                     "thrust_N": p.tool.thrust},
+            "joints": [
+                {"name": jt.name, "axis": list(jt.axis), "mass_kg": jt.mass,
+                 "com_m": list(jt.com), "inertia_kg_m2": list(jt.inertia),
+                 "limits_deg": [round(math.degrees(x), 9) for x in jt.limits]}
+                for jt in p.joints
+            ],
+            "total_mass_kg": sum(jt.mass for jt in p.joints),
+            "ik_supported": False,
+            "ik_method": "closed-form" if self.closed_form else "numeric",
+            "ik_note": p.ik_unsupported_reason(),
+            "reach_m": float(np.linalg.norm(np.diff(P, axis=1), axis=0).sum()),
         }
+        return out | self._drive_summary()
+
+    def _drive_summary(self) -> dict[str, Any]:
+        d = self.params.drive_list
+        if d is None:
+            return {}
+        return {"drives": [{"armature_kg_m2": x.armature, "viscous_N_m_s_rad": x.viscous,
+                            "coulomb_N_m": x.coulomb} for x in d]}
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, source={self.params.source!r})"

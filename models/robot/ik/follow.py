@@ -30,6 +30,7 @@ from collections import OrderedDict
 
 import numpy as np
 
+from spraybench.models.exceptions import UnreachablePose
 from spraybench.models.robot.ik.closed_form import shift_into_limits, wrap_angle
 from spraybench.models.robot.ik.numeric import Kinematics, all_solutions, branch_index, solve_from
 from spraybench.models.robot.ik.se3 import interpolate_pose, pose_error
@@ -174,4 +175,33 @@ def solve_near(kin: Kinematics, T: np.ndarray, q0: np.ndarray, limits: np.ndarra
     return out, reached
 
 
-__all__ = ["FOLLOW_STEP_M", "FOLLOW_STEP_RAD", "BranchFollower", "follow", "solve_near"]
+def ik_near(kin: Kinematics, T: np.ndarray, q0: np.ndarray, limits: np.ndarray,
+            respect_limits: bool, where: str) -> np.ndarray:
+    """``Robot.ik(T, near=q0)``: one pose (4, 4) -> (6,), or a batch (N, 4, 4) -> (N, 6).
+
+    Args:
+        kin: batched FK and Jacobian.
+        T: checked pose(s).
+        q0: checked start(s), (6,) or (N, 6) [rad].
+        limits: joint limits (6, 2) [rad].
+        respect_limits: see :func:`solve_near`.
+        where: context for the errors (one pose).
+
+    Raises:
+        UnreachablePose: one pose only: not reached from ``q0``, or (respecting the limits)
+            the solution reached cannot be placed in them.
+    """
+    TT = T[None] if T.ndim == 2 else T
+    q, reached = solve_near(kin, TT, np.broadcast_to(q0, (len(TT), 6)), limits, respect_limits)
+    if T.ndim == 3:
+        return q
+    if not reached[0]:
+        raise UnreachablePose(0.0, where, "the numerical IK from the given start does not reach "
+                                          "the pose")
+    if np.isnan(q[0, 0]):
+        raise UnreachablePose(0.0, where, "the solution reached violates the joint limits")
+    return q[0]
+
+
+__all__ = ["FOLLOW_STEP_M", "FOLLOW_STEP_RAD", "BranchFollower", "follow", "ik_near",
+           "solve_near"]

@@ -32,8 +32,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import casadi as ca
 import numpy as np
 
+from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import UnreachablePose
 from spraybench.models.robot.ik.closed_form import ALL_BRANCHES, shift_into_limits, wrap_angle
 from spraybench.models.robot.ik.se3 import pose_error
@@ -66,6 +68,25 @@ MAX_STEP_RAD = 0.5
 #: Poses solved together in one batch of the multi-start search (bounds the memory).
 POSES_PER_BATCH = 64
 _PRIMES = (2, 3, 5, 7, 11, 13)
+
+
+def batched_kinematics(functions: dict[str, ca.Function], compiled: bool = False) -> Kinematics:
+    """One batched evaluator of the model's ``fk`` and ``jacobian`` (one ``map`` call per batch).
+
+    Args:
+        functions: the robot's symbolic functions (``Robot.functions``).
+        compiled: evaluate through generated C code (:mod:`models.evaluation.batch`).
+    """
+    q = ca.SX.sym("q", 6)
+    ev = BatchEvaluator(ca.Function("fk_jacobian", [q],
+                                    [functions["fk"](q), functions["jacobian"](q)],
+                                    ["q"], ["T", "J"]), compiled=compiled)
+
+    def kin(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        T, J = ev(x)
+        return T, J
+
+    return kin
 
 
 def halton_starts(n: int) -> np.ndarray:
@@ -234,6 +255,7 @@ __all__ = [
     "MAX_ITERATIONS",
     "Kinematics",
     "all_solutions",
+    "batched_kinematics",
     "branch_index",
     "fit_into_limits",
     "halton_starts",
