@@ -73,3 +73,32 @@ def test_cli_ik_on_a_urdf_arm(capsys, arm) -> None:
     assert data["ik_method"] == "numeric" and max(data["fk_residual"]) < IK_FK_TOL_M
     sols = np.array(data["solutions_rad"])
     assert np.min(np.max(np.abs(wrap_angle(sols - q)), axis=1)) < IK_MATCH_ATOL
+
+
+@pytest.mark.filterwarnings("ignore::spraybench.models.exceptions.LimitWarning")
+def test_teach_through_knots_of_a_joint_path(arm) -> None:
+    """Knots placed by FK along a joint path: teach-in on that path's branch gives its angles."""
+    from spraybench.models.paths.knots import KnotSet
+    from spraybench.models.paths.teach import TeachOptions, teach_trajectory
+    from spraybench.models.robot.ik import ALL_BRANCHES
+    from spraybench.models.robot.ik.numeric import branch_labels
+
+    lim = arm.params.limits
+    s = np.linspace(0.0, 1.0, 6)[:, None]
+    q = 0.5 * (np.maximum(lim[:, 0], -2.0) + np.minimum(lim[:, 1], 2.0)) + 0.3 + s * np.array(
+        [0.5, -0.3, 0.4, 0.5, 0.0, 0.6])
+    q[:, 4] = 0.9 + 0.3 * s[:, 0]
+    q[:, 2] = q[0, 2] * (1.0 + s[:, 0])  # away from sin q3 = 0, where the margins stop a path
+    T = arm.fk(q)
+    opt = TeachOptions(speed=0.2)
+    n, t = T[:, :3, 2], T[:, :3, 0]
+    knots = KnotSet("joint-path", T[:, :3, 3] + opt.lever(arm) * n, t, n)
+    tr = teach_trajectory(arm, knots, opt)  # branch "auto"
+    pos, rot = pose_residuals(arm.fk(tr.knot_q), T)
+    assert pos.max() <= IK_FK_TOL_M and rot.max() <= IK_FK_TOL_RAD
+    labels = branch_labels(arm.ik(T[0], respect_limits=False), T[0])
+    assert len(set(labels.tolist())) == len(labels)  # the branches are told apart
+    first = arm.ik(T[0], respect_limits=False)
+    br = ALL_BRANCHES[int(labels[np.argmin(np.max(np.abs(wrap_angle(first - q[0])), axis=1))])]
+    tr = teach_trajectory(arm, knots, TeachOptions(speed=0.2, branch=br))
+    np.testing.assert_allclose(wrap_angle(tr.knot_q - q), 0.0, atol=IK_MATCH_ATOL)

@@ -212,8 +212,8 @@ def test_cli_with_urdf_robots(tmp_path: Path) -> None:
     law = run("law", "--horizon", "0.3", "--quick", "--json", "--robot", puma)
     assert law.returncode == 0, law.stderr
     assert json.loads(law.stdout)["robot_transfer"]["tau_effort_N2m2s"] > 0
-    ik = run("path", "line", "--robot", puma)
-    assert ik.returncode == 2 and ik.stderr.count("\n") == 1 and "IK" in ik.stderr
+    ik = run("path", "line", "--robot", puma)  # the seed's line lies beyond the PUMA's reach
+    assert ik.returncode == 2 and ik.stderr.count("\n") == 1 and "unreachable" in ik.stderr
     ran = {}
     for flag in ((), ("--unmodelled-drives",)):
         r = run("simulate", "quintic", "--robot", puma, "--rate", "500", "--json", *flag)

@@ -8,7 +8,7 @@ handling and picks branches by the same rule:
 
 1. at the first pose, the multi-start search (:func:`models.robot.ik.numeric.all_solutions`,
    limits not applied, as the closed form's branches) gives every solution; the branch's is
-   the first one whose shoulder/elbow/wrist signs (:func:`models.robot.ik.numeric.branch_index`)
+   the first one whose shoulder/elbow/wrist signs (:func:`models.robot.ik.numeric.branch_labels`)
    are the branch's;
 2. every later pose is solved by Levenberg–Marquardt from the previous sample's solution
    (:func:`follow`). Where two poses are more than :data:`FOLLOW_STEP_M` or
@@ -19,7 +19,8 @@ handling and picks branches by the same rule:
 Where a pose is not reached (a residual above :data:`models.tolerances.IK_FK_TOL_M` or
 :data:`models.tolerances.IK_FK_TOL_RAD`), ``outside_m`` is the residual (position [m] or
 rotation [rad] × 1 m, the larger) from there on, and the margin checks report the first such
-sample as out of reach; where the branch has no solution at the first pose, ``outside_m`` is
+sample as out of reach; where no start reaches the first pose, ``outside_m`` is the closest
+start's position error on every branch; where only this branch has no solution there, it is
 infinite.
 """
 
@@ -31,8 +32,8 @@ from collections import OrderedDict
 import numpy as np
 
 from spraybench.models.exceptions import UnreachablePose
-from spraybench.models.robot.ik.closed_form import shift_into_limits, wrap_angle
-from spraybench.models.robot.ik.numeric import Kinematics, all_solutions, branch_index, solve_from
+from spraybench.models.robot.ik.closed_form import ALL_BRANCHES, shift_into_limits, wrap_angle
+from spraybench.models.robot.ik.numeric import Kinematics, all_solutions, branch_labels, solve_from
 from spraybench.models.robot.ik.se3 import interpolate_pose, pose_error
 from spraybench.models.tolerances import IK_FK_TOL_M, IK_FK_TOL_RAD, WRAP_LIMIT_SLACK_RAD
 
@@ -114,11 +115,13 @@ class BranchFollower:
         key = np.ascontiguousarray(T).tobytes()
         hit = self._cache.get(key)
         if hit is None:
-            first = all_solutions(self.kin, T[:1], self.limits, respect_limits=False)[0][0]
-            idx = branch_index(first, T[0])
-            q, resid = follow(self.kin, T, first) if len(first) else (
-                np.zeros((0, len(T), 6)), np.zeros((0, len(T))))
-            hit = (idx, q, resid)
+            sols, best = all_solutions(self.kin, T[:1], self.limits, respect_limits=False)
+            first = sols[0]
+            if len(first):
+                hit = (branch_labels(first, T[0]), *follow(self.kin, T, first))
+            else:  # the first pose is out of reach: every branch is, by the best residual
+                hit = (np.arange(len(ALL_BRANCHES)), np.zeros((len(ALL_BRANCHES), len(T), 6)),
+                       np.full((len(ALL_BRANCHES), len(T)), float(best[0])))
             self._cache[key] = hit
             if len(self._cache) > self.CACHE:
                 self._cache.popitem(last=False)

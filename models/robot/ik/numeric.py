@@ -24,7 +24,7 @@ all the poses still moving, and NumPy linear algebra over the batch.
 wrapped to (−π, π] (or, respecting the limits, shifted by 2π into them as the closed form
 does, :func:`models.robot.ik.closed_form.shift_into_limits`), duplicates within
 :data:`models.tolerances.IK_NUMERIC_DUPLICATE_TOL_RAD` are dropped, and the rest are sorted by
-their branch (:func:`branch_index`: the seed's shoulder/elbow/wrist signs, which also name
+their branch (:func:`branch_labels`: the seed's shoulder/elbow/wrist signs, which also name
 the branches of other arms) and then by their angles.
 """
 
@@ -166,6 +166,24 @@ def branch_index(q: np.ndarray, T: np.ndarray) -> np.ndarray:
     return 4 * back + 2 * (np.sin(q[..., 2]) < 0.0) + (np.sin(q[..., 4]) < 0.0)
 
 
+def branch_labels(q: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """Branch indices of the solutions ``q`` (k, 6) of one pose ``T`` (4, 4), told apart.
+
+    :func:`branch_index` of each, except where two solutions of the same shoulder and wrist
+    share the sign of ``sin q3`` (an arm whose elbow is not stretched at ``q3 = 0``, such as the
+    PUMA 560): then the one with the larger ``sin q3`` is elbow+ and the other elbow−. For the
+    seed's structure the two elbows always have opposite signs, so nothing changes.
+    """
+    idx = branch_index(q, T)
+    s3 = np.sin(q[:, 2])
+    for base in np.unique(idx & ~2):  # the index's bit 1 is the elbow's sign
+        group = np.flatnonzero((idx & ~2) == base)
+        if len(group) == 2 and idx[group[0]] == idx[group[1]]:
+            up, down = group[np.argsort(-s3[group])]
+            idx[up], idx[down] = base, base | 2
+    return idx
+
+
 def _distinct(q: np.ndarray, ok: np.ndarray) -> np.ndarray:
     """Boolean (P, S): ``ok`` and not within the duplicate tolerance of an earlier ``ok`` one."""
     d = np.max(np.abs(wrap_angle(q[:, :, None, :] - q[:, None, :, :])), axis=-1)
@@ -211,7 +229,7 @@ def all_solutions(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *,
         keep = _distinct(q, (pos <= IK_FK_TOL_M) & (rot <= IK_FK_TOL_RAD))
         for i in range(P):
             cand = fit_into_limits(q[i, keep[i]], limits) if respect_limits else q[i, keep[i]]
-            key = branch_index(cand, Tb[i])
+            key = branch_labels(cand, Tb[i])
             sols.append(cand[np.lexsort((*cand.T[::-1], key))])
     return sols, best
 
@@ -237,7 +255,7 @@ def ik_numeric(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *, respect_li
         found = fit_into_limits(found, limits)
         if not len(found):
             raise UnreachablePose(0.0, where, "every solution violates the joint limits")
-        found = found[np.lexsort((*found.T[::-1], branch_index(found, T)))]
+        found = found[np.lexsort((*found.T[::-1], branch_labels(found, T)))]
     return found
 
 
@@ -245,7 +263,7 @@ def solutions_by_branch(sols: list[np.ndarray], T: np.ndarray) -> np.ndarray:
     """The batch form (N, 8, 6): each pose's first solution of each branch, NaN where none."""
     out = np.full((len(sols), len(ALL_BRANCHES), 6), np.nan)
     for i, s in enumerate(sols):
-        for x, k in zip(s[::-1], branch_index(s, T[i])[::-1], strict=True):
+        for x, k in zip(s[::-1], branch_labels(s, T[i])[::-1], strict=True):
             out[i, k] = x  # reversed: the first of a branch is written last
     return out
 
@@ -257,6 +275,7 @@ __all__ = [
     "all_solutions",
     "batched_kinematics",
     "branch_index",
+    "branch_labels",
     "fit_into_limits",
     "halton_starts",
     "ik_numeric",

@@ -11,7 +11,7 @@ import numpy as np
 
 from spraybench.models.exceptions import InputError, LimitWarning
 from spraybench.models.robot.ik import ALL_BRANCHES
-from spraybench.models.robot.ik.numeric import DEFAULT_STARTS, branch_index
+from spraybench.models.robot.ik.numeric import DEFAULT_STARTS, branch_labels
 from spraybench.models.robot.model import IK_METHODS, Robot, load_robot
 from spraybench.models.validate import pose_matrix
 from spraybench.studies.cli.common import add_common, no_effect, print_json
@@ -134,7 +134,7 @@ def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
 
 def _branch_labels(robot: Robot, T: np.ndarray, sols: np.ndarray) -> list[str]:
     if not robot.closed_form:  # the numerical solutions' own signs (one search, not eight)
-        return [ALL_BRANCHES[k].label for k in branch_index(sols, T)]
+        return [ALL_BRANCHES[k].label for k in branch_labels(sols, T)]
     branches = []
     for q in sols:
         res = [br for br in ALL_BRANCHES
