@@ -18,7 +18,7 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.evaluation.codegen import compile_function
-from spraybench.models.exceptions import IKUnsupported, InputError, UnknownName, UnreachablePose
+from spraybench.models.exceptions import IKUnsupported, InputError, UnknownName
 from spraybench.models.robot.checks.lagrange import build_lagrange
 from spraybench.models.robot.dynamics import build_dynamics
 from spraybench.models.robot.ik import (
@@ -30,10 +30,11 @@ from spraybench.models.robot.ik import (
     ik_all,
     wrist_pose_from_paint_point,
 )
-from spraybench.models.robot.ik.follow import BranchFollower, solve_near
+from spraybench.models.robot.ik.follow import BranchFollower, ik_near
 from spraybench.models.robot.ik.numeric import (
     Kinematics,
     all_solutions,
+    batched_kinematics,
     ik_numeric,
     solutions_by_branch,
 )
@@ -209,15 +210,7 @@ class Robot:
     def kinematics(self) -> Kinematics:
         """Batched FK and Jacobian in one call: ``q`` (M, 6) -> ``T`` (M, 4, 4), ``J`` (M, 6, 6)."""
         if self._kin is None:
-            f, q = self.functions, ca.SX.sym("q", 6)
-            ev = BatchEvaluator(ca.Function("fk_jacobian", [q], [f["fk"](q), f["jacobian"](q)],
-                                            ["q"], ["T", "J"]), compiled=self.codegen)
-
-            def kin(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-                T, J = ev(x)
-                return T, J
-
-            self._kin = kin
+            self._kin = batched_kinematics(self.functions, self.codegen)
         return self._kin
 
     def ik(self, T: np.ndarray, *, near: np.ndarray | None = None, respect_limits: bool = True,
@@ -248,25 +241,10 @@ class Robot:
         """
         T = pose_matrix(T, "Robot.ik: T")
         if near is not None:
-            return self._ik_near(T, near, respect_limits, where)
+            return ik_near(self.kinematics(), T, vector_batch(near, "Robot.ik: near", 6),
+                           self.params.limits, respect_limits, where)
         self._require_ik()
         return self._ik(T, respect_limits, where)
-
-    def _ik_near(self, T: np.ndarray, near: np.ndarray, respect_limits: bool,
-                 where: str) -> np.ndarray:
-        """:meth:`ik` with ``near``, of checked poses."""
-        q0 = vector_batch(near, "Robot.ik: near", 6)
-        TT = T[None] if T.ndim == 2 else T
-        q0 = np.broadcast_to(q0, (len(TT), 6))
-        q, reached = solve_near(self.kinematics(), TT, q0, self.params.limits, respect_limits)
-        if T.ndim == 3:
-            return q
-        if not reached[0]:
-            raise UnreachablePose(0.0, where, "the numerical IK from the given start does "
-                                              "not reach the pose")
-        if np.isnan(q[0, 0]):
-            raise UnreachablePose(0.0, where, "the solution reached violates the joint limits")
-        return q[0]
 
     def _ik(self, T: np.ndarray, respect_limits: bool, where: str) -> np.ndarray:
         """:meth:`ik` of checked poses."""
