@@ -23,6 +23,11 @@ For the seed's wrist ``|sin q5|`` is the same on every branch (``q1`` and ``q1 +
 q5`` of opposite sign), so step 1 is decided by the elbow margin ``|sin q3|``. When no branch is
 feasible, one :class:`models.exceptions.InputError` lists every branch with its reason.
 
+For a robot without the closed form (docs/ik.md) a branch is the numerical solution with the
+branch's signs at the first pose, continued from sample to sample
+(:mod:`models.robot.ik.follow`): ``robot.ik_branch`` gives the same record, so the checks, the
+rule and the limit handling here apply unchanged.
+
 **2π representative.** After unwrapping, each joint's whole history is shifted by the multiple
 of 2π that brings it into the joint's limits, if one does (:func:`fit_limits`): a continuous
 motion that fits the limits somewhere is placed there, whichever way it crosses ±180°.
@@ -136,6 +141,8 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
     Raises:
         UnreachablePose, WristSingularity, ShoulderSingularity: always.
     """
+    if np.isinf(chk.outside_m[k]):  # numerical IK: the branch has no solution at the start
+        raise InputError(where, "the numerical IK finds no solution on this branch at the start")
     if chk.outside_m[k] > REACH_TOL_M:
         far = float(chk.outside_m.max())
         raise UnreachablePose(float(chk.outside_m[k]), where,
@@ -165,7 +172,9 @@ def knot_problem(robot: Robot, T: np.ndarray, branch: Branch, tols: tuple[float,
     """
     chk = check_branch(robot, T[None], branch)
     sin_q5_tol, sin_q3_tol, axis_tol = tols
-    if chk.outside_m[0] > REACH_TOL_M:
+    if np.isinf(chk.outside_m[0]):
+        msg = f"the numerical IK finds no solution on branch {branch.label} at this knot"
+    elif chk.outside_m[0] > REACH_TOL_M:
         msg = (f"knot out of reach on branch {branch.label}: its wrist point is "
                f"{chk.outside_m[0] * 1000:.1f} mm outside the workspace")
     elif chk.radius_m[0] < axis_tol:
