@@ -44,3 +44,14 @@ OCP_STATE_AGREEMENT = 1e-6
 #: of the robot's functions: measured 1e-17 rad apart on the line; the stable loop damps the
 #: round-off, so 1e-12 rad leaves margin without hiding a changed update or gain.
 SIMULATION_AGREEMENT = 1e-12
+
+# ---- the exported C controller (tests/test_export.py)
+#: The C library and the Python controller evaluate the same CasADi expressions, compiled by
+#: gcc -O2 against CasADi's VM: only the order of a few roundings differs. The issue's bound,
+#: relative to the state's largest torque (at least 1 N m).
+EXPORT_REL = 1e-12
+#: The closed loop in C (the library's controller and forward dynamics, RK4 by hand) against
+#: the simulator's compiled loop, 500 steps [rad, rad/s]: the same operations in the same
+#: order; measured identical bit for bit with gcc on x86-64, bounded here by round-off that a
+#: different compiler's reordering (e.g. FMA contraction) may add over the run.
+EXPORT_LOOP_ATOL = 1e-11

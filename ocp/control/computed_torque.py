@@ -85,6 +85,47 @@ def plant_ode(plant: Robot) -> ca.Function:
     return ca.Function("plant_ode", [x, tau], [ca.vertcat(x[6:], qdd)], ["x", "tau"], ["xdot"])
 
 
+def stratum_expr(model: Robot, strata: Strata, q: ca.SX) -> ca.SX:
+    """Index of the stratum the wrist point (frame-6 origin) is in, as an SX expression.
+
+    Args:
+        model: the controller's nominal robot.
+        strata: the strata (see :mod:`ocp.control.strata`).
+        q: measured joint positions [rad] (6,).
+
+    Returns:
+        The number of boundaries below the wrist point's distance from the strata centre.
+    """
+    wrist = model.functions["fk"](q)[:3, 3]
+    r = ca.norm_2(wrist - ca.DM(strata.center_m))
+    stratum = 0
+    for b in strata.boundaries_m:
+        stratum = stratum + ca.if_else(r > b, 1, 0)
+    return stratum
+
+
+def torque_expr(M: ca.SX, k: ca.SX, q: ca.SX, qd: ca.SX, q_ref: ca.SX, qd_ref: ca.SX,
+                qdd_ref: ca.SX, kp: ca.SX, kd: ca.SX) -> ca.SX:
+    """The computed-torque law τ = J(q̈_d + u) + k with u = kp·e + kd·ė, (4.1) and (4.9).
+
+    Args:
+        M: the (possibly held) mass matrix J [kg m²] (6×6).
+        k: the (possibly held) bias k = f + g + h [N m] (6,).
+        q: measured joint positions [rad].
+        qd: measured joint rates [rad/s].
+        q_ref: reference positions q_d [rad].
+        qd_ref: reference rates [rad/s].
+        qdd_ref: reference accelerations [rad/s²].
+        kp: position gain [1/s²].
+        kd: velocity gain [1/s].
+
+    Returns:
+        The joint torques τ [N m] (6,), with the error convention of erratum 4 (e = q_d − q).
+    """
+    u = kp * (q_ref - q) + kd * (qd_ref - qd)  # (4.9), erratum 4
+    return M @ (qdd_ref + u) + k  # (4.1)
+
+
 def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
     """One controller period as a CasADi function.
 
@@ -113,11 +154,7 @@ def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
     q_meas = x[:6] + noise[:6]
     qdot_meas = x[6:12] + noise[6:]
     if opts.strata is not None and len(opts.strata.boundaries_m) > 0:
-        wrist = model.functions["fk"](q_meas)[:3, 3]
-        r = ca.norm_2(wrist - ca.DM(opts.strata.center_m))
-        stratum = 0
-        for b in opts.strata.boundaries_m:
-            stratum = stratum + ca.if_else(r > b, 1, 0)
+        stratum = stratum_expr(model, opts.strata, q_meas)
         crossed = ca.if_else(stratum != s_held, 1, 0)
     else:
         stratum = s_held
@@ -135,8 +172,7 @@ def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
     Ms, ks = ca.SX.sym("M", 6, 6), ca.SX.sym("k", 6)
     kp, kd = p[3 * N_REF + 12], p[3 * N_REF + 13]
     q_ref, qdot_ref, qddot_ref = p[0:6], p[6:12], p[12:18]
-    u = kp * (q_ref - q_meas) + kd * (qdot_ref - qdot_meas)  # (4.9), erratum 4
-    tau = Ms @ (qddot_ref + u) + ks  # (4.1)
+    tau = torque_expr(Ms, ks, q_meas, qdot_meas, q_ref, qdot_ref, qddot_ref, kp, kd)
     if opts.torque_limits is not None:
         lim = ca.DM(opts.torque_limits)
         tau = ca.fmin(ca.fmax(tau, -lim), lim)

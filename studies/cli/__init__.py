@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "spraybench.studies.cli.motion.simulate_cmd",
     "spraybench.studies.cli.coat.coat_cmd",
     "spraybench.studies.cli.motion.ocp_cmd",
+    "spraybench.studies.cli.motion.export_cmd",
     "spraybench.studies.cli.bench_cmd",
     "spraybench.studies.cli.report_cmd",
 )

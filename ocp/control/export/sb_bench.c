@@ -1,0 +1,145 @@
+/* sb_bench.c -- timing harness of the exported controller (not part of the library).
+ *
+ *   sb_bench [controller|updating|dynamics] [ticks]
+ *
+ * controller, updating: one call per tick of a 1 kHz loop along a smooth reference (each
+ * joint a sine around a mid-reach pose), each call timed with clock_gettime; prints one JSON
+ * object with ticks, median_us, p99_us and max_us (and the updates of the held model).
+ * dynamics: sb_rnea, sb_mass_matrix, sb_forward_dynamics on random states; prints the median
+ * over rounds of the time per state [us].
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "sb_controller.h"
+#include "sb_controller_updating.h"
+#include "sb_dynamics.h"
+
+static const double PI = 3.14159265358979323846;
+static double sink; /* keeps the compiler from dropping the calls */
+
+static double now_us(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return 1e6 * (double)ts.tv_sec + 1e-3 * (double)ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double quantile(const double *sorted, long n, double p) {
+    long i = (long)ceil(p * (double)n) - 1;
+    if (i < 0) i = 0;
+    if (i >= n) i = n - 1;
+    return sorted[i];
+}
+
+/* The reference and the measured state at tick k of a 1 kHz loop. */
+static void reference(long k, double q[6], double qd[6], double qr[6], double qdr[6],
+                      double qddr[6]) {
+    static const double mid[6] = {0.0, -0.6, 0.9, 0.0, 0.8, 0.0};
+    static const double amp[6] = {0.8, 0.35, 0.45, 0.6, 0.5, 0.9};
+    static const double freq[6] = {0.21, 0.17, 0.13, 0.31, 0.27, 0.37};
+    double t = 1e-3 * (double)k;
+    int j;
+    for (j = 0; j < 6; ++j) {
+        double w = 2.0 * PI * freq[j];
+        qr[j] = mid[j] + amp[j] * sin(w * t);
+        qdr[j] = amp[j] * w * cos(w * t);
+        qddr[j] = -amp[j] * w * w * sin(w * t);
+        q[j] = qr[j] + 1e-3 * cos(3.0 * w * t);
+        qd[j] = qdr[j] - 1e-2 * sin(3.0 * w * t);
+    }
+}
+
+static int bench_loop(int updating, long ticks) {
+    double *dt = malloc((size_t)ticks * sizeof(double));
+    double q[6], qd[6], qr[6], qdr[6], qddr[6], tau[6];
+    sb_updating_state state;
+    long k;
+    if (dt == NULL) return 1;
+    sb_updating_init(&state);
+    for (k = 0; k < ticks; ++k) {
+        double t0, t1;
+        int rc;
+        reference(k, q, qd, qr, qdr, qddr);
+        t0 = now_us();
+        rc = updating ? sb_controller_updating(&state, q, qd, qr, qdr, qddr, 0.05, tau)
+                      : sb_controller(q, qd, qr, qdr, qddr, 0.05, tau);
+        t1 = now_us();
+        if (rc != SB_OK) {
+            fprintf(stderr, "sb_bench: return code %d at tick %ld\n", rc, k);
+            free(dt);
+            return 1;
+        }
+        sink += tau[0];
+        dt[k] = t1 - t0;
+    }
+    qsort(dt, (size_t)ticks, sizeof(double), cmp);
+    printf("{\"function\": \"%s\", \"ticks\": %ld, \"median_us\": %.4f, \"p99_us\": %.4f, "
+           "\"max_us\": %.4f, \"updates\": %lu, \"sink\": %.3g}\n",
+           updating ? "sb_controller_updating" : "sb_controller", ticks,
+           quantile(dt, ticks, 0.5), quantile(dt, ticks, 0.99), dt[ticks - 1],
+           updating ? state.updates : (unsigned long)ticks, sink);
+    free(dt);
+    return 0;
+}
+
+static double uniform(unsigned long *s, double lo, double hi) {
+    *s = *s * 6364136223846793005UL + 1442695040888963407UL;
+    return lo + (hi - lo) * (double)(*s >> 11) / 9007199254740992.0;
+}
+
+static int bench_dynamics(long n) {
+    enum { ROUNDS = 7 };
+    double *x = malloc((size_t)n * 18 * sizeof(double));
+    double out[36], times[3][ROUNDS];
+    unsigned long seed = 12345UL;
+    long i;
+    int a, r;
+    if (x == NULL) return 1;
+    for (i = 0; i < 18 * n; ++i) {
+        int j = (int)(i % 18);
+        x[i] = j < 6 ? uniform(&seed, -PI, PI) : j < 12 ? uniform(&seed, -2, 2)
+                                                       : uniform(&seed, -5, 5);
+    }
+    for (r = 0; r < ROUNDS; ++r) {
+        for (a = 0; a < 3; ++a) {
+            double t0 = now_us();
+            for (i = 0; i < n; ++i) {
+                const double *s = x + 18 * i;
+                if (a == 0) sb_rnea(s, s + 6, s + 12, out);
+                else if (a == 1) sb_mass_matrix(s, out);
+                else sb_forward_dynamics(s, s + 6, s + 12, out);
+                sink += out[0];
+            }
+            times[a][r] = (now_us() - t0) / (double)n;
+        }
+    }
+    for (a = 0; a < 3; ++a) qsort(times[a], ROUNDS, sizeof(double), cmp);
+    printf("{\"states\": %ld, \"rounds\": %d, \"rnea_us\": %.4f, \"mass_matrix_us\": %.4f, "
+           "\"forward_dynamics_us\": %.4f, \"sink\": %.3g}\n", n, (int)ROUNDS,
+           times[0][ROUNDS / 2], times[1][ROUNDS / 2], times[2][ROUNDS / 2], sink);
+    free(x);
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    const char *mode = argc > 1 ? argv[1] : "controller";
+    long n = argc > 2 ? strtol(argv[2], NULL, 10) : 100000L;
+    if (n < 1) {
+        fprintf(stderr, "sb_bench: the count must be >= 1\n");
+        return 2;
+    }
+    if (strcmp(mode, "controller") == 0) return bench_loop(0, n);
+    if (strcmp(mode, "updating") == 0) return bench_loop(1, n);
+    if (strcmp(mode, "dynamics") == 0) return bench_dynamics(n);
+    fprintf(stderr, "sb_bench: unknown mode '%s' (controller, updating or dynamics)\n", mode);
+    return 2;
+}
