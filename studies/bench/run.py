@@ -15,6 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from spraybench.studies.bench.ocp import bench_ocp
+from spraybench.studies.bench.realtime import bench_realtime
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
 from spraybench.studies.bench.timing import BenchRow
 from spraybench.studies.io import atomic_write_text, csv_text, format_number
@@ -24,6 +25,7 @@ GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
     "dynamics": bench_dynamics,
     "simulation": bench_simulation,
     "ocp": bench_ocp,
+    "realtime": bench_realtime,
 }
 
 

@@ -46,12 +46,23 @@ def make(directory: str | Path, *targets: str) -> str:
     return proc.stdout
 
 
-def run_bench(directory: str | Path, mode: str = "controller", count: int = 100_000
-              ) -> dict[str, Any]:
-    """Build and run the timing harness ``sb_bench`` and parse its JSON line."""
+def run_bench(directory: str | Path, mode: str = "controller", count: int = 100_000,
+              states: np.ndarray | None = None) -> dict[str, Any]:
+    """Build and run the timing harness ``sb_bench`` and parse its JSON line.
+
+    Args:
+        directory: the export directory.
+        mode: ``controller``, ``updating`` or ``dynamics``.
+        count: ticks or states.
+        states: optional (count, 30) ticks (q, qd, q_ref, qd_ref, qdd_ref) for the loop modes.
+    """
     make(directory, "sb_bench")
-    proc = subprocess.run([str(Path(directory) / "sb_bench"), mode, str(count)],
-                          capture_output=True, text=True, check=False)
+    cmd = [str(Path(directory) / "sb_bench"), mode, str(count)]
+    if states is not None:
+        path = Path(directory) / "states.bin"
+        np.ascontiguousarray(states[:count], dtype=float).tofile(path)
+        cmd.append(str(path))
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if proc.returncode != 0:
         raise CodegenError(f"sb_bench {mode} failed: {proc.stderr.strip()}")
     result: dict[str, Any] = json.loads(proc.stdout)

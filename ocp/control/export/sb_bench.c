@@ -1,10 +1,12 @@
 /* sb_bench.c -- timing harness of the exported controller (not part of the library).
  *
- *   sb_bench [controller|updating|dynamics] [ticks]
+ *   sb_bench [controller|updating|dynamics] [ticks] [states.bin]
  *
- * controller, updating: one call per tick of a 1 kHz loop along a smooth reference (each
- * joint a sine around a mid-reach pose), each call timed with clock_gettime; prints one JSON
- * object with ticks, median_us, p99_us and max_us (and the updates of the held model).
+ * controller, updating: one call per tick of a 1 kHz loop (T = 0.05 s), each call timed with
+ * clock_gettime; prints one JSON object with ticks, median_us, p99_us and max_us (and the
+ * updates of the held model, and the median cost of an empty timed interval). The states are
+ * read from states.bin (ticks rows of 30 doubles: q, qd, q_ref, qd_ref, qdd_ref, native byte
+ * order) or else follow a smooth reference (each joint a sine around a mid-reach pose).
  * dynamics: sb_rnea, sb_mass_matrix, sb_forward_dynamics on random states; prints the median
  * over rounds of the time per state [us].
  */
@@ -58,17 +60,56 @@ static void reference(long k, double q[6], double qd[6], double qr[6], double qd
     }
 }
 
-static int bench_loop(int updating, long ticks) {
+/* Read ticks rows of 30 doubles, or NULL (with a message) on failure. */
+static double *read_states(const char *path, long ticks) {
+    FILE *f = fopen(path, "rb");
+    double *x = malloc((size_t)ticks * 30 * sizeof(double));
+    size_t got = 0;
+    if (f != NULL && x != NULL) got = fread(x, sizeof(double), (size_t)ticks * 30, f);
+    if (f != NULL) fclose(f);
+    if (x == NULL || got != (size_t)ticks * 30) {
+        fprintf(stderr, "sb_bench: cannot read %ld states from %s\n", ticks, path);
+        free(x);
+        return NULL;
+    }
+    return x;
+}
+
+static double clock_overhead_us(void) {
+    double d[1001];
+    int i;
+    for (i = 0; i < 1001; ++i) {
+        double t0 = now_us();
+        d[i] = now_us() - t0;
+    }
+    qsort(d, 1001, sizeof(double), cmp);
+    return d[500];
+}
+
+static int bench_loop(int updating, long ticks, const char *path) {
     double *dt = malloc((size_t)ticks * sizeof(double));
+    double *states = path != NULL ? read_states(path, ticks) : NULL;
     double q[6], qd[6], qr[6], qdr[6], qddr[6], tau[6];
     sb_updating_state state;
     long k;
-    if (dt == NULL) return 1;
+    int j;
+    if (dt == NULL || (path != NULL && states == NULL)) {
+        free(dt);
+        return 1;
+    }
     sb_updating_init(&state);
     for (k = 0; k < ticks; ++k) {
         double t0, t1;
         int rc;
-        reference(k, q, qd, qr, qdr, qddr);
+        if (states != NULL) {
+            for (j = 0; j < 6; ++j) {
+                const double *s = states + 30 * k;
+                q[j] = s[j], qd[j] = s[6 + j], qr[j] = s[12 + j], qdr[j] = s[18 + j];
+                qddr[j] = s[24 + j];
+            }
+        } else {
+            reference(k, q, qd, qr, qdr, qddr);
+        }
         t0 = now_us();
         rc = updating ? sb_controller_updating(&state, q, qd, qr, qdr, qddr, 0.05, tau)
                       : sb_controller(q, qd, qr, qdr, qddr, 0.05, tau);
@@ -76,6 +117,7 @@ static int bench_loop(int updating, long ticks) {
         if (rc != SB_OK) {
             fprintf(stderr, "sb_bench: return code %d at tick %ld\n", rc, k);
             free(dt);
+            free(states);
             return 1;
         }
         sink += tau[0];
@@ -83,11 +125,13 @@ static int bench_loop(int updating, long ticks) {
     }
     qsort(dt, (size_t)ticks, sizeof(double), cmp);
     printf("{\"function\": \"%s\", \"ticks\": %ld, \"median_us\": %.4f, \"p99_us\": %.4f, "
-           "\"max_us\": %.4f, \"updates\": %lu, \"sink\": %.3g}\n",
+           "\"max_us\": %.4f, \"updates\": %lu, \"clock_overhead_us\": %.4f, "
+           "\"sink\": %.3g}\n",
            updating ? "sb_controller_updating" : "sb_controller", ticks,
            quantile(dt, ticks, 0.5), quantile(dt, ticks, 0.99), dt[ticks - 1],
-           updating ? state.updates : (unsigned long)ticks, sink);
+           updating ? state.updates : (unsigned long)ticks, clock_overhead_us(), sink);
     free(dt);
+    free(states);
     return 0;
 }
 
@@ -137,8 +181,9 @@ int main(int argc, char **argv) {
         fprintf(stderr, "sb_bench: the count must be >= 1\n");
         return 2;
     }
-    if (strcmp(mode, "controller") == 0) return bench_loop(0, n);
-    if (strcmp(mode, "updating") == 0) return bench_loop(1, n);
+    const char *path = argc > 3 ? argv[3] : NULL;
+    if (strcmp(mode, "controller") == 0) return bench_loop(0, n, path);
+    if (strcmp(mode, "updating") == 0) return bench_loop(1, n, path);
     if (strcmp(mode, "dynamics") == 0) return bench_dynamics(n);
     fprintf(stderr, "sb_bench: unknown mode '%s' (controller, updating or dynamics)\n", mode);
     return 2;
