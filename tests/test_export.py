@@ -173,13 +173,10 @@ def test_builds_with_werror_and_links_only_libm(exported) -> None:
     makefile = (lib.directory / "Makefile").read_text()
     assert "CFLAGS = -std=c99 $(OPT) -Wall -Wextra -Werror" in makefile
     assert "OPT = -O2" in makefile
-    for f in sorted(lib.directory.glob("*.c")):  # each source alone, as the issue states
-        subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-c", str(f),
-                        "-o", str(f.with_suffix(".strict.o"))], check=True, cwd=lib.directory)
+    # the fixture's make compiled every library source with exactly these flags
     if shutil.which("nm") is None:
         pytest.skip("nm is not on PATH")
     objects = sorted(lib.directory.glob("sb_*.o"))
-    objects = [o for o in objects if ".strict" not in o.name]
     assert len(objects) == 5
     out = subprocess.run(["nm", *map(str, objects)], capture_output=True, text=True,
                          check=True).stdout
@@ -187,10 +184,10 @@ def test_builds_with_werror_and_links_only_libm(exported) -> None:
     assert not kinds & set("bBdDcCgGsS"), f"writable globals: {out}"
     undefined = subprocess.run(["nm", "-u", *map(str, objects)], capture_output=True,
                                text=True, check=True).stdout
-    ours = {"sb_all_finite", "sb_check_inputs"}
+    defined = {line.split()[-1] for line in out.splitlines() if len(line.split()) == 3}
     external = {line.split()[-1] for line in undefined.splitlines()
                 if line.strip() and not line.endswith(":")}
-    external -= ours | {s for s in external if s.startswith("sb_cg_")}
+    external -= defined  # calls between the library's own objects
     external.discard("_GLOBAL_OFFSET_TABLE_")  # provided by the linker for -fPIC code
     libm = ctypes.CDLL(ctypes.util.find_library("m"))
     assert external, "the dynamics use at least sin and cos"

@@ -12,12 +12,7 @@ int sb_controller(const double q[6], const double qd[6], const double q_ref[6],
     double w[SB_SZ_W];
     int i, code = sb_check_inputs(q, qd, q_ref, qd_ref, qdd_ref, T);
     if (code != SB_OK) return code;
-    arg[0] = q;
-    arg[1] = qd;
-    arg[2] = q_ref;
-    arg[3] = qd_ref;
-    arg[4] = qdd_ref;
-    arg[5] = &T;
+    sb_law_args(arg, q, qd, q_ref, qd_ref, qdd_ref, &T);
     res[0] = out;
     if (sb_cg_torque(arg, res, iw, w, 0) != 0) return SB_ERR_RESULT;
     if (!sb_all_finite(out, 6)) return SB_ERR_RESULT;

@@ -38,12 +38,7 @@ int sb_controller_updating(sb_updating_state *state, const double q[6], const do
     }
     arg[0] = M;
     arg[1] = h;
-    arg[2] = q;
-    arg[3] = qd;
-    arg[4] = q_ref;
-    arg[5] = qd_ref;
-    arg[6] = qdd_ref;
-    arg[7] = &T;
+    sb_law_args(arg + 2, q, qd, q_ref, qd_ref, qdd_ref, &T);
     res[0] = out;
     res[1] = 0;
     if (sb_cg_held_torque(arg, res, iw, w, 0) != 0) return SB_ERR_RESULT;

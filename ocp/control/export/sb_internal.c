@@ -21,3 +21,14 @@ int sb_check_inputs(const double q[6], const double qd[6], const double q_ref[6]
     if (!(T > 0.0)) return SB_ERR_HORIZON;
     return SB_OK;
 }
+
+void sb_law_args(const double **arg, const double q[6], const double qd[6],
+                 const double q_ref[6], const double qd_ref[6], const double qdd_ref[6],
+                 const double *T) {
+    arg[0] = q;
+    arg[1] = qd;
+    arg[2] = q_ref;
+    arg[3] = qd_ref;
+    arg[4] = qdd_ref;
+    arg[5] = T;
+}

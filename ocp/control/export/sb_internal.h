@@ -18,4 +18,9 @@ int sb_all_finite(const double *x, int n);
 int sb_check_inputs(const double q[6], const double qd[6], const double q_ref[6],
                     const double qd_ref[6], const double qdd_ref[6], double T);
 
+/* Point arg[0..5] at the law's inputs (q, qd, q_ref, qd_ref, qdd_ref, T). */
+void sb_law_args(const double **arg, const double q[6], const double qd[6],
+                 const double q_ref[6], const double qd_ref[6], const double qdd_ref[6],
+                 const double *T);
+
 #endif /* SB_INTERNAL_H */
