@@ -10,7 +10,7 @@
 //         Ixx Ixy Iyy Ixz Iyz Izz
 // TYPE is RX, RY or RZ. The random states use the same generator as sb_bench.c. Prints one
 // JSON object: the median over rounds of the time per state [us], and the results at the first
-// state (to check the model against the Python one).
+// state (to check the model against the Python one). States: at least 100.
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -94,7 +94,7 @@ int main(int argc, char **argv) {
         return 2;
     }
     pin::Data data(model);
-    const long n = argc > 2 ? std::strtol(argv[2], nullptr, 10) : 20000L;
+    const long n = argc > 2 ? std::max(100L, std::strtol(argv[2], nullptr, 10)) : 20000L;
     const int nv = model.nv, rounds = 7;
     const double PI = 3.14159265358979323846;
     std::vector<Eigen::VectorXd> q(n), qd(n), x3(n);
@@ -105,17 +105,22 @@ int main(int argc, char **argv) {
         for (int j = 0; j < nv; ++j) qd[i][j] = uniform(&seed, -2, 2);
         for (int j = 0; j < nv; ++j) x3[i][j] = uniform(&seed, -5, 5);
     }
+    // timed in chunks of CHUNK states: a chunk that the scheduler preempts is an outlier, and
+    // the median over all chunks of all rounds rejects it (as sb_bench.c does)
+    const long CHUNK = 100;
     double sink = 0.0;
     std::vector<double> t[3];
     for (int r = 0; r < rounds; ++r) {
         for (int a = 0; a < 3; ++a) {
-            double t0 = now_us();
-            for (long i = 0; i < n; ++i) {
-                if (a == 0) sink += pin::rnea(model, data, q[i], qd[i], x3[i])[0];
-                else if (a == 1) sink += pin::crba(model, data, q[i])(0, 0);
-                else sink += pin::aba(model, data, q[i], qd[i], x3[i])[0];
+            for (long c0 = 0; c0 + CHUNK <= n; c0 += CHUNK) {
+                double t0 = now_us();
+                for (long i = c0; i < c0 + CHUNK; ++i) {
+                    if (a == 0) sink += pin::rnea(model, data, q[i], qd[i], x3[i])[0];
+                    else if (a == 1) sink += pin::crba(model, data, q[i])(0, 0);
+                    else sink += pin::aba(model, data, q[i], qd[i], x3[i])[0];
+                }
+                t[a].push_back((now_us() - t0) / double(CHUNK));
             }
-            t[a].push_back((now_us() - t0) / double(n));
         }
     }
     for (auto &v : t) std::sort(v.begin(), v.end());
@@ -126,7 +131,7 @@ int main(int argc, char **argv) {
     Eigen::VectorXd qdd = pin::aba(model, data, q[0], qd[0], x3[0]);
     std::printf("{\"states\": %ld, \"rounds\": %d, \"rnea_us\": %.4f, \"mass_matrix_us\": %.4f, "
                 "\"forward_dynamics_us\": %.4f, \"pinocchio\": \"%s\", \"sink\": %.3g, ",
-                n, rounds, t[0][rounds / 2], t[1][rounds / 2], t[2][rounds / 2],
+                n, rounds, t[0][t[0].size() / 2], t[1][t[1].size() / 2], t[2][t[2].size() / 2],
                 PINOCCHIO_VERSION, sink);
     print_vec("q0", q[0], false);
     print_vec("qd0", qd[0], false);

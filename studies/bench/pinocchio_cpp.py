@@ -91,7 +91,8 @@ def build_harness() -> Path:
         raise CodegenError("no C++ compiler (g++) on PATH")
     prefix, eigen = wheel_paths()
     source = resources.files("spraybench.studies.bench").joinpath("pin_harness.cpp").read_text()
-    flags = ["-std=c++17", *OPT_FLAGS, *DEFINES, f"-I{prefix / 'include'}", f"-I{eigen}"]
+    flags = ["-std=c++17", *OPT_FLAGS, "-DNDEBUG", *DEFINES, f"-I{prefix / 'include'}",
+             f"-I{eigen}"]  # NDEBUG: a release build, as Pinocchio's own
     libs = [f"-L{prefix / 'lib'}", "-lpinocchio_default", f"-Wl,-rpath,{prefix / 'lib'}"]
     key = hashlib.sha256("\n".join([source, *flags, *libs, pin.__version__]).encode())
     exe = cache_dir() / f"pin_harness_{key.hexdigest()[:16]}"

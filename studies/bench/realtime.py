@@ -100,13 +100,17 @@ def _python_pinocchio(robot: Robot, m: int) -> dict[str, float]:
     rng = np.random.default_rng(0)
     q, qd, x = (list(rng.uniform(lo, hi, (m, 6))) for lo, hi in ((-3, 3), (-2, 2), (-5, 5)))
     out = {}
+    chunk = 50  # timed in chunks, the median rejects the ones the scheduler preempted
     for key, call in (("rnea_us", lambda a, b, c: pin.rnea(model, data, a, b, c)),
                       ("mass_matrix_us", lambda a, b, c: pin.crba(model, data, a)),
                       ("forward_dynamics_us", lambda a, b, c: pin.aba(model, data, a, b, c))):
-        t0 = time.perf_counter()
-        for a, b, c in zip(q, qd, x, strict=True):
-            call(a, b, c)
-        out[key] = (time.perf_counter() - t0) / m * 1e6
+        times = []
+        for c0 in range(0, m - chunk + 1, chunk):
+            t0 = time.perf_counter()
+            for i in range(c0, c0 + chunk):
+                call(q[i], qd[i], x[i])
+            times.append((time.perf_counter() - t0) / chunk * 1e6)
+        out[key] = median(times)
     return out
 
 
@@ -153,6 +157,7 @@ def dynamics_rows(robot: Robot, directory: Path, rounds: int, n_states: int
                                           f"the URDF, {' '.join(OPT_FLAGS)}; agrees with "
                                           f"Python Pinocchio to {check or 0:.1e}",
              "Pinocchio Python loop": "1000 random states, one Python call each"}
+    method = "median over chunks of 100 (Python: 50) states, rounds interleaved"
     rows = []
     for case, key in (("RNEA", "rnea_us"), ("mass matrix", "mass_matrix_us"),
                       ("forward dynamics", "forward_dynamics_us")):
@@ -160,7 +165,7 @@ def dynamics_rows(robot: Robot, directory: Path, rounds: int, n_states: int
         for impl, us in per.items():
             rows.append(BenchRow(GROUP, f"{case} per state, called from C/C++", impl, us,
                                  "us/state", None if impl == reference else us / per[reference],
-                                 notes[impl]))
+                                 f"{notes[impl]}; {method}"))
     if cpp_error is not None:
         rows.append(BenchRow(GROUP, "Pinocchio from C++", "not built", float("nan"), "",
                              None, f"the Python comparison stays: {cpp_error}"))

@@ -7,8 +7,8 @@
  * updates of the held model, and the median cost of an empty timed interval). The states are
  * read from states.bin (ticks rows of 30 doubles: q, qd, q_ref, qd_ref, qdd_ref, native byte
  * order) or else follow a smooth reference (each joint a sine around a mid-reach pose).
- * dynamics: sb_rnea, sb_mass_matrix, sb_forward_dynamics on random states; prints the median
- * over rounds of the time per state [us].
+ * dynamics: sb_rnea, sb_mass_matrix, sb_forward_dynamics on random states (at least 100);
+ * prints the median time per state [us] over chunks of 100 states in 7 rounds.
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -140,14 +140,21 @@ static double uniform(unsigned long *s, double lo, double hi) {
     return lo + (hi - lo) * (double)(*s >> 11) / 9007199254740992.0;
 }
 
+/* Per-state times [us], timed in chunks of CHUNK states: a chunk that the scheduler preempts
+ * is an outlier, and the median over all chunks of all rounds rejects it. */
 static int bench_dynamics(long n) {
-    enum { ROUNDS = 7 };
+    enum { ROUNDS = 7, CHUNK = 100 };
+    long n_chunks = n / CHUNK, i, c;
     double *x = malloc((size_t)n * 18 * sizeof(double));
-    double out[36], times[3][ROUNDS];
+    double *times = malloc((size_t)(3 * ROUNDS * n_chunks) * sizeof(double));
+    double out[36], med[3];
     unsigned long seed = 12345UL;
-    long i;
     int a, r;
-    if (x == NULL) return 1;
+    if (x == NULL || times == NULL || n_chunks < 1) {
+        free(x);
+        free(times);
+        return 1;
+    }
     for (i = 0; i < 18 * n; ++i) {
         int j = (int)(i % 18);
         x[i] = j < 6 ? uniform(&seed, -PI, PI) : j < 12 ? uniform(&seed, -2, 2)
@@ -155,22 +162,29 @@ static int bench_dynamics(long n) {
     }
     for (r = 0; r < ROUNDS; ++r) {
         for (a = 0; a < 3; ++a) {
-            double t0 = now_us();
-            for (i = 0; i < n; ++i) {
-                const double *s = x + 18 * i;
-                if (a == 0) sb_rnea(s, s + 6, s + 12, out);
-                else if (a == 1) sb_mass_matrix(s, out);
-                else sb_forward_dynamics(s, s + 6, s + 12, out);
-                sink += out[0];
+            for (c = 0; c < n_chunks; ++c) {
+                double t0 = now_us();
+                for (i = c * CHUNK; i < (c + 1) * CHUNK; ++i) {
+                    const double *s = x + 18 * i;
+                    if (a == 0) sb_rnea(s, s + 6, s + 12, out);
+                    else if (a == 1) sb_mass_matrix(s, out);
+                    else sb_forward_dynamics(s, s + 6, s + 12, out);
+                    sink += out[0];
+                }
+                times[(a * ROUNDS + r) * n_chunks + c] = (now_us() - t0) / (double)CHUNK;
             }
-            times[a][r] = (now_us() - t0) / (double)n;
         }
     }
-    for (a = 0; a < 3; ++a) qsort(times[a], ROUNDS, sizeof(double), cmp);
+    for (a = 0; a < 3; ++a) {
+        double *ta = times + a * ROUNDS * n_chunks;
+        qsort(ta, (size_t)(ROUNDS * n_chunks), sizeof(double), cmp);
+        med[a] = ta[ROUNDS * n_chunks / 2];
+    }
     printf("{\"states\": %ld, \"rounds\": %d, \"rnea_us\": %.4f, \"mass_matrix_us\": %.4f, "
-           "\"forward_dynamics_us\": %.4f, \"sink\": %.3g}\n", n, (int)ROUNDS,
-           times[0][ROUNDS / 2], times[1][ROUNDS / 2], times[2][ROUNDS / 2], sink);
+           "\"forward_dynamics_us\": %.4f, \"sink\": %.3g}\n", n_chunks * CHUNK, (int)ROUNDS,
+           med[0], med[1], med[2], sink);
     free(x);
+    free(times);
     return 0;
 }
 
