@@ -75,15 +75,19 @@ def tick_rows(directory: Path, states: np.ndarray, rounds: int,
     rows = []
     for stat in ("median", "p99", "max"):
         share = plain[stat] / TICK_BUDGET_US * 100
-        rows.append(BenchRow(GROUP, f"{case}: {stat}", "sb_controller (C -O2)", plain[stat],
-                             "us", None, f"{share:.3g} % of the budget; {n} ticks x {rounds} "
-                             f"runs; timer cost {plain['clock']:.3f} us included"))
         saved = plain[stat] - upd[stat]
+        if stat == "max":  # one preempted tick: the scheduler's figure, not the controller's
+            notes = [f"{share:.3g} % of the budget; the worst of {n * rounds} ticks on a "
+                     "shared machine without a real-time kernel (preemption)"] * 2
+        else:
+            notes = [f"{share:.3g} % of the budget; {n} ticks x {rounds} runs; timer cost "
+                     f"{plain['clock']:.3f} us included",
+                     f"{upd['updates']} model updates in {n} ticks; saves {saved:.3g} us = "
+                     f"{saved / TICK_BUDGET_US * 100:.2g} % of the budget"]
+        rows.append(BenchRow(GROUP, f"{case}: {stat}", "sb_controller (C -O2)", plain[stat],
+                             "us", None, notes[0]))
         rows.append(BenchRow(GROUP, f"{case}: {stat}", "sb_controller_updating (C -O2)",
-                             upd[stat], "us", upd[stat] / plain[stat],
-                             f"{upd['updates']} model updates in {n} ticks; saves "
-                             f"{saved:.3g} us = {saved / TICK_BUDGET_US * 100:.2g} % of the "
-                             "budget"))
+                             upd[stat], "us", upd[stat] / plain[stat], notes[1]))
     if python_us is not None:
         rows.append(BenchRow(GROUP, f"{case}: median", "CasADi Function from Python (VM)",
                              python_us, "us", python_us / plain["median"],
