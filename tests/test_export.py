@@ -262,3 +262,36 @@ def test_cli_rejects_a_file_as_output(tmp_path, capsys) -> None:
     assert main(["export", "controller", "--out", str(target)]) == 2
     assert "is a file" in capsys.readouterr().err
     assert target.read_text() == "x"
+
+
+def test_make_bench_prints_one_json_object(exported) -> None:
+    import json
+
+    _, lib, _ = exported
+    out = make(lib.directory, "bench").strip().splitlines()
+    result = json.loads(out[-1])
+    assert {"ticks", "median_us", "p99_us", "max_us"} <= set(result)
+    assert result["ticks"] == 100_000
+    assert 0 < result["median_us"] <= result["p99_us"] <= result["max_us"]
+
+
+def test_two_updating_states_do_not_interfere(exported) -> None:
+    """Reentrancy: two robots' held models, interleaved tick by tick, match separate runs."""
+    _, _, native = exported
+    q, qd, refs = _smooth_states(300)
+    motions = [(q, qd, refs), (q[::-1].copy(), -qd[::-1], refs[::-1].copy())]
+
+    def run(states, order):
+        taus = {0: [], 1: []}
+        for m in order:
+            k = len(taus[m])
+            a, b, r = motions[m]
+            taus[m].append(native.controller_updating(states[m], a[k], b[k], r[k, :6],
+                                                      r[k, 6:12], r[k, 12:], 0.05)[1].copy())
+        return {m: np.array(v) for m, v in taus.items()}
+
+    apart = run([native.new_state(), native.new_state()], [0] * 300 + [1] * 300)
+    mixed = run([native.new_state(), native.new_state()], [0, 1] * 300)
+    for m in (0, 1):
+        np.testing.assert_array_equal(mixed[m], apart[m])
+    assert not np.allclose(apart[0], apart[1])
