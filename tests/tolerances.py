@@ -62,3 +62,13 @@ IK_MATCH_ATOL = 1e-7
 #: are nearly a continuum and their Levenberg-Marquardt basins are thin (the benchmark reports
 #: the success rate on every pose, singular ones included).
 IK_NONSINGULAR_MARGIN = 1e-2
+# ---- the exported C controller (tests/test_export.py)
+#: The C library and the Python controller evaluate the same CasADi expressions, compiled by
+#: gcc -O2 against CasADi's VM: only the order of a few roundings differs. The issue's bound,
+#: relative to the state's largest torque (at least 1 N m).
+EXPORT_REL = 1e-12
+#: The closed loop in C (the library's controller and forward dynamics, RK4 by hand) against
+#: the simulator's compiled loop, 500 steps [rad, rad/s]: the same operations in the same
+#: order; measured identical bit for bit with gcc on x86-64, bounded here by round-off that a
+#: different compiler's reordering (e.g. FMA contraction) may add over the run.
+EXPORT_LOOP_ATOL = 1e-11

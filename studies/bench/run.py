@@ -17,6 +17,7 @@ from pathlib import Path
 from spraybench.studies.bench.film import bench_film
 from spraybench.studies.bench.ik import bench_ik
 from spraybench.studies.bench.ocp import bench_ocp
+from spraybench.studies.bench.realtime import bench_realtime
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
 from spraybench.studies.bench.robots import bench_urdf_robots
 from spraybench.studies.bench.timing import BenchRow
@@ -30,6 +31,7 @@ GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
     "ocp": bench_ocp,
     "film": bench_film,
     "ik": bench_ik,
+    "realtime": bench_realtime,
 }
 
 
