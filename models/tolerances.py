@@ -143,3 +143,12 @@ DH_TWIST_TOL_DEG = 1e-9
 INERTIA_TRIANGLE_SLACK = 1e-9
 #: |cos pitch| below this is the gimbal lock of roll-pitch-yaw [-]: the roll is set to 0.
 GIMBAL_LOCK_TOL = 1e-12
+
+# ---- fatrop's linear algebra (issue 17)
+#: Pivot tolerance of fatrop's rank-revealing LU of the stage-wise equality constraints
+#: (``linsol_lu_fact_tol``; fatrop's default 1e-5) [-]. The terminal state propagates back
+#: through the dynamics with coefficients ~h³ (the jerk of a first-order hold): at N = 200
+#: of the 0.3 s transfer they fall below 1e-5, fatrop takes the constraints for rank
+#: deficient and needs 414 iterations instead of 14. 1e-12 sits far above round-off and
+#: below every structural pivot of the benchmarked problems.
+FATROP_LU_PIVOT_TOL = 1e-12

@@ -147,11 +147,15 @@ class TransferConfig:
 
         ∫uᵀu has smooth optima (the dense model check finds no violation between the nodes), so
         node constraints suffice; ∫τᵀτ chatters in the wrist between the nodes, so its path
-        constraints are also imposed at the midpoints.
+        constraints are also imposed at the midpoints, and its Hessian (second derivatives of
+        RNEA at four points per interval: 70 % of the solve in CasADi's virtual machine) comes
+        from the compiled stage function (:mod:`ocp.nlp.transcription.stage_hessian`).
         """
         if self.transcription is not None:
             return self.transcription
-        return TranscriptionOptions(path_inside=self.objective != "u")
+        if self.objective == "u":
+            return TranscriptionOptions()
+        return TranscriptionOptions(path_inside=True, hessian="stage-c")
 
 
 def default_rate_limits(robot: Robot, rate_limits: np.ndarray | None) -> np.ndarray | None:

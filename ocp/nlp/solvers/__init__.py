@@ -53,7 +53,11 @@ def configure(ocp: TranscribedOCP, solver: str = "ipopt",
     if ocp.solver_key == key:
         return False
     adapter = get_solver(solver)
-    adapter.configure(ocp.opti, expand=ocp.options.evaluation == "sx-vm", options=opts)
+    t0 = time.perf_counter()
+    hessian = ocp.stage_hessian() if adapter.takes_hessian else None
+    adapter.configure(ocp.opti, expand=ocp.options.evaluation == "sx-vm", options=opts,
+                      hessian=hessian)
+    ocp.configure_s = time.perf_counter() - t0
     ocp.solver_key = key
     ocp.adapter = adapter
     return True
@@ -108,7 +112,7 @@ def solve(ocp: TranscribedOCP, guess: Guess, solver: str = "ipopt",
     worst, per_family = ocp.violations(g)
     wall = report.wall_s if report.wall_s == report.wall_s else measured
     # the first solve after configuring also builds the solver (expansion, derivatives, JIT)
-    build = ocp.build_s + max(measured - wall, 0.0) if fresh else 0.0
+    build = ocp.build_s + ocp.configure_s + max(measured - wall, 0.0) if fresh else 0.0
     stats.update({"extras": dict(report.extras)})
     sol = OCPSolution(
         name=ocp.model.name, solver=adapter.name, transcription=ocp.method, start=guess.name,

@@ -64,15 +64,21 @@ class SolverAdapter(ABC):
     """One NLP backend behind CasADi's Opti."""
 
     name: str = "base"
+    #: The backend takes a Hessian of the Lagrangian (``hess_lag``, upper triangle): IPOPT
+    #: does, fatrop's nlpsol does not.
+    takes_hessian: bool = False
 
     @abstractmethod
-    def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions) -> None:
+    def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions,
+                  hessian: ca.Function | None = None) -> None:
         """Select and set up the backend on ``opti``.
 
         Args:
             opti: the Opti instance.
             expand: expand the NLP to SX (CasADi's virtual machine) before solving.
             options: common settings.
+            hessian: the Hessian of the Lagrangian (``hess_lag`` of CasADi's nlpsol), or
+                ``None`` for CasADi's own.
         """
 
     @abstractmethod

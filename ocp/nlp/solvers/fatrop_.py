@@ -14,6 +14,7 @@ from typing import Any
 
 import casadi as ca
 
+from spraybench.models.tolerances import FATROP_LU_PIVOT_TOL
 from spraybench.ocp.nlp.solvers.base import SolverAdapter, SolverOptions, SolverReport
 
 
@@ -22,11 +23,17 @@ class FatropAdapter(SolverAdapter):
 
     name = "fatrop"
 
-    def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions) -> None:
-        """Automatic structure detection, exact Hessian, quiet unless verbose."""
+    def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions,
+                  hessian: ca.Function | None = None) -> None:
+        """Automatic structure detection, exact Hessian, quiet unless verbose.
+
+        fatrop's nlpsol takes no ``hess_lag``: ``hessian`` is ignored (CasADi's own is used).
+        The LU pivot tolerance is :data:`models.tolerances.FATROP_LU_PIVOT_TOL` (why: there).
+        """
         fatrop: dict[str, Any] = {"print_level": 5 if options.verbose else 0,
                                   "tol": float(options.tol),
-                                  "max_iter": int(options.max_iter)}
+                                  "max_iter": int(options.max_iter),
+                                  "linsol_lu_fact_tol": FATROP_LU_PIVOT_TOL}
         fatrop.update(options.extra)
         plugin = {"expand": expand, "print_time": False, "record_time": True,
                   "error_on_fail": False, "structure_detection": "auto", "fatrop": fatrop}

@@ -14,11 +14,14 @@ class IpoptAdapter(SolverAdapter):
     """The interior-point solver IPOPT (MUMPS linear solver), as shipped with CasADi."""
 
     name = "ipopt"
+    takes_hessian = True
 
-    def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions) -> None:
+    def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions,
+                  hessian: ca.Function | None = None) -> None:
         """Exact Hessian, the given tolerance and iteration limit, no output unless verbose."""
         plugin = {"expand": expand, "print_time": False, "record_time": True,
-                  "error_on_fail": False}
+                  "error_on_fail": False,
+                  **({} if hessian is None else {"hess_lag": hessian})}
         ipopt: dict[str, Any] = {"print_level": 5 if options.verbose else 0, "sb": "yes",
                                  "tol": float(options.tol), "max_iter": int(options.max_iter),
                                  "hessian_approximation": "exact"}

@@ -37,6 +37,7 @@ from spraybench.ocp.nlp.solution import Violation
 from spraybench.ocp.nlp.stage_model import StageModel
 from spraybench.ocp.nlp.transcription.options import TranscriptionOptions, jit_options
 from spraybench.ocp.nlp.transcription.rows import ConstraintBlock, binding_rows, violations
+from spraybench.ocp.nlp.transcription.stage_hessian import StageParts, hessian_function
 
 
 class TranscribedOCP:
@@ -80,8 +81,11 @@ class TranscribedOCP:
         self._param_values: dict[int, np.ndarray] = {}
         self._boundary: dict[str, tuple[ca.MX, int]] = {}  # which -> (parameter, block index)
         self.solver_key: tuple[str, str] | None = None  # the configured backend and options
+        self.configure_s = 0.0  # time to set up the configured backend (its Hessian…) [s]
         self.adapter: Any = None  # its adapter (spraybench.ocp.nlp.solvers.base.SolverAdapter)
         self.objective: ca.MX = ca.MX(0)
+        self.samples: dict[str, Any] = {}  # signal samples by use (MX, DM or None)
+        self._hessians: dict[str, ca.Function | None] = {}
         self._build()
         self.opti.minimize(self.objective, self.scaling.cost)
         g = ca.vertcat(*self._rows) if self._rows else ca.MX(0, 1)
@@ -250,14 +254,16 @@ class TranscribedOCP:
                       np.tile(pc.scale, n_pts), labels, (pc.unit,) * (pc.size * n_pts))
 
     def _path_values(self, X: ca.MX, W: ca.MX, t_local: np.ndarray, points: int = 1,
-                     data: np.ndarray | None = None) -> list[list[ca.MX]]:
+                     data: np.ndarray | None = None, key: str = "") -> list[list[ca.MX]]:
         """Each path constraint at the columns of X (controls W, signal R), grouped per stage.
 
         One map call per constraint; ``points`` consecutive columns form one stage, their rows
         stacked: the result is ``[stage][constraint]``. ``data``: the stage data per column.
+        The signal samples are kept under ``key`` (for the stage-wise Hessian).
         """
         n = X.size2()
         R = self._signal(t_local, data) if self.model.path else None
+        self.samples[key] = R
         per_constraint = []
         for pc in self.model.path:
             fn = pc.function
@@ -273,10 +279,68 @@ class TranscribedOCP:
         """Each path constraint at every node: ``[node][constraint]``."""
         Xm = ca.horzcat(*self.X)
         Wm = ca.horzcat(*self.W, self.W[-1])
-        return self._path_values(Xm, Wm, self.model.node_times(), data=self.model.node_data())
+        return self._path_values(Xm, Wm, self.model.node_times(), data=self.model.node_data(),
+                                 key="nodes")
 
     def _build(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    # ------------------------------------------------------------------ stage-wise Hessian
+    def stage_parts(self) -> StageParts | None:
+        """The NLP's stage function (None: CasADi's own Hessian is used)."""
+        return None
+
+    def _parts(self, fn: ca.Function, data: ca.DM | ca.MX, offsets: dict[str, int],
+               m_rows: int) -> StageParts | None:
+        """:class:`StageParts` from a stage function whose candidate rows sit at ``offsets``.
+
+        Returns ``None`` if a nonlinear row family is not among the stage function's rows.
+        """
+        m = self.model
+        N = m.intervals
+        linear = {bc.name for bc in (m.initial, m.terminal) if bc is not None}
+        by_name = {pc.name: pc for pc in m.path}
+        index = -np.ones((m_rows, N), dtype=int)
+        last: list[ConstraintBlock] = []
+        for b in self.blocks:
+            if b.name in linear:
+                continue
+            if b.stage == N:
+                if b.name not in by_name:
+                    return None
+                last.append(b)
+                continue
+            if b.name not in offsets:
+                return None
+            o = offsets[b.name]
+            index[o:o + b.stop - b.start, b.stage] = np.arange(b.start, b.stop)
+        terminal, t_data, t_index = None, ca.DM(0, 1), np.zeros(0, dtype=int)
+        if last:
+            x = ca.SX.sym("x", m.nx)
+            d = ca.SX.sym("d", m.nr)
+            w0 = ca.SX.zeros(m.nw)  # node N rows do not use the control
+            terminal = ca.Function("terminal_rows", [x, d], [ca.vertcat(
+                *[by_name[b.name].function(x, w0, d) for b in last])])
+            t_data = self.samples["nodes"][:, N]
+            t_index = np.concatenate([np.arange(b.start, b.stop) for b in last])
+        scales = np.concatenate([b.scale for b in self.blocks])
+        return StageParts(fn, data, index, terminal, t_data, t_index, self.scaling.state,
+                          self.scaling.control, scales, float(self.scaling.cost))
+
+    def stage_hessian(self) -> ca.Function | None:
+        """The upper triangle of the Hessian of the Lagrangian from the stage function.
+
+        ``None`` with ``hessian="casadi"`` or for an NLP without a stage function. Built once
+        (compiling it is part of the build time).
+        """
+        if self.options.hessian == "casadi":
+            return None
+        if "triu" not in self._hessians:
+            parts = self.stage_parts()
+            self._hessians["triu"] = None if parts is None else hessian_function(
+                parts, self.opti.x, self.opti.p, self._n_rows,
+                codegen=self.options.hessian == "stage-c")
+        return self._hessians["triu"]
 
     # ------------------------------------------------------------------ guesses and values
     def helper_guess(self, guess: Guess) -> list[np.ndarray]:

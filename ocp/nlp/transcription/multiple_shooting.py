@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 from spraybench.ocp.nlp.transcription.base import TranscribedOCP
+from spraybench.ocp.nlp.transcription.stage_hessian import StageParts, check_layout
 
 QUADRATURES: tuple[str, ...] = ("rk4", "gauss2", "gauss3")
 
@@ -145,6 +146,9 @@ class MultipleShooting(TranscribedOCP):
         t_stages = (np.arange(N)[:, None] * h
                     + signal_offsets(h, steps, quad)[None, :]).ravel()
         R = self._signal(t_stages, m.interval_data(signal_offsets(h, steps, quad).size))
+        self.samples["intervals"] = R
+        self._F = F if not self.options.codegen else rk4_interval(
+            m.ode, m.lagrange, m.nx, m.nw, m.nr, h, steps, quad)
         Xm = ca.horzcat(*self.X)
         Wm = ca.horzcat(*self.W)
         x_end, cost = F.map(N)(Xm[:, :N], Wm, R)
@@ -154,8 +158,50 @@ class MultipleShooting(TranscribedOCP):
         if self.options.path_inside and m.path:
             half = rk4_half(m.ode, m.nx, m.nw, m.nr, h)
             t_half = (np.arange(N)[:, None] * h + np.array([0.0, 0.25, 0.5])[None, :] * h)
-            x_mid = half.map(N)(Xm[:, :N], Wm, self._signal(t_half.ravel(),
-                                                            m.interval_data(3)))
+            R_half = self._signal(t_half.ravel(), m.interval_data(3))
+            self.samples["half"] = R_half
+            x_mid = half.map(N)(Xm[:, :N], Wm, R_half)
             inside = self._path_values(x_mid, Wm, np.arange(N) * h + 0.5 * h,
-                                       data=m.interval_data(1))
+                                       data=m.interval_data(1), key="inside")
         self._add_stages(x_end, path, inside)
+
+    def stage_parts(self) -> StageParts | None:
+        """The stage function of an interval (:mod:`ocp.nlp.transcription.stage_hessian`).
+
+        Its rows: −F (the defect's nonlinear part), every path row at the node, every path
+        row inside the interval.
+        """
+        m = self.model
+        N, nx, nw, nr = m.intervals, m.nx, m.nw, m.nr
+        if not check_layout(sum(int(v.numel()) for v in self._order), nx, nw, N):
+            return None
+        inside = "inside" in self.samples
+        x, w = ca.SX.sym("x", nx), ca.SX.sym("w", nw)
+        pieces = [("intervals", self.samples["intervals"])]
+        if m.path:
+            pieces.append(("nodes", self.samples["nodes"][:, :N]))
+            if inside:
+                pieces += [("half", self.samples["half"]), ("inside", self.samples["inside"])]
+        sizes = [int(v.numel()) // N for _, v in pieces]
+        d = ca.SX.sym("d", sum(sizes))
+        parts = dict(zip((k for k, _ in pieces),
+                         ca.vertsplit(d, list(np.cumsum([0, *sizes]))), strict=True))
+        x_end, cost = self._F(x, w, ca.reshape(parts["intervals"], nr, -1))
+        rows = [-x_end]
+        offsets: dict[str, int] = {"dynamics": 0}
+        at = nx
+        for pc in m.path:
+            offsets[pc.name] = at
+            rows.append(pc.function(x, w, parts["nodes"]))
+            at += pc.size
+        if inside:
+            x_mid = rk4_half(m.ode, nx, nw, nr, m.step)(x, w, ca.reshape(parts["half"], nr, 3))
+            for pc in m.path:
+                offsets[f"{pc.name} (inside)"] = at
+                rows.append(pc.function(x_mid, w, parts["inside"]))
+                at += pc.size
+        fn = ca.Function("stage_rows", [x, w, d], [cost, ca.vertcat(*rows)])
+        data = ca.vertcat(*[ca.reshape(v, size, N) for (_, v), size in zip(pieces, sizes,
+                                                                               strict=True)])
+        return self._parts(fn, data, offsets, at)
+

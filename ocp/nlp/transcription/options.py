@@ -9,6 +9,7 @@ from spraybench.models.exceptions import InputError
 
 METHODS: tuple[str, ...] = ("multiple-shooting", "collocation")
 SCHEMES: tuple[str, ...] = ("legendre", "radau")
+HESSIANS: tuple[str, ...] = ("stage-c", "stage", "casadi")
 #: Compiler flags of the JIT-compiled stage functions.
 JIT_FLAGS: tuple[str, ...] = ("-O2",)
 
@@ -38,6 +39,12 @@ class TranscriptionOptions:
             not only at the nodes. It roughly doubles the constraint work; the dense model
             check (:mod:`ocp.nlp.trajectory_eval`) shows when it is needed (∫τᵀτ, whose optimum
             chatters in the nearly cost-free wrist) and when not (∫uᵀu: smooth).
+        hessian: where IPOPT's exact Hessian of the Lagrangian comes from: ``"casadi"``
+            (default: CasADi's Hessian of the whole NLP graph), ``"stage-c"`` (the Hessian of
+            one stage function, compiled to C once and cached, mapped over the intervals;
+            :mod:`ocp.nlp.transcription.stage_hessian`; without a compiler it runs in the
+            virtual machine) or ``"stage"`` (the same in the virtual machine). Multiple
+            shooting only (collocation keeps CasADi's); fatrop always uses CasADi's.
     """
 
     method: str = "multiple-shooting"
@@ -50,6 +57,7 @@ class TranscriptionOptions:
     scale: bool = True
     path_inside: bool = False
     parametric: bool = False
+    hessian: str = "casadi"
 
     @property
     def evaluation(self) -> str:
@@ -65,6 +73,9 @@ class TranscriptionOptions:
         if self.quadrature not in ("rk4", "gauss2", "gauss3"):
             raise InputError("TranscriptionOptions.quadrature",
                              f"use rk4, gauss2 or gauss3, got {self.quadrature!r}")
+        if self.hessian not in HESSIANS:
+            raise InputError("TranscriptionOptions.hessian",
+                             f"use one of {', '.join(HESSIANS)}, got {self.hessian!r}")
         if self.scheme not in SCHEMES:
             raise InputError("TranscriptionOptions.scheme",
                              f"use one of {', '.join(SCHEMES)}, got {self.scheme!r}")
@@ -96,4 +107,4 @@ def jit_options(name: str) -> dict[str, Any]:
     return dict(base, der_options=level1)
 
 
-__all__ = ["JIT_FLAGS", "METHODS", "SCHEMES", "TranscriptionOptions", "jit_options"]
+__all__ = ["HESSIANS", "JIT_FLAGS", "METHODS", "SCHEMES", "TranscriptionOptions", "jit_options"]
