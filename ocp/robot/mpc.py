@@ -72,6 +72,8 @@ class MPCConfig:
         solver: ``"ipopt"`` or ``"fatrop"``.
         solver_options: common solver settings.
         samples_per_interval: points per applied interval for the reported trajectory.
+        jit: compile the NLP's functions when the solver is built
+            (:attr:`ocp.nlp.transcription.TranscriptionOptions.jit`).
     """
 
     horizon_s: float = 0.3
@@ -82,6 +84,7 @@ class MPCConfig:
     solver: str = "ipopt"
     solver_options: SolverOptions = field(default_factory=SolverOptions)
     samples_per_interval: int = 8
+    jit: bool = False
 
     @property
     def period_s(self) -> float:
@@ -98,6 +101,8 @@ class MPCResult(HoldsMotion):
         motion: the applied motion (t, q, q̇, q̈, τ, u) (n samples).
         e: tracking error q_d − q (n, 6) [rad].
         solve_s: the solver's wall time of every solve [s].
+        solve_cpu_s: the solver's CPU time of every solve [s] (``t_proc_total``: on a loaded
+            machine closer to the unloaded wall time than the wall time is).
         iterations: iterations of every solve.
         build_s: time to build the NLP and the solver (first solve) [s].
     """
@@ -106,6 +111,7 @@ class MPCResult(HoldsMotion):
     motion: JointMotion = field(repr=False)
     e: np.ndarray = field(repr=False)
     solve_s: np.ndarray = field(repr=False)
+    solve_cpu_s: np.ndarray = field(repr=False)
     iterations: np.ndarray = field(repr=False)
     build_s: float
 
@@ -121,6 +127,8 @@ class MPCResult(HoldsMotion):
                 "horizon_s": self.config.horizon_s, "solver": self.config.solver,
                 "time_per_solve_mean_s": float(self.solve_s.mean()),
                 "time_per_solve_max_s": float(self.solve_s.max()),
+                "cpu_per_solve_mean_s": float(self.solve_cpu_s.mean()),
+                "cpu_per_solve_max_s": float(self.solve_cpu_s.max()),
                 "iterations_mean": float(self.iterations.mean()),
                 "iterations_max": int(self.iterations.max()),
                 "max_tracking_error_rad": float(np.abs(self.e).max()),
@@ -128,6 +136,30 @@ class MPCResult(HoldsMotion):
                 "energy_u": self.energy("u"), "energy_tau": self.energy("tau"),
                 "peak_torque_Nm": self.motion.peak_torque(),
                 "max_torque_limit_excess_Nm": excess, "build_s": self.build_s}
+
+
+#: The real-time NMPC (100 Hz): its horizon [s] and intervals, so that the period T/N is 10 ms
+#: with the NLP of the 50 Hz default (N = 15); T = 0.3 s with N = 30 doubles the NLP.
+REALTIME_HORIZON_S = 0.15
+REALTIME_INTERVALS = 15
+#: Initial barrier parameter of the warm-started real-time solves (fatrop's and IPOPT's
+#: default 0.1 spends iterations driving a barrier down that a warm start does not need:
+#: 5.8 instead of 7.4 iterations on average, measured on the 50 Hz run).
+REALTIME_MU_INIT = 1e-3
+
+
+def realtime_config(**overrides: Any) -> MPCConfig:
+    """The settings of the 100 Hz NMPC.
+
+    T = :data:`REALTIME_HORIZON_S`, N = :data:`REALTIME_INTERVALS`, fatrop from
+    :data:`REALTIME_MU_INIT`, the NLP compiled (``jit``); ``overrides`` replace any field
+    (``jit=False`` gives the same iterates without the minutes of gcc).
+    """
+    fields: dict[str, Any] = {
+        "horizon_s": REALTIME_HORIZON_S, "intervals": REALTIME_INTERVALS, "solver": "fatrop",
+        "jit": True, "solver_options": SolverOptions(extra={"mu_init": REALTIME_MU_INIT})}
+    fields.update(overrides)
+    return MPCConfig(**fields)
 
 
 def binding_limits_for_run(robot: Robot, reference: JointTrajectory, horizon_s: float,
@@ -190,11 +222,11 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
     x_err = np.concatenate([np.zeros(N_JOINTS), ref.sample(np.array([0.0]))[1][0]])
     first = law_guess(x_err)
     energy_scale = float(4 * np.sum(x_err[ERR[RATE]] ** 2) / T) or 1.0
-    nlp = transcribe(model, TranscriptionOptions(parametric=True),
+    nlp = transcribe(model, TranscriptionOptions(parametric=True, jit=cfg.jit),
                      Scaling.from_guess(model, first, energy_scale))
     guess = first
     ts, qs, qds, qdds, taus, us, es = [], [], [], [], [], [], []
-    solve_s, iters = [], []
+    solve_s, solve_cpu, iters = [], [], []
     build = 0.0
     s_local = np.linspace(0.0, h, cfg.samples_per_interval, endpoint=False)
     for k in range(steps):
@@ -207,6 +239,7 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
             raise SolveFailed(f"MPC step {k} (t = {t0:.4g} s): {err}", result=err.result) from err
         build += sol.build_s
         solve_s.append(sol.wall_s)
+        solve_cpu.append(float(sol.stats.get("t_proc_total", sol.wall_s)))
         iters.append(sol.iterations)
         # apply the first interval to the plant (exact computed torque: exact closed form)
         e0, ed0, u0 = x_err[ERR[POSITION]], x_err[ERR[RATE]], sol.x[0, ERR_FOH[HELD]]
@@ -229,7 +262,7 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
     motion = JointMotion(problem.name, np.concatenate(ts), np.vstack(qs), np.vstack(qds),
                          np.vstack(qdds), tau=np.vstack(taus), u=np.vstack(us))
     return MPCResult(config=cfg, motion=motion, e=np.vstack(es), solve_s=np.asarray(solve_s),
-                     iterations=np.asarray(iters), build_s=build)
+                     solve_cpu_s=np.asarray(solve_cpu), iterations=np.asarray(iters), build_s=build)
 
 
 def receding_law(robot: Robot, reference: JointTrajectory | None = None, *,
@@ -273,5 +306,6 @@ def receding_law_closed_form(reference: JointTrajectory, horizon_s: float, t: np
     return edot0 / wd * np.exp(-law.zeta * law.omega_n * ts) * np.sin(wd * ts)
 
 
-__all__ = ["MPCConfig", "MPCResult", "binding_limits_for_run", "receding_law",
+__all__ = ["REALTIME_HORIZON_S", "REALTIME_INTERVALS", "REALTIME_MU_INIT", "MPCConfig",
+           "MPCResult", "binding_limits_for_run", "realtime_config", "receding_law",
            "receding_law_closed_form", "run_mpc"]

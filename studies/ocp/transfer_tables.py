@@ -12,13 +12,22 @@ import math
 import numpy as np
 
 from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointTrajectory
 from spraybench.ocp.control.law_numeric import observed_order
 from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.nlp.trajectory_eval import reconstruct
 from spraybench.ocp.nlp.transcription import TranscriptionOptions
 from spraybench.ocp.robot.law_transfer import HOLD_MARGIN, LIMIT_FRACTION, MIN_TORQUE_LIMIT_NM
-from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, receding_law, run_mpc
+from spraybench.ocp.robot.mpc import (
+    REALTIME_HORIZON_S,
+    REALTIME_INTERVALS,
+    MPCConfig,
+    binding_limits_for_run,
+    realtime_config,
+    receding_law,
+    run_mpc,
+)
 from spraybench.ocp.robot.starts import RANDOM_AMPLITUDE_RAD, RANDOM_STARTS
 from spraybench.ocp.robot.transfer import (
     TRANSFER_RATE_LIMIT,
@@ -203,6 +212,7 @@ def mpc_table(robot: Robot, duration: float) -> Table:
                          s["final_tracking_error_rad"], s["energy_u"], s["energy_tau"],
                          *s["peak_torque_Nm"][:2], s["max_torque_limit_excess_Nm"],
                          s["iterations_mean"], s["solves"]])
+    rows += _realtime_rows(robot, ref, duration, rate)
     note = (f"The seed's start-up over {duration:g} s of the reference: the law with the fixed "
             f"time-to-go T = {T:g} s (receding horizon; with 'binding' limits its computed "
             "torque saturates) against a nonlinear MPC that solves the terminal OCP over "
@@ -213,12 +223,37 @@ def mpc_table(robot: Robot, duration: float) -> Table:
             "torque that tracks the reference itself over the run (else the reference becomes "
             "infeasible later on). Without limits the MPC is the law up to the re-planning "
             "period (first order in it, tests/test_ocp_mpc.py); with them it rides the joint-1 "
-            "limit instead of saturating. Time per solve: the benchmark.")
+            "limit instead of saturating. The '100 Hz' rows re-plan every 10 ms: T = "
+            f"{REALTIME_HORIZON_S:g} s and N = {REALTIME_INTERVALS} keep the NLP of the 50 Hz "
+            "rows (N = 30 at T = 0.3 s would double it), against the law with the same fixed "
+            "T; its binding limits are computed for that T. Time per solve: the benchmark "
+            "(the compiled NLP; here the same iterates uncompiled).")
     return Table(name="mpc", title="Receding horizon: the law's fixed T against NMPC",
                  columns=["controller", "torque limits", "max |e| [rad]", "final |e| [rad]",
                           "∫uᵀu [rad²/s³]", "∫τᵀτ [N²m²s]", "peak |τ1| [N m]",
                           "peak |τ2| [N m]", "limit excess [N m]", "iterations (mean)",
                           "solves"], rows=rows, note=note)
+
+
+def _realtime_rows(robot: Robot, ref: JointTrajectory, duration: float, rate: float
+                   ) -> list[list[object]]:
+    """The 100 Hz rows: the law with T = 0.15 s against the real-time NMPC (fatrop)."""
+    T = REALTIME_HORIZON_S
+    lim = binding_limits_for_run(robot, ref, T, duration)
+    rows: list[list[object]] = []
+    for label, limits in (("none", None), ("binding", lim)):
+        law = receding_law(robot, ref, horizon_s=T, duration_s=duration, torque_limits=limits)
+        rows.append([f"100 Hz: law, fixed T = {T:g} s (simulator {rate:g} Hz)", label,
+                     law["max_tracking_error_rad"], law["final_tracking_error_rad"],
+                     law["energy_u"], law["energy_tau"], *law["peak_torque_Nm"][:2],
+                     law["max_torque_limit_excess_Nm"], "", ""])
+        s = run_mpc(robot, ref, realtime_config(duration_s=duration, torque_limits=limits,
+                                                jit=False)).summary()
+        rows.append([f"100 Hz: NMPC, fatrop, T = {T:g} s, N = {REALTIME_INTERVALS}", label,
+                     s["max_tracking_error_rad"], s["final_tracking_error_rad"], s["energy_u"],
+                     s["energy_tau"], *s["peak_torque_Nm"][:2],
+                     s["max_torque_limit_excess_Nm"], s["iterations_mean"], s["solves"]])
+    return rows
 
 
 def _excess(res: TransferResult) -> str:

@@ -21,6 +21,7 @@ from spraybench.ocp.nlp.solvers.base import SolverAdapter, SolverOptions, Solver
 from spraybench.ocp.nlp.solvers.fatrop_ import FatropAdapter
 from spraybench.ocp.nlp.solvers.ipopt_ import IpoptAdapter
 from spraybench.ocp.nlp.transcription.base import TranscribedOCP
+from spraybench.ocp.nlp.transcription.options import nlp_jit_options
 
 SOLVERS: dict[str, type[SolverAdapter]] = {"ipopt": IpoptAdapter, "fatrop": FatropAdapter}
 
@@ -55,8 +56,9 @@ def configure(ocp: TranscribedOCP, solver: str = "ipopt",
     adapter = get_solver(solver)
     t0 = time.perf_counter()
     hessian = ocp.stage_hessian() if adapter.takes_hessian else None
+    jit = nlp_jit_options() if ocp.options.jit else None
     adapter.configure(ocp.opti, expand=ocp.options.evaluation == "sx-vm", options=opts,
-                      hessian=hessian)
+                      hessian=hessian, jit=jit)
     ocp.configure_s = time.perf_counter() - t0
     ocp.solver_key = key
     ocp.adapter = adapter

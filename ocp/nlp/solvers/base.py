@@ -70,7 +70,8 @@ class SolverAdapter(ABC):
 
     @abstractmethod
     def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions,
-                  hessian: ca.Function | None = None) -> None:
+                  hessian: ca.Function | None = None, jit: Mapping[str, Any] | None = None
+                  ) -> None:
         """Select and set up the backend on ``opti``.
 
         Args:
@@ -79,6 +80,7 @@ class SolverAdapter(ABC):
             options: common settings.
             hessian: the Hessian of the Lagrangian (``hess_lag`` of CasADi's nlpsol), or
                 ``None`` for CasADi's own.
+            jit: nlpsol options that compile the NLP's functions (CasADi's JIT), or ``None``.
         """
 
     @abstractmethod

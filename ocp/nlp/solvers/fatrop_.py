@@ -24,7 +24,8 @@ class FatropAdapter(SolverAdapter):
     name = "fatrop"
 
     def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions,
-                  hessian: ca.Function | None = None) -> None:
+                  hessian: ca.Function | None = None, jit: Mapping[str, Any] | None = None
+                  ) -> None:
         """Automatic structure detection, exact Hessian, quiet unless verbose.
 
         fatrop's nlpsol takes no ``hess_lag``: ``hessian`` is ignored (CasADi's own is used).
@@ -35,8 +36,9 @@ class FatropAdapter(SolverAdapter):
                                   "max_iter": int(options.max_iter),
                                   "linsol_lu_fact_tol": FATROP_LU_PIVOT_TOL}
         fatrop.update(options.extra)
-        plugin = {"expand": expand, "print_time": False, "record_time": True,
+        plugin: dict[str, Any] = {"expand": expand, "print_time": False, "record_time": True,
                   "error_on_fail": False, "structure_detection": "auto", "fatrop": fatrop}
+        plugin.update(jit or {})
         opti.solver("fatrop", plugin)
 
     def report(self, stats: Mapping[str, Any]) -> SolverReport:

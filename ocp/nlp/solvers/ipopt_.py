@@ -17,11 +17,12 @@ class IpoptAdapter(SolverAdapter):
     takes_hessian = True
 
     def configure(self, opti: ca.Opti, *, expand: bool, options: SolverOptions,
-                  hessian: ca.Function | None = None) -> None:
+                  hessian: ca.Function | None = None, jit: Mapping[str, Any] | None = None
+                  ) -> None:
         """Exact Hessian, the given tolerance and iteration limit, no output unless verbose."""
         plugin = {"expand": expand, "print_time": False, "record_time": True,
                   "error_on_fail": False,
-                  **({} if hessian is None else {"hess_lag": hessian})}
+                  **({} if hessian is None else {"hess_lag": hessian}), **(jit or {})}
         ipopt: dict[str, Any] = {"print_level": 5 if options.verbose else 0, "sb": "yes",
                                  "tol": float(options.tol), "max_iter": int(options.max_iter),
                                  "hessian_approximation": "exact"}

@@ -45,6 +45,10 @@ class TranscriptionOptions:
             :mod:`ocp.nlp.transcription.stage_hessian`; without a compiler it runs in the
             virtual machine) or ``"stage"`` (the same in the virtual machine). Multiple
             shooting only (collocation keeps CasADi's); fatrop always uses CasADi's.
+        jit: compile the NLP's functions (objective, constraints, their derivatives, the
+            Hessian) with CasADi's JIT when the solver is built (:func:`nlp_jit_options`).
+            It pays for a small NLP solved many times (the NMPC: 2.3x less CPU per solve,
+            measured) and costs minutes of gcc at the build, reported as build time.
     """
 
     method: str = "multiple-shooting"
@@ -58,6 +62,7 @@ class TranscriptionOptions:
     path_inside: bool = False
     parametric: bool = False
     hessian: str = "casadi"
+    jit: bool = False
 
     @property
     def evaluation(self) -> str:
@@ -86,25 +91,38 @@ class TranscriptionOptions:
                                  f"got {v!r}")
 
 
-def jit_options(name: str) -> dict[str, Any]:
-    """CasADi JIT options: gcc, flags :data:`JIT_FLAGS`, temporary files in the cache.
+#: gcc flags of the whole-NLP JIT (-O1: -O2/-O3 multiply the gcc time for little speed).
+NLP_JIT_FLAGS: tuple[str, ...] = ("-O1",)
 
-    Derivative functions (two levels, for the exact Hessian) inherit the same options.
-    """
+
+def _shell_jit(flags: tuple[str, ...], what: str) -> dict[str, Any]:
+    """CasADi's shell JIT with gcc and ``flags``, temporary files in the cache."""
     from spraybench.models.evaluation.codegen import cache_dir, compiler
 
     if compiler() is None:
-        raise InputError("codegen", "no C compiler on PATH (install gcc or set CC), or "
-                         "solve without codegen")
+        raise InputError(what, "no C compiler on PATH (install gcc or set CC), or solve "
+                         f"without {what}")
     directory = cache_dir() / "jit"
     directory.mkdir(parents=True, exist_ok=True)
-    base: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_name": name,
-                            "jit_temp_suffix": True,
-                            "jit_options": {"flags": list(JIT_FLAGS),
-                                            "directory": str(directory) + "/"}}
+    return {"jit": True, "compiler": "shell", "jit_temp_suffix": True,
+            "jit_options": {"flags": list(flags), "directory": str(directory) + "/"}}
+
+
+def jit_options(name: str) -> dict[str, Any]:
+    """CasADi JIT options of a stage function: gcc, flags :data:`JIT_FLAGS`.
+
+    Derivative functions (two levels, for the exact Hessian) inherit the same options.
+    """
+    base = dict(_shell_jit(JIT_FLAGS, "codegen"), jit_name=name)
     level2 = dict(base)
     level1 = dict(base, der_options=level2)
     return dict(base, der_options=level1)
 
 
-__all__ = ["HESSIANS", "JIT_FLAGS", "METHODS", "SCHEMES", "TranscriptionOptions", "jit_options"]
+def nlp_jit_options() -> dict[str, Any]:
+    """Nlpsol options that compile the NLP's functions: gcc, flags :data:`NLP_JIT_FLAGS`."""
+    return _shell_jit(NLP_JIT_FLAGS, "jit")
+
+
+__all__ = ["HESSIANS", "JIT_FLAGS", "METHODS", "NLP_JIT_FLAGS", "SCHEMES", "TranscriptionOptions",
+           "jit_options", "nlp_jit_options"]
