@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,7 @@ from spraybench.ocp.robot.forms import build_stage_model
 from spraybench.ocp.robot.mpc import (
     MPCConfig,
     binding_limits_for_run,
+    realtime_config,
     receding_law_closed_form,
     run_mpc,
 )
@@ -66,3 +69,17 @@ def test_parametric_nlp_equals_the_rebuilt_one(seed_robot):
 def test_mpc_rejects_a_run_longer_than_the_reference(seed_robot):
     with pytest.raises(InputError, match="exceeds the reference"):
         run_mpc(seed_robot, None, MPCConfig(duration_s=1.9))
+
+
+def test_realtime_nmpc_agrees_between_fatrop_and_ipopt_and_respects_the_limits(seed_robot):
+    """The 100 Hz settings (10 ms period): fatrop and IPOPT apply the same motion."""
+    ref = default_reference()
+    cfg = realtime_config(duration_s=0.1, jit=False)
+    assert cfg.period_s == pytest.approx(0.01) and cfg.solver == "fatrop"
+    lim = binding_limits_for_run(seed_robot, ref, cfg.horizon_s, 0.1)
+    a = run_mpc(seed_robot, ref, replace(cfg, torque_limits=lim))
+    b = run_mpc(seed_robot, ref, replace(cfg, torque_limits=lim, solver="ipopt"))
+    assert a.summary()["solves"] == 10
+    np.testing.assert_allclose(a.q, b.q, atol=1e-6)
+    assert np.all(np.abs(a.tau) <= lim * (1 + 1e-6))
+    assert np.all(a.solve_cpu_s > 0)

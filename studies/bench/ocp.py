@@ -15,6 +15,9 @@ Measured side by side in one run:
   (each solved once — a start is a different problem for the solver, so it is not repeated).
 - **receding horizon**: the NMPC's time per solve (mean and max over the run), IPOPT against
   fatrop.
+- **the faster OCPs** (issue 17, :mod:`studies.bench.ocp_fast`): the cold ∫τᵀτ transfer
+  with CasADi's and the compiled stage Hessian and fatrop, warm starts, the growth in N,
+  the 100 Hz NMPC compiled and in the VM.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
     transfer_problem,
 )
+from spraybench.studies.bench.ocp_fast import bench_growth, bench_realtime, bench_tau_cold
 from spraybench.studies.bench.timing import BenchRow, interleaved
 
 #: Intervals of the benchmark transfer (the issue's N = 100).
@@ -154,7 +158,10 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
     if not quick and compiler() is not None:
         rows += _bench_compiled(robot, ref, limits, case, rounds, sx_wall, sx)
     rows += _bench_tau(robot, ref, quick)
+    rows += bench_tau_cold(robot, ref, BENCH_N, rounds)
+    rows += bench_growth(robot, ref, quick)
     rows += bench_mpc(quick=quick)
+    rows += bench_realtime(robot, ref, 0.6 if quick else MPCConfig().duration_s, quick)
     return rows
 
 
