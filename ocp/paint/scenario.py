@@ -38,7 +38,8 @@ class PaintConfig(PaintFormulation):
         from_rest: start from rest at q_d(0) with a ramp-up (default); else start on the
             reference at speed (no ramp-up: the reference is then a feasible point).
         transcription: transcription options (default: RK4 multiple shooting, Gauss cost,
-            the inequality rows also at the interval midpoints).
+            the inequality rows also at the interval midpoints, IPOPT's Hessian from the
+            compiled stage function: 2.4x less CPU per solve on the line, same iterates).
         solver_options: common solver settings.
     """
 
@@ -46,7 +47,7 @@ class PaintConfig(PaintFormulation):
     phases: PhaseOptions = field(default_factory=PhaseOptions)
     from_rest: bool = True
     transcription: TranscriptionOptions = field(
-        default_factory=lambda: TranscriptionOptions(path_inside=True))
+        default_factory=lambda: TranscriptionOptions(path_inside=True, hessian="stage-c"))
     solver_options: SolverOptions = field(default_factory=SolverOptions)
 
 

@@ -56,8 +56,9 @@ from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
 
 #: Solvers refused for the painting NLP, with the reason (measured, CasADi 3.8.0).
 UNSUPPORTED_SOLVERS: dict[str, str] = {
-    "fatrop": "(1.1.8, CasADi 3.8) stalls on the painting NLP: no progress after iteration 0, "
-              "with finite constraints and Jacobian, on every scenario tried (docs/ocp.md)"}
+    "fatrop": "(1.1.8, CasADi 3.8) stalls on the painting NLP: it detects the stage structure "
+              "(one stage per interval) but does not return from its first iteration, with "
+              "finite constraints and Jacobian, on every scenario tried (docs/ocp.md)"}
 
 
 @dataclass(frozen=True)
