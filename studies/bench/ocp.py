@@ -44,7 +44,12 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
     transfer_problem,
 )
-from spraybench.studies.bench.ocp_fast import bench_growth, bench_realtime, bench_tau_cold
+from spraybench.studies.bench.ocp_fast import (
+    bench_growth,
+    bench_realtime,
+    bench_tau_cold,
+    mpc_case,
+)
 from spraybench.studies.bench.timing import BenchRow, interleaved
 
 #: Intervals of the benchmark transfer (the issue's N = 100).
@@ -173,8 +178,7 @@ def bench_mpc(quick: bool = False) -> list[BenchRow]:
     duration = 0.6 if quick else cfg.duration_s
     lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
     group = "ocp receding horizon"
-    case = (f"NMPC, T = {cfg.horizon_s:g} s, N = {cfg.intervals} (every "
-            f"{cfg.period_s * 1e3:g} ms), binding torque limits, {duration:g} s of the start-up")
+    case = mpc_case(cfg, f"binding torque limits, {duration:g} s of the start-up")
     rows: list[BenchRow] = []
     ref_mean = None
     for solver in ("ipopt", "fatrop"):

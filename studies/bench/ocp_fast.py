@@ -24,7 +24,7 @@ from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SolverOptions, solve
 from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions
 from spraybench.ocp.robot.forms import guess_from_motion
-from spraybench.ocp.robot.mpc import binding_limits_for_run, realtime_config, run_mpc
+from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, realtime_config, run_mpc
 from spraybench.ocp.robot.starts import start_motions
 from spraybench.ocp.robot.transfer import (
     TransferConfig,
@@ -125,16 +125,20 @@ def bench_growth(robot: Robot, ref: JointTrajectory, quick: bool) -> list[BenchR
     return rows
 
 
+def mpc_case(cfg: MPCConfig, what: str) -> str:
+    """The case of an NMPC row: horizon, intervals, period and ``what`` is run."""
+    return (f"NMPC, T = {cfg.horizon_s:g} s, N = {cfg.intervals} (every "
+            f"{cfg.period_s * 1e3:g} ms), {what}")
+
+
 def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: bool
                    ) -> list[BenchRow]:
     """Every solve of the 100 Hz NMPC: compiled NLP (unless quick) against the VM."""
     cfg = realtime_config()
+    case = mpc_case(cfg, f"fatrop, binding limits, {duration:g} s")
     lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
-    group = "ocp receding horizon, 100 Hz"
-    case = (f"NMPC, T = {cfg.horizon_s:g} s, N = {cfg.intervals} (every "
-            f"{cfg.period_s * 1e3:g} ms), fatrop, binding limits, {duration:g} s")
     rows: list[BenchRow] = []
-    ref_max = None
+    group, ref_max = "ocp receding horizon, 100 Hz", None
     for jit in ((False,) if quick else (False, True)):
         s = run_mpc(robot, ref, realtime_config(duration_s=duration, torque_limits=lim,
                                                 jit=jit)).summary()
@@ -157,4 +161,4 @@ def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: b
 
 
 __all__ = ["GOAL_REALTIME_SOLVE_S", "GOAL_TAU_COLD_S", "SCALING_N", "bench_growth",
-           "bench_realtime", "bench_tau_cold", "tau_nlp"]
+           "bench_realtime", "bench_tau_cold", "mpc_case", "tau_nlp"]
