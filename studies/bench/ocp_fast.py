@@ -24,7 +24,13 @@ from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SolverOptions, solve
 from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions
 from spraybench.ocp.robot.forms import guess_from_motion
-from spraybench.ocp.robot.mpc import MPCConfig, binding_limits_for_run, realtime_config, run_mpc
+from spraybench.ocp.robot.mpc import (
+    REALTIME_MU_INIT,
+    MPCConfig,
+    binding_limits_for_run,
+    realtime_config,
+    run_mpc,
+)
 from spraybench.ocp.robot.starts import start_motions
 from spraybench.ocp.robot.transfer import (
     TransferConfig,
@@ -85,7 +91,8 @@ def bench_tau_cold(robot: Robot, ref: JointTrajectory, n: int, rounds: int) -> l
         sol = first[name]
         wall = median(w for w, _ in samples[name])
         cpu = median(c for _, c in samples[name])
-        warm = solve(nlps[h][0], Guess("warm", sol.x, sol.w), s)
+        warm = solve(nlps[h][0], Guess("warm", sol.x, sol.w), s,
+                     SolverOptions(extra={"mu_init": REALTIME_MU_INIT}))
         rows += [
             BenchRow(group, case, name, cpu, "s CPU", cpu / ref_cpu,
                      f"{sol.iterations} it, {cpu / sol.iterations * 1e3:.1f} ms/it; goal <= "
@@ -96,7 +103,7 @@ def bench_tau_cold(robot: Robot, ref: JointTrajectory, n: int, rounds: int) -> l
                      "transcription, derivatives" + (", gcc -O1 (cached)" if h == "stage-c"
                                                      else "")),
             BenchRow(group, case, f"{name}, warm start", _cpu(warm), "s CPU", None,
-                     f"{warm.iterations} it from the optimum"),
+                     f"{warm.iterations} it from the optimum, mu_init {REALTIME_MU_INIT:g}"),
         ]
     return rows
 
