@@ -152,12 +152,12 @@ def realtime_config(**overrides: Any) -> MPCConfig:
     """The settings of the 100 Hz NMPC.
 
     T = :data:`REALTIME_HORIZON_S`, N = :data:`REALTIME_INTERVALS`, fatrop from
-    :data:`REALTIME_MU_INIT`, the NLP compiled (``jit``); ``overrides`` replace any field
-    (``jit=False`` gives the same iterates without the minutes of gcc).
+    :data:`REALTIME_MU_INIT`; ``overrides`` replace any field (``jit=True`` compiles the NLP:
+    the same iterates after minutes of gcc; its gain under load is in docs/ocp.md).
     """
     fields: dict[str, Any] = {
         "horizon_s": REALTIME_HORIZON_S, "intervals": REALTIME_INTERVALS, "solver": "fatrop",
-        "jit": True, "solver_options": SolverOptions(extra={"mu_init": REALTIME_MU_INIT})}
+        "solver_options": SolverOptions(extra={"mu_init": REALTIME_MU_INIT})}
     fields.update(overrides)
     return MPCConfig(**fields)
 

@@ -227,7 +227,7 @@ def mpc_table(robot: Robot, duration: float) -> Table:
             f"{REALTIME_HORIZON_S:g} s and N = {REALTIME_INTERVALS} keep the NLP of the 50 Hz "
             "rows (N = 30 at T = 0.3 s would double it), against the law with the same fixed "
             "T; its binding limits are computed for that T. Time per solve: the benchmark "
-            "(the compiled NLP; here the same iterates uncompiled).")
+            "(in the virtual machine and compiled).")
     return Table(name="mpc", title="Receding horizon: the law's fixed T against NMPC",
                  columns=["controller", "torque limits", "max |e| [rad]", "final |e| [rad]",
                           "∫uᵀu [rad²/s³]", "∫τᵀτ [N²m²s]", "peak |τ1| [N m]",

@@ -47,8 +47,8 @@ class TranscriptionOptions:
             shooting only (collocation keeps CasADi's); fatrop always uses CasADi's.
         jit: compile the NLP's functions (objective, constraints, their derivatives, the
             Hessian) with CasADi's JIT when the solver is built (:func:`nlp_jit_options`).
-            It pays for a small NLP solved many times (the NMPC: 2.3x less CPU per solve,
-            measured) and costs minutes of gcc at the build, reported as build time.
+            Meant for a small NLP solved many times (the NMPC; measured gains under load:
+            docs/ocp.md); it costs minutes of gcc at the build, reported as build time.
     """
 
     method: str = "multiple-shooting"
