@@ -103,3 +103,17 @@ def test_casadi_option_and_fatrop_use_casadis_hessian():
     ours, guess = _nlp("stage")
     sol = solve(ours, guess, "fatrop")
     assert sol.success
+
+
+def test_fatrop_needs_no_more_iterations_than_ipopt_at_n_200():
+    """At N = 200 fatrop took 414 iterations with its default LU pivot tolerance 1e-5 (the
+    terminal state reaches the last jerks with coefficients ~h³); with FATROP_LU_PIVOT_TOL
+    it converges like IPOPT, to the same optimum."""
+    from spraybench.studies.bench.ocp_fast import tau_nlp
+
+    nlp, start = tau_nlp(load_robot(), default_reference(), 200, "casadi")
+    a = solve(nlp, start, "ipopt")
+    b = solve(nlp, start, "fatrop")
+    assert a.success and b.success
+    assert b.iterations <= a.iterations
+    assert abs(a.objective - b.objective) <= 1e-7 * abs(a.objective)
