@@ -226,8 +226,7 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
                      Scaling.from_guess(model, first, energy_scale))
     guess = first
     ts, qs, qds, qdds, taus, us, es = [], [], [], [], [], [], []
-    solve_s, solve_cpu, iters = [], [], []
-    build = 0.0
+    timing: list[tuple[float, float, float, int]] = []  # build, wall, CPU, iterations
     s_local = np.linspace(0.0, h, cfg.samples_per_interval, endpoint=False)
     for k in range(steps):
         t0 = k * h
@@ -237,10 +236,8 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
             sol = solve(nlp, guess, cfg.solver, cfg.solver_options)
         except SolveFailed as err:
             raise SolveFailed(f"MPC step {k} (t = {t0:.4g} s): {err}", result=err.result) from err
-        build += sol.build_s
-        solve_s.append(sol.wall_s)
-        solve_cpu.append(float(sol.stats.get("t_proc_total", sol.wall_s)))
-        iters.append(sol.iterations)
+        timing.append((sol.build_s, sol.wall_s, float(sol.stats.get("t_proc_total", sol.wall_s)),
+                       sol.iterations))
         # apply the first interval to the plant (exact computed torque: exact closed form)
         e0, ed0, u0 = x_err[ERR[POSITION]], x_err[ERR[RATE]], sol.x[0, ERR_FOH[HELD]]
         e, ed, u = error_interval(e0, ed0, u0, sol.w[0], s_local)
@@ -261,8 +258,9 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
         guess = Guess("shifted", x_next, np.vstack([sol.w[1:], sol.w[-1:]]))
     motion = JointMotion(problem.name, np.concatenate(ts), np.vstack(qs), np.vstack(qds),
                          np.vstack(qdds), tau=np.vstack(taus), u=np.vstack(us))
-    return MPCResult(config=cfg, motion=motion, e=np.vstack(es), solve_s=np.asarray(solve_s),
-                     solve_cpu_s=np.asarray(solve_cpu), iterations=np.asarray(iters), build_s=build)
+    build, wall, cpu, iters = np.asarray(timing, dtype=float).reshape(-1, 4).T
+    return MPCResult(config=cfg, motion=motion, e=np.vstack(es), solve_s=wall, solve_cpu_s=cpu,
+                     iterations=iters.astype(int), build_s=float(build.sum()))
 
 
 def receding_law(robot: Robot, reference: JointTrajectory | None = None, *,
