@@ -181,3 +181,12 @@ IK_POLISH_TOL = 1e-13
 #: one [rad]: a polished solution is known to ~1e-13 / σ_min(J), and distinct solutions of a
 #: non-singular pose are far more than this apart.
 IK_NUMERIC_DUPLICATE_TOL_RAD = 1e-6
+
+# ---- fatrop's linear algebra (issue 17)
+#: Pivot tolerance of fatrop's rank-revealing LU of the stage-wise equality constraints
+#: (``linsol_lu_fact_tol``; fatrop's default 1e-5) [-]. The terminal state propagates back
+#: through the dynamics with coefficients ~h³ (the jerk of a first-order hold): at N = 200
+#: of the 0.3 s transfer they fall below 1e-5, fatrop takes the constraints for rank
+#: deficient and needs 414 iterations instead of 14. 1e-12 sits far above round-off and
+#: below every structural pivot of the benchmarked problems.
+FATROP_LU_PIVOT_TOL = 1e-12

@@ -15,6 +15,9 @@ Measured side by side in one run:
   (each solved once — a start is a different problem for the solver, so it is not repeated).
 - **receding horizon**: the NMPC's time per solve (mean and max over the run), IPOPT against
   fatrop.
+- **the faster OCPs** (issue 17, :mod:`studies.bench.ocp_fast`): the cold ∫τᵀτ transfer
+  with CasADi's and the compiled stage Hessian and fatrop, warm starts, the growth in N,
+  the 100 Hz NMPC compiled and in the VM.
 """
 
 from __future__ import annotations
@@ -40,6 +43,12 @@ from spraybench.ocp.robot.transfer import (
     motion_trajectory,
     solve_transfer,
     transfer_problem,
+)
+from spraybench.studies.bench.ocp_fast import (
+    bench_growth,
+    bench_realtime,
+    bench_tau_cold,
+    mpc_case,
 )
 from spraybench.studies.bench.timing import BenchRow, interleaved
 
@@ -154,7 +163,10 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
     if not quick and compiler() is not None:
         rows += _bench_compiled(robot, ref, limits, case, rounds, sx_wall, sx)
     rows += _bench_tau(robot, ref, quick)
+    rows += bench_tau_cold(robot, ref, BENCH_N, rounds)
+    rows += bench_growth(robot, ref, quick)
     rows += bench_mpc(quick=quick)
+    rows += bench_realtime(robot, ref, 0.6 if quick else MPCConfig().duration_s, quick)
     return rows
 
 
@@ -166,8 +178,7 @@ def bench_mpc(quick: bool = False) -> list[BenchRow]:
     duration = 0.6 if quick else cfg.duration_s
     lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
     group = "ocp receding horizon"
-    case = (f"NMPC, T = {cfg.horizon_s:g} s, N = {cfg.intervals} (every "
-            f"{cfg.period_s * 1e3:g} ms), binding torque limits, {duration:g} s of the start-up")
+    case = mpc_case(cfg, f"binding torque limits, {duration:g} s of the start-up")
     rows: list[BenchRow] = []
     ref_mean = None
     for solver in ("ipopt", "fatrop"):
