@@ -121,6 +121,16 @@ class SprayGun:
         return float(special.beta(0.5, self.beta + 0.5) * special.beta(0.5, self.beta2))
 
     @property
+    def rate_scale(self) -> float:
+        """``Q/(tan θ1·tan θ2·N_β)`` [m³/s]: the factor of the rate at surface points.
+
+        The one statement of the factor of :func:`models.paint.rate.rate_matrix` and of the
+        smooth rate of :mod:`models.paint.smooth`.
+        """
+        return self.flow_rate / (math.tan(self.half_angle) * math.tan(self.half_angle2)
+                                 * self.shape_integral)
+
+    @property
     def peak_rate(self) -> float:
         """Film growth rate at the pattern centre on the reference plane, q0 [m/s]."""
         return self.flow_rate / (self.radius * self.radius2 * self.shape_integral)

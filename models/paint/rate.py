@@ -100,7 +100,7 @@ def rate_matrix(gun: SprayGun, points: np.ndarray, normals: np.ndarray, nozzles:
     cube *= ua
     np.divide(g, cube, out=g, where=mask)
     g[~mask] = 0.0
-    g *= gun.flow_rate / (t1 * t2 * gun.shape_integral)
+    g *= gun.rate_scale
     return g
 
 

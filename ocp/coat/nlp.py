@@ -1,0 +1,227 @@
+"""The coat-optimal NLP: the film in the objective, the robot's motion and limits as rows.
+
+Decision variables (one vector ``z``): the node states x_k = (q, q̇, q̈) (k = 0…N), the jerks
+w_k held over each interval (first-order hold, as :mod:`ocp.paint.model`), the phase durations
+D_i, and the pass offsets v_j. Interval k of phase i lasts h_k = D_i/N_i.
+
+- **Dynamics** (exact for the hold: the joints are cubics in time): x_{k+1} = Φ(h_k) x_k +
+  Γ(h_k) w_k; the torque is the inverse dynamics τ = RNEA(q, q̇, q̈) of the state.
+- **Limits**: the rows of :func:`ocp.robot.limits.limit_rows` (torque, joint position, rate)
+  at every node.
+- **Painting** (every node of a pass j): the nozzle's height above the part within
+  ``standoff ± standoff_tol``; its ``v`` within ``v_j ± line_tol``; the gun axis within
+  ``axis_tol`` of the inward normal; the speed along the pass in ``[speed_min, speed_max]``
+  in the pass's direction (the speed profile is free); the first and last node within
+  ``run_out_max`` beyond the part's edges (the run-out, and with the free durations the
+  gun-on times, are free).
+- **Cycle time**: Σ D_i ≤ the bound.
+- **Objective**: ``Σ_p A_p (T_p − H)²/(A H²)`` (the film's mean squared relative deviation
+  from the target over the part's sample points p) + ``w_os``·(overspray fraction) +
+  ``w_eff``·(effort over the start's effort). The film T_p is the time integral of the smooth
+  rate (:func:`models.paint.smooth.smooth_rate`) over ``substeps`` samples per painting
+  interval of the cubic motion (trapezoid rule), the gun on exactly over the passes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.smooth import CASADI, smooth_rate
+from spraybench.models.parts.surface import SurfaceSamples
+from spraybench.models.robot.limits import Limits
+from spraybench.models.robot.model import Robot
+from spraybench.ocp.coat.part import CoatPart
+from spraybench.ocp.coat.problem import PAINT, CoatConfig, CoatPhase, interval_phase
+from spraybench.ocp.robot.limits import limit_rows
+
+NX = 18
+
+
+@dataclass(frozen=True)
+class CoatNLP:
+    """The NLP and the functions that unpack and evaluate it.
+
+    Attributes:
+        nlp: ``{"x", "f", "g"}`` MX expressions for ``nlpsol``.
+        lbg: lower bounds of the rows.
+        ubg: upper bounds of the rows.
+        lbz: lower bounds of the variables.
+        ubz: upper bounds of the variables.
+        parts: ``z -> (x (18×N+1), w (6×N), D, v)`` as a CasADi function.
+        terms: ``z -> (deviation, overspray fraction, effort, film (P,))``.
+        row_names: one name per row group, with its slice.
+        n_passes: number of passes.
+    """
+
+    nlp: dict[str, ca.MX]
+    lbg: np.ndarray
+    ubg: np.ndarray
+    lbz: np.ndarray
+    ubz: np.ndarray
+    parts: ca.Function
+    terms: ca.Function
+    row_names: tuple[tuple[str, slice], ...]
+    n_passes: int
+
+    def pack(self, x: np.ndarray, w: np.ndarray, D: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The variable vector of node states (N+1, 18), jerks (N, 6), durations, offsets."""
+        return np.concatenate([np.asarray(x).ravel(), np.asarray(w).ravel(), D, v])
+
+    def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(x (N+1, 18), w (N, 6), D, v)`` of a variable vector."""
+        X, W, D, V = (np.asarray(a) for a in self.parts(z))
+        return X.T, W.T, D.ravel(), V.ravel()
+
+
+def _node_function(robot: Robot, part: CoatPart, limits: Limits) -> tuple[ca.Function, list]:
+    """``x -> (τ, u, v, h, −z·n, u̇, limit rows)`` of one node, and the limit rows' bounds."""
+    x = ca.SX.sym("x", NX)
+    q, qd, qdd = x[0:6], x[6:12], x[12:18]
+    T = robot.functions["fk_nozzle"](q)
+    p, z = T[0:3, 3], T[0:3, 2]
+    tau = robot.functions["rnea"](q, qd, qdd, ca.DM([0.0, 0.0, -robot.params.tool.thrust]))
+    u, v, h, n = part.local_expr(p)
+    udot = ca.jtimes(u, q, qd)
+    w, r = ca.SX.sym("w", 6), ca.SX.sym("r", 0)
+    rows = limit_rows(limits, x, w, r, q=q, qd=qd, tau=tau)
+    lim = [pc.function(x, w, r) for pc in rows]
+    out = ca.vertcat(tau, u, v, h, -ca.dot(z, n), udot, *lim)
+    return ca.Function("coat_node", [x], [out]), list(rows)
+
+
+def _film_samples(X: ca.MX, W: ca.MX, h: ca.MX, phases: tuple[CoatPhase, ...], m: int
+                  ) -> tuple[ca.MX, ca.MX]:
+    """Joint angles (6×M) and trapezoid time weights (M) of the film's samples on the passes."""
+    qs, ws = [], []
+    starts = np.concatenate([[0], np.cumsum([p.intervals for p in phases])])
+    for i, p in enumerate(phases):
+        if p.kind != PAINT:
+            continue
+        ks = list(range(int(starts[i]), int(starts[i + 1])))
+        for k in ks:
+            for j in range(m):
+                s = h[k] * (j / m)
+                qs.append(X[0:6, k] + X[6:12, k] * s + X[12:18, k] * s ** 2 / 2
+                          + W[:, k] * s ** 3 / 6)
+                wt = h[k] / m * (0.5 if (j == 0 and k == ks[0]) else 1.0)
+                ws.append(wt)
+        qs.append(X[0:6, ks[-1] + 1])
+        ws.append(h[ks[-1]] / (2 * m))
+    return ca.horzcat(*qs), ca.vertcat(*ws)
+
+
+def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
+              phases: tuple[CoatPhase, ...], limits: Limits, config: CoatConfig, *,
+              q0: np.ndarray, target: float, effort_ref: float, cycle_max_s: float
+              ) -> CoatNLP:
+    """Build the NLP (module docstring).
+
+    Args:
+        robot: the robot.
+        part: the part.
+        gun: the gun (circular pattern).
+        film: the film's sample points (part only).
+        phases: the phases.
+        limits: the limits imposed.
+        config: the options.
+        q0: the joint angles at rest at the start (6,) [rad].
+        target: target thickness H [m].
+        effort_ref: the start's effort [N²m²s] (scales the effort term).
+        cycle_max_s: the cycle-time bound [s].
+    """
+    N = sum(p.intervals for p in phases)
+    nph, npass = len(phases), sum(p.kind == PAINT for p in phases)
+    X, W = ca.MX.sym("X", NX, N + 1), ca.MX.sym("W", 6, N)
+    D, V = ca.MX.sym("D", nph), ca.MX.sym("V", npass)
+    z = ca.vertcat(ca.vec(X), ca.vec(W), D, V)
+    ph = interval_phase(phases)
+    S = np.zeros((N, nph))
+    S[np.arange(N), ph] = [1.0 / phases[i].intervals for i in ph]
+    h = ca.mtimes(ca.DM(S), D)
+    hr = ca.repmat(h.T, 6, 1)
+    q, qd, qdd = X[0:6, :-1], X[6:12, :-1], X[12:18, :-1]
+    cont = ca.vertcat(q + qd * hr + qdd * hr ** 2 / 2 + W * hr ** 3 / 6 - X[0:6, 1:],
+                      qd + qdd * hr + W * hr ** 2 / 2 - X[6:12, 1:],
+                      qdd + W * hr - X[12:18, 1:])
+    g: list[ca.MX] = [ca.vec(cont)]
+    lb: list[np.ndarray] = [np.zeros(cont.numel())]
+    ub: list[np.ndarray] = [np.zeros(cont.numel())]
+    names: list[tuple[str, int]] = [("dynamics", cont.numel())]
+
+    def add(name: str, expr: ca.MX, lo: np.ndarray | float, hi: np.ndarray | float) -> None:
+        n = expr.numel()
+        g.append(ca.vec(expr))
+        lb.append(np.broadcast_to(np.asarray(lo, float), (n,)).copy())
+        ub.append(np.broadcast_to(np.asarray(hi, float), (n,)).copy())
+        names.append((name, n))
+
+    node_fn, rows = _node_function(robot, part, limits)
+    out = node_fn.map(N + 1)(X)
+    add("initial state", X[:, 0] - ca.DM(np.concatenate([q0, np.zeros(12)])), 0.0, 0.0)
+    off = 11
+    for pc in rows:
+        n = pc.lower.size
+        add(pc.name, out[off:off + n, :], np.tile(pc.lower, N + 1), np.tile(pc.upper, N + 1))
+        off += n
+    size_u = part.size[0]
+    run = gun.radius + 0.05 if config.run_out_max_m is None else config.run_out_max_m
+    starts = np.concatenate([[0], np.cumsum([p.intervals for p in phases])])
+    cos_tol = math.cos(math.radians(config.axis_tol_deg))
+    for i, p in enumerate(phases):
+        if p.kind != PAINT:
+            continue
+        j = p.pass_index
+        sl = slice(int(starts[i]), int(starts[i + 1]) + 1)
+        u, v, hh, cz, ud = (out[6 + r, sl] for r in range(5))
+        sgn = 1.0 if j % 2 == 0 else -1.0
+        add(f"pass {j + 1} standoff", hh - gun.standoff, -config.standoff_tol_m,
+            config.standoff_tol_m)
+        add(f"pass {j + 1} line", v - V[j], -config.line_tol_m, config.line_tol_m)
+        add(f"pass {j + 1} gun axis", cz, cos_tol, 1.0)
+        add(f"pass {j + 1} speed", sgn * ud, config.speed_min, config.speed_max)
+        first, last = (0.0, size_u) if sgn > 0 else (size_u, 0.0)
+        add(f"pass {j + 1} run-out", ca.vertcat(sgn * (first - u[0]), sgn * (u[-1] - last)),
+            -0.5 * gun.radius, run)
+    add("cycle time", ca.sum1(D), 0.0, cycle_max_s)
+    # ---------------------------------------------------------------- objective
+    Qs, wt = _film_samples(X, W, h, phases, config.substeps)
+    M = Qs.shape[1]
+    qn = ca.SX.sym("q", 6)
+    Tn = robot.functions["fk_nozzle"](qn)
+    pose = ca.Function("nozzle_pose", [qn], [Tn[0:3, 3], Tn[0:3, 2]])
+    P, A = pose.map(M)(Qs)
+    ps, as_ = ca.SX.sym("p", 3), ca.SX.sym("a", 3)
+    rate = ca.Function("smooth_rate", [ps, as_], [smooth_rate(
+        gun, film.points, film.normals, ps, as_, softness=config.softness, ops=CASADI)])
+    T = ca.mtimes(rate.map(M)(P, A), wt)
+    area = ca.DM(film.weights)
+    A_part = float(film.weights.sum())
+    dev = ca.dot(area, (T - target) ** 2) / (A_part * target ** 2)
+    t_on = ca.sum1(ca.vertcat(*[D[i] for i, p in enumerate(phases) if p.kind == PAINT]))
+    over = 1.0 - ca.dot(area, T) / (gun.flow_rate * t_on)
+    tau = out[0:6, :]
+    hn = ca.vertcat(h[0] / 2, (h[:-1] + h[1:]) / 2, h[-1] / 2)
+    effort = ca.mtimes(ca.sum1(tau ** 2 + X[12:18, :] ** 2), hn)
+    f = dev + config.overspray_weight * over + config.effort_weight * effort / effort_ref
+    lbz = np.full(z.numel(), -np.inf)
+    ubz = np.full(z.numel(), np.inf)
+    d0 = NX * (N + 1) + 6 * N
+    lbz[d0:d0 + nph] = [p.bounds_s[0] for p in phases]
+    ubz[d0:d0 + nph] = [p.bounds_s[1] for p in phases]
+    offs = np.cumsum([0] + [n for _, n in names])
+    return CoatNLP(
+        nlp={"x": z, "f": f, "g": ca.vertcat(*g)}, lbg=np.concatenate(lb),
+        ubg=np.concatenate(ub), lbz=lbz, ubz=ubz,
+        parts=ca.Function("coat_parts", [z], [X, W, D, V]),
+        terms=ca.Function("coat_terms", [z], [dev, over, effort, T]),
+        row_names=tuple((nm, slice(int(offs[i]), int(offs[i + 1])))
+                        for i, (nm, _) in enumerate(names)),
+        n_passes=npass)
+
+
+__all__ = ["NX", "CoatNLP", "build_nlp"]

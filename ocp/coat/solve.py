@@ -1,0 +1,231 @@
+"""Solve the coat-optimal OCP from the best constant-speed raster and measure the result.
+
+:func:`solve_coat` builds the start (:mod:`ocp.coat.start`), the NLP (:mod:`ocp.coat.nlp`),
+solves it with IPOPT (limited-memory Hessian: the film couples every node), and rebuilds the
+motion exactly between the nodes (the jerk hold: :func:`ocp.paint.evaluate.cubic_motion`).
+The result is never worse than its start on the objective: if the solver ends above the
+start's objective the status says so (``"not improved"``) and the start is what the solve
+returns. The film of the result is measured by the ordinary coat path elsewhere
+(:mod:`ocp.coat.measure`), never by the NLP's own model alone.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.parts.surface import SurfaceSamples
+from spraybench.models.robot.limits import Limits
+from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointMotion
+from spraybench.ocp.coat.nlp import CoatNLP, build_nlp
+from spraybench.ocp.coat.part import CoatPart, coat_part
+from spraybench.ocp.coat.problem import PAINT, CoatConfig, CoatPhase, coat_phases
+from spraybench.ocp.coat.start import RAMP_S, TURN_S, RasterPlan, best_raster, robot_start
+from spraybench.ocp.paint.evaluate import DENSE_DT_S, cubic_motion
+
+#: Grid of the ordinary coat path for the start's mean film (the default target) [m].
+TARGET_RESOLUTION_M = 0.005
+#: Torque floor of a derived limit [N m] (a joint that carries almost nothing keeps room).
+TORQUE_FLOOR_NM = 1.0
+
+
+@dataclass(frozen=True)
+class CoatSolution:
+    """A solved coat-optimal OCP.
+
+    Attributes:
+        part: the part.
+        config: the options.
+        plan: the start's raster.
+        phases: the phases.
+        limits: the limits imposed.
+        nlp: the NLP.
+        film_samples: the OCP's film sample points.
+        target: target thickness H [m].
+        status: ``"success"``, the solver's status, or ``"not improved"``.
+        iterations: IPOPT iterations.
+        wall_s: solve time [s] (the NLP's build excluded).
+        build_s: time to build the NLP [s].
+        objective_start: the objective at the start [-].
+        objective: the objective at the result [-].
+        terms: the result's deviation, overspray fraction and effort [-, -, N²m²s].
+        film: the OCP's film at its sample points (P,) [m].
+        x: node states (N + 1, 18).
+        w: jerks (N, 6).
+        durations: phase durations [s].
+        offsets: pass offsets ``v`` [m].
+        max_violation: largest row violation at the result (bounds included).
+        binding: the name of the most violated row group ("none" if feasible).
+    """
+
+    part: CoatPart
+    config: CoatConfig
+    plan: RasterPlan
+    phases: tuple[CoatPhase, ...]
+    limits: Limits = field(repr=False)
+    nlp: CoatNLP = field(repr=False)
+    film_samples: SurfaceSamples = field(repr=False)
+    target: float
+    status: str
+    iterations: int
+    wall_s: float
+    build_s: float
+    objective_start: float
+    objective: float
+    terms: dict[str, float]
+    film: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    w: np.ndarray = field(repr=False)
+    durations: np.ndarray
+    offsets: np.ndarray
+    max_violation: float
+    binding: str
+
+    @property
+    def cycle_time_s(self) -> float:
+        """Length of the motion [s]."""
+        return float(self.durations.sum())
+
+    def node_times(self) -> np.ndarray:
+        """Physical node times (N + 1,) [s]."""
+        h = np.concatenate([np.full(p.intervals, d / p.intervals)
+                            for p, d in zip(self.phases, self.durations, strict=True)])
+        return np.concatenate([[0.0], np.cumsum(h)])
+
+    def gun_windows(self) -> list[tuple[float, float]]:
+        """The time windows where the gun is on (the passes) [s]."""
+        t = np.concatenate([[0.0], np.cumsum(self.durations)])
+        return [(float(t[i]), float(t[i + 1])) for i, p in enumerate(self.phases)
+                if p.kind == PAINT]
+
+    def motion(self, robot: Robot, dt: float = DENSE_DT_S) -> tuple[JointMotion, np.ndarray]:
+        """The motion at ``dt`` with RNEA torques, and the gun state per sample."""
+        tn = self.node_times()
+        t = np.union1d(np.arange(int(tn[-1] / dt) + 1) * dt, [tn[-1]])
+        q, qd, qdd = cubic_motion(tn, self.x, self.w, t)
+        tau = robot.rnea(q, qd, qdd)
+        on = np.zeros(t.size, dtype=bool)
+        for a, b in self.gun_windows():
+            on |= (t >= a) & (t <= b)
+        return JointMotion("coat-optimal", t, q, qd, qdd, tau=tau), on
+
+    def summary(self) -> dict[str, Any]:
+        """The solver's side of the JSON of ``coat optimize``."""
+        return {"status": self.status, "iterations": self.iterations, "wall_s": self.wall_s,
+                "build_s": self.build_s, "objective_start": self.objective_start,
+                "objective": self.objective, "deviation": self.terms["deviation"],
+                "overspray_fraction_ocp": self.terms["overspray"],
+                "target_um": self.target * 1e6, "cycle_time_s": self.cycle_time_s,
+                "passes": self.plan.n_passes, "pass_offsets_m": self.offsets.tolist(),
+                "pass_durations_s": [float(d) for p, d in zip(self.phases, self.durations,
+                                                              strict=True) if p.kind == PAINT],
+                "max_violation": self.max_violation, "binding": self.binding}
+
+
+@lru_cache(maxsize=8)
+def start_plan(part: CoatPart, gun: SprayGun, n_passes: int | None = None) -> RasterPlan:
+    """The best constant-speed raster of a part (cached: it depends on part and gun only)."""
+    return best_raster(part, gun, passes=(3, 4, 5) if n_passes is None else (n_passes,))
+
+
+def _limits(robot: Robot, x: np.ndarray, config: CoatConfig) -> Limits:
+    """The robot file's limits; a missing torque limit is ``torque_margin`` × the start's."""
+    own = Limits.from_robot(robot)
+    if own.torque is not None and np.all(np.isfinite(own.torque)):
+        return own
+    tau = robot.rnea(x[:, 0:6], x[:, 6:12], x[:, 12:18])
+    derived = np.maximum(config.torque_margin * np.abs(tau).max(axis=0), TORQUE_FLOOR_NM)
+    return Limits.from_robot(robot, torque=derived)
+
+
+def _violation(nlp: CoatNLP, g: np.ndarray, z: np.ndarray) -> tuple[float, str]:
+    """Largest violation of rows and variable bounds, and the row group it is in."""
+    worst, name = 0.0, "none"
+    for nm, sl in nlp.row_names:
+        v = float(np.max(np.maximum(nlp.lbg[sl] - g[sl], g[sl] - nlp.ubg[sl]), initial=0.0))
+        if v > worst:
+            worst, name = v, nm
+    vb = float(np.max(np.maximum(nlp.lbz - z, z - nlp.ubz)))
+    if vb > worst:
+        worst, name = vb, "phase duration bounds"
+    return worst, name
+
+
+def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
+               config: CoatConfig | None = None) -> CoatSolution:
+    """Solve the coat-optimal OCP of a part (module docstring).
+
+    Args:
+        part: the part or its name (:data:`ocp.coat.part.PARTS`).
+        robot: the robot.
+        gun: the gun (default :class:`SprayGun`).
+        config: the options.
+
+    Raises:
+        InputError: bad options, an elliptical gun, or a part out of reach.
+    """
+    cfg = config or CoatConfig()
+    gun = gun or SprayGun()
+    part = coat_part(part) if isinstance(part, str) else part
+    if gun.is_elliptical:
+        raise InputError("coat optimize gun", "the coat-optimal OCP needs a circular pattern")
+    t0 = time.perf_counter()
+    plan = start_plan(part, gun, cfg.n_passes)
+    length = part.size[0] + 2 * plan.run_out
+    phases = coat_phases(cfg, RAMP_S, np.full(plan.n_passes, length / plan.speed),
+                         np.full(plan.n_passes - 1, TURN_S))
+    x0, w0, D0 = robot_start(robot, part, plan, phases)
+    limits = _limits(robot, x0, cfg)
+    film = part.samples(cfg.film_resolution_m, margin=0.0)
+    if cfg.target_um is None:
+        start_film = part.coat(plan.history(part), gun, TARGET_RESOLUTION_M)
+        target = start_film.metrics.part.mean
+    else:
+        target = cfg.target_um * 1e-6
+    tau0 = robot.rnea(x0[:, 0:6], x0[:, 6:12], x0[:, 12:18])
+    h0 = np.concatenate([np.full(p.intervals, d / p.intervals) for p, d in zip(phases, D0,
+                                                                               strict=True)])
+    hn = np.concatenate([[h0[0] / 2], (h0[:-1] + h0[1:]) / 2, [h0[-1] / 2]])
+    effort_ref = float(hn @ np.sum(tau0 ** 2 + x0[:, 12:18] ** 2, axis=1))
+    nlp = build_nlp(robot, part, gun, film, phases, limits, cfg, q0=x0[0, 0:6], target=target,
+                    effort_ref=effort_ref, cycle_max_s=cfg.cycle_factor * float(D0.sum()))
+    solver = ca.nlpsol("coat", "ipopt", nlp.nlp, {
+        "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": cfg.max_iter,
+        "ipopt.tol": cfg.tol, "ipopt.print_level": 0, "print_time": False,
+        "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10})
+    build_s = time.perf_counter() - t0
+    z0 = nlp.pack(x0, w0, D0, plan.centres(part))
+    f_of = ca.Function("f", [nlp.nlp["x"]], [nlp.nlp["f"]])
+    J0 = float(f_of(z0))
+    t1 = time.perf_counter()
+    res = solver(x0=z0, lbx=nlp.lbz, ubx=nlp.ubz, lbg=nlp.lbg, ubg=nlp.ubg)
+    wall = time.perf_counter() - t1
+    stats = solver.stats()
+    z = np.asarray(res["x"]).ravel()
+    J = float(res["f"])
+    status = "success" if stats["success"] else str(stats["return_status"])
+    if J > J0:
+        status, z, J = "not improved", z0, J0
+    g = np.asarray(ca.Function("g", [nlp.nlp["x"]], [nlp.nlp["g"]])(z)).ravel()
+    viol, binding = _violation(nlp, g, z)
+    dev, over, eff, T = (np.asarray(a).ravel() for a in nlp.terms(z))
+    x, w, D, V = nlp.unpack(z)
+    return CoatSolution(part=part, config=cfg, plan=plan, phases=phases, limits=limits, nlp=nlp,
+                        film_samples=film, target=float(target), status=status,
+                        iterations=int(stats["iter_count"]), wall_s=wall, build_s=build_s,
+                        objective_start=J0, objective=J,
+                        terms={"deviation": float(dev[0]), "overspray": float(over[0]),
+                               "effort": float(eff[0])},
+                        film=T.ravel(), x=x, w=w, durations=D, offsets=V,
+                        max_violation=viol, binding=binding)
+
+
+__all__ = ["CoatSolution", "solve_coat", "start_plan"]

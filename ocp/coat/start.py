@@ -1,0 +1,210 @@
+"""The start of the coat-optimal OCP: the best constant-speed raster, and the robot along it.
+
+:func:`raster_cv` coats a part with a centred constant-speed raster of ``n`` passes a spacing
+``d`` apart (run-out R beyond the ends) by the ordinary coat path and returns the film's CV over
+the part; :func:`best_raster` minimises it over ``n`` and ``d`` (a scan, then a bounded scalar
+refinement per ``n``). The speed does not change a constant-speed raster's CV (the film scales
+as 1/S), so it stays the scenario's. :func:`robot_start` turns a raster plan into a joint
+motion by the robot's closed-form IK, node by node of the OCP's phases: the warm start.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+from scipy.interpolate import CubicSpline
+
+from spraybench.models.exceptions import InputError
+from spraybench.models.paint.coating import coat_surface
+from spraybench.models.paint.gun import SprayGun
+from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.robot.model import Robot
+from spraybench.ocp.coat.part import CoatPart, raster
+from spraybench.ocp.coat.problem import PAINT, CoatPhase
+
+#: The scenario's gun speed [m/s] (the seed's 0.5 m/s).
+START_SPEED = 0.5
+#: Ramp-up and turnaround durations of the start [s].
+RAMP_S = 0.6
+TURN_S = 0.6
+#: Footprint motion per time sample of the raster search, in pattern radii [-] (the CV of the
+#: search's rasters changes by < 1e-4 against the default R/100).
+SEARCH_STEP_R = 0.02
+#: IK sample step along a pass for the start's splines [s].
+IK_STEP_S = 0.01
+
+
+@dataclass(frozen=True)
+class RasterPlan:
+    """A centred constant-speed raster.
+
+    Attributes:
+        n_passes: number of passes.
+        spacing: pass spacing d [m].
+        speed: nozzle speed [m/s].
+        run_out: travel beyond each end [m].
+        standoff: nozzle height above the surface [m].
+        cv: the film's CV over the part by the ordinary coat path (at the search's grid) [-].
+    """
+
+    n_passes: int
+    spacing: float
+    speed: float
+    run_out: float
+    standoff: float
+    cv: float = float("nan")
+
+    def centres(self, part: CoatPart) -> np.ndarray:
+        """The passes' ``v`` [m], centred on the part."""
+        k = np.arange(self.n_passes) - (self.n_passes - 1) / 2.0
+        return part.size[1] / 2.0 + k * self.spacing
+
+    def overlap(self, gun: SprayGun) -> float:
+        """Overlap on the pattern width W [-] (``1 − d/W``)."""
+        return 1.0 - self.spacing / gun.width
+
+    def history(self, part: CoatPart) -> GunHistory:
+        """The raster's gun history."""
+        n = self.n_passes
+        return raster(part, self.centres(part), np.full((n, 1), self.speed),
+                      np.full((n, 2), self.run_out), self.standoff)
+
+
+def raster_cv(part: CoatPart, gun: SprayGun, plan: RasterPlan, resolution: float, *,
+              max_step: float | None = None) -> float:
+    """CV of a raster's film over the part by the ordinary coat path (part samples only) [-]."""
+    surface = part.samples(resolution, margin=0.0)
+    res = coat_surface(plan.history(part), surface, gun, max_step=max_step)
+    return float(res.metrics.part.cv)
+
+
+def best_raster(part: CoatPart, gun: SprayGun, *, passes: tuple[int, ...] = (3, 4, 5),
+                overlaps: tuple[float, float] = (0.0, 0.8), resolution: float = 0.01,
+                scan: int = 9, speed: float = START_SPEED) -> RasterPlan:
+    """The centred constant-speed raster with the smallest film CV over the part.
+
+    Args:
+        part: the part.
+        gun: the gun.
+        passes: numbers of passes tried.
+        overlaps: the overlap range scanned (fractions of W).
+        resolution: grid of the ordinary coat path [m].
+        scan: scan points per number of passes before the refinement.
+        speed: the constant speed [m/s].
+    """
+    best: RasterPlan | None = None
+    for n in passes:
+        def cv(o: float, n: int = n) -> float:
+            plan = RasterPlan(n, (1.0 - o) * gun.width, speed, gun.radius, gun.standoff)
+            return raster_cv(part, gun, plan, resolution, max_step=gun.radius * SEARCH_STEP_R)
+        grid = np.linspace(*overlaps, scan)
+        vals = [cv(float(o)) for o in grid]
+        i = int(np.argmin(vals))
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, scan - 1)]
+        r = optimize.minimize_scalar(cv, bounds=(lo, hi), method="bounded",
+                                     options={"xatol": 1e-3})
+        o, c = (float(r.x), float(r.fun)) if r.fun < vals[i] else (float(grid[i]), vals[i])
+        if best is None or c < best.cv:
+            best = RasterPlan(n, (1.0 - o) * gun.width, speed, gun.radius, gun.standoff, c)
+    assert best is not None
+    return best
+
+
+def _ik_path(robot: Robot, part: CoatPart, u: np.ndarray, v: np.ndarray,
+             branch: int | None) -> tuple[np.ndarray, int]:
+    """Joint angles (M, 6) with the spot at ``(u, v)`` and the gun along −normal."""
+    pts = part.point(u, v)
+    axis = -part.normal(v)
+    tangent = np.broadcast_to(_stroke(part), pts.shape)
+    sols = robot.ik_paint(pts, tangent, axis)
+    if branch is None:
+        ok = [b for b in range(sols.shape[1]) if np.all(np.isfinite(sols[:, b]))]
+        if not ok:
+            raise InputError(f"coat optimize part '{part.name}'",
+                             "out of the robot's reach: no IK branch reaches every point of "
+                             "the start raster; move the part closer or make it smaller")
+        branch = ok[0]
+    q = sols[:, branch]
+    if not np.all(np.isfinite(q)):
+        raise InputError(f"coat optimize part '{part.name}'", "out of the robot's reach on the "
+                         "start raster's IK branch; move the part or reduce the run-out")
+    return np.unwrap(q, axis=0), branch
+
+
+def _stroke(part: CoatPart) -> np.ndarray:
+    """The hand's x axis while painting: against the part's ``u`` (the seed's T = −î)."""
+    p = part.point(np.array([0.0, 1.0]), np.array([part.size[1] / 2] * 2))
+    d = p[1] - p[0]
+    return np.asarray(-d / np.linalg.norm(d))
+
+
+def _quintic(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...], T: float,
+             t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-joint quintic from (q, q̇, q̈) ``a`` at 0 to ``b`` at T, and two derivatives."""
+    x0, v0, a0 = a
+    x1, v1, a1 = b
+    M = np.array([[T ** 3, T ** 4, T ** 5], [3 * T ** 2, 4 * T ** 3, 5 * T ** 4],
+                  [6 * T, 12 * T ** 2, 20 * T ** 3]])
+    c3, c4, c5 = np.linalg.solve(M, np.vstack([x1 - x0 - v0 * T - a0 * T ** 2 / 2,
+                                               v1 - v0 - a0 * T, a1 - a0]))
+    s = t[:, None]
+    return (x0 + v0 * s + a0 * s ** 2 / 2 + c3 * s ** 3 + c4 * s ** 4 + c5 * s ** 5,
+            v0 + a0 * s + 3 * c3 * s ** 2 + 4 * c4 * s ** 3 + 5 * c5 * s ** 4,
+            a0 + 6 * c3 * s + 12 * c4 * s ** 2 + 20 * c5 * s ** 3)
+
+
+def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
+                phases: tuple[CoatPhase, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The start's node states, jerks and phase durations for the robot along a raster.
+
+    Each pass is the IK of the constant-speed stroke (splined in time), each turnaround and
+    the ramp-up a joint quintic between the neighbouring states; the ramp-up starts at rest
+    where a constant acceleration along the first pass's line would start.
+
+    Returns:
+        ``(x, w, D)``: states (N + 1, 18) [rad, rad/s, rad/s²], jerks (N, 6) [rad/s³] (the
+        difference quotients of q̈) and the durations (len(phases),) [s].
+    """
+    size_u = part.size[0]
+    centres = plan.centres(part)
+    branch: int | None = None
+    passes: list[CubicSpline] = []
+    for k, v in enumerate(centres):
+        a, b = -plan.run_out, size_u + plan.run_out
+        u0, u1 = (a, b) if k % 2 == 0 else (b, a)
+        T = abs(u1 - u0) / plan.speed
+        t = np.linspace(0.0, T, max(8, math.ceil(T / IK_STEP_S) + 1))
+        q, branch = _ik_path(robot, part, u0 + (u1 - u0) * t / T, np.full(t.size, v), branch)
+        passes.append(CubicSpline(t, q, axis=0))
+    D = np.array([p.guess_s for p in phases])
+    xs: list[np.ndarray] = []
+    for i, ph in enumerate(phases):
+        tl = np.linspace(0.0, D[i], ph.intervals + 1)
+        if ph.kind == PAINT:
+            cs = passes[ph.pass_index]
+            tl = tl * cs.x[-1] / D[i]
+            seg = np.hstack([cs(tl), cs(tl, 1), cs(tl, 2)])
+        else:
+            nxt = passes[phases[i + 1].pass_index]
+            end = (nxt(0.0), nxt(0.0, 1), nxt(0.0, 2))
+            if i == 0:
+                back = -plan.run_out - 0.5 * plan.speed * D[0]
+                q0, _ = _ik_path(robot, part, np.array([back]), centres[:1], branch)
+                q0 = q0[0] + 2 * np.pi * np.round((end[0] - q0[0]) / (2 * np.pi))
+                start = (q0, np.zeros(6), np.zeros(6))
+            else:
+                prev = passes[phases[i - 1].pass_index]
+                te = prev.x[-1]
+                start = (prev(te), prev(te, 1), prev(te, 2))
+            seg = np.hstack(_quintic(start, end, D[i], tl))
+        xs.append(seg if not xs else seg[1:])
+    x = np.vstack(xs)
+    h = np.concatenate([np.full(p.intervals, D[i] / p.intervals) for i, p in enumerate(phases)])
+    w = np.diff(x[:, 12:18], axis=0) / h[:, None]
+    return x, w, D
+
+
+__all__ = ["START_SPEED", "RasterPlan", "best_raster", "raster_cv", "robot_start"]
