@@ -14,8 +14,9 @@ footprint's rim. The smooth rate replaces the edge by a softplus of width ``ε``
     (1 − ρ²)_+  →  ε·log(1 + exp((1 − ρ²)/ε)),
 
 evaluated through its logarithm (a stable softplus) so that nothing overflows or divides by
-zero far inside or outside the cone (:func:`soft_log_base`). As ε → 0 it is the exact rate; the error is
-confined to a band of width ~ε around the rim (tests: the exact limit and the convergence).
+zero far inside or outside the cone (:func:`soft_log_base`). As ε → 0 it is the exact rate;
+the error is confined to a band of width ~ε around the rim (tests: the exact limit and
+the convergence).
 The same formula runs on NumPy arrays and on CasADi expressions (:class:`Ops`): one source for
 the coat-optimal OCP's film (:mod:`ocp.coat`) and its numerical checks. The assumptions are
 the exact rate's (``docs/spray-gun.md``); the smooth rate also assumes the point faces the

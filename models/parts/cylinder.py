@@ -81,8 +81,10 @@ class CylinderPanel:
     # ------------------------------------------------------------------ frame
     @property
     def frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(c, e_axis, e1, e2)``: a point on the axis, the axis, the centre's radial
-        direction and ``e_axis × e1`` (the direction of growing arc length at the centre)."""
+        """``(c, e_axis, e1, e2)``: axis point, axis, the centre's radial direction, e_axis × e1.
+
+        ``e2`` is the direction of growing arc length at the centre.
+        """
         a = np.asarray(self.axis, float)
         e1 = np.asarray(self.normal, float)
         c = np.asarray(self.centre, float) - self.radius * e1
@@ -148,8 +150,9 @@ class CylinderPanel:
 
 
 def seed_cylinder(resolution: float = 0.002) -> CylinderPanel:
-    """The studies' cylinder panel: the seed plate's size, centre and normal, bent round its
-    50 cm edge's direction on a 0.35 m radius (module docstring).
+    """The studies' cylinder panel: the seed plate bent round its 50 cm edge's direction.
+
+    Its size, centre and normal are the seed plate's, its radius 0.35 m (module docstring).
 
     Args:
         resolution: cell size of the samples [m].

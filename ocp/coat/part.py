@@ -22,7 +22,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory, concatenate
 from spraybench.models.parts.cylinder import CylinderPanel, seed_cylinder
 from spraybench.models.parts.plate import RectangularPlate, seed_plate
-from spraybench.models.parts.surface import SurfaceSamples
+from spraybench.models.parts.surface import SurfaceSamples, parametric_surface
 from spraybench.models.tolerances import MIN_TRANSIT_S
 
 #: The parts ``coat optimize`` knows by name.
@@ -70,7 +70,7 @@ class CoatPart:
         s = self.shape
         if isinstance(s, CylinderPanel):
             return s.outward_normal(v)
-        return np.broadcast_to(s.normal, np.shape(v) + (3,)).copy()
+        return np.broadcast_to(s.normal, (*np.shape(v), 3)).copy()
 
     def to_local(self, points: np.ndarray) -> np.ndarray:
         """``(u, v, h)`` of points (N, 3)."""
@@ -82,6 +82,13 @@ class CoatPart:
         if margin is not None:
             changes["margin"] = margin
         return replace(self.shape, **changes).samples()  # type: ignore[arg-type]
+
+    def film_samples(self, n_u: int, n_v: int) -> SurfaceSamples:
+        """Midpoint samples of the part alone on an ``n_u × n_v`` grid (no margin)."""
+        s = self.shape
+        flip = isinstance(s, CylinderPanel)
+        return parametric_surface(lambda u, v: self.point(u, v), (0.0, s.size_u),
+                                  (0.0, s.size_v), n_u, n_v, flip_normals=flip)
 
     def coat(self, history: GunHistory, gun: SprayGun, resolution: float, *,
              max_step: float | None = None) -> CoatingResult:

@@ -32,7 +32,8 @@ class CoatConfig:
         effort_weight: weight of the actuator effort ∫(τᵀτ + q̈ᵀq̈) dt relative to the
             start's [-].
         softness: width ε of the soft spray-cone edge (:mod:`models.paint.smooth`) [-].
-        film_resolution_m: spacing of the film's sample points on the part [m].
+        film_step_u_m: spacing of the film's sample points along the passes [m].
+        film_points_per_pass: film sample points across the passes per pass spacing [-].
         substeps: film samples per interval of a painting phase (time quadrature).
         pass_step_s: target interval length on the passes [s].
         ramp_intervals: intervals of the ramp-up.
@@ -48,7 +49,8 @@ class CoatConfig:
         cycle_factor: cycle-time bound as a multiple of the start's cycle time [-].
         torque_margin: where the robot file gives no torque limit, the limit is this
             multiple of the start's peak |τ| per joint [-].
-        n_passes: number of passes, or ``None`` for the best constant-speed raster's.
+        n_passes: number of passes, or ``None`` for twice the best constant-speed raster's
+            (at constant speed more passes do not help; with a speed per pass they do).
         max_iter: IPOPT iteration limit.
         tol: IPOPT tolerance.
     """
@@ -57,9 +59,10 @@ class CoatConfig:
     overspray_weight: float = 0.0
     effort_weight: float = 1e-5
     softness: float = DEFAULT_SOFTNESS
-    film_resolution_m: float = 0.025
+    film_step_u_m: float = 0.025
+    film_points_per_pass: int = 3
     substeps: int = 3
-    pass_step_s: float = 0.1
+    pass_step_s: float = 0.075
     ramp_intervals: int = 6
     turn_intervals: int = 6
     standoff_tol_m: float = 0.005
@@ -81,13 +84,14 @@ class CoatConfig:
         positive(self.overspray_weight, f"{w}: overspray_weight", allow_zero=True)
         positive(self.effort_weight, f"{w}: effort_weight", allow_zero=True)
         positive(self.softness, f"{w}: softness")
-        positive(self.film_resolution_m, f"{w}: film_resolution_m", unit="m")
+        positive(self.film_step_u_m, f"{w}: film_step_u_m", unit="m")
         for name in ("standoff_tol_m", "line_tol_m", "speed_min", "pass_step_s", "tol"):
             positive(getattr(self, name), f"{w}: {name}")
         open_interval(self.axis_tol_deg, f"{w}: axis_tol_deg", 0.0, 90.0, unit="deg")
         if not self.speed_max > self.speed_min:
             raise InputError(f"{w}: speed_max", f"must exceed speed_min ({self.speed_min} m/s)")
-        for name in ("substeps", "ramp_intervals", "turn_intervals", "max_iter"):
+        for name in ("substeps", "ramp_intervals", "turn_intervals", "max_iter",
+                     "film_points_per_pass"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise InputError(f"{w}: {name}", f"must be an integer >= 1, got {v!r}")

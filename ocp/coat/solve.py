@@ -11,6 +11,7 @@ returns. The film of the result is measured by the ordinary coat path elsewhere
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -28,11 +29,21 @@ from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.nlp import CoatNLP, build_nlp
 from spraybench.ocp.coat.part import CoatPart, coat_part
 from spraybench.ocp.coat.problem import PAINT, CoatConfig, CoatPhase, coat_phases
-from spraybench.ocp.coat.start import RAMP_S, TURN_S, RasterPlan, best_raster, robot_start
+from spraybench.ocp.coat.start import (
+    RAMP_S,
+    TURN_S,
+    RasterPlan,
+    at_mean_film,
+    best_raster,
+    robot_start,
+)
 from spraybench.ocp.paint.evaluate import DENSE_DT_S, cubic_motion
 
 #: Grid of the ordinary coat path for the start's mean film (the default target) [m].
 TARGET_RESOLUTION_M = 0.005
+#: Pairs kept by IPOPT's limited-memory Hessian (its default 6 converges several times slower
+#: on the film objective).
+LBFGS_HISTORY = 30
 #: Torque floor of a derived limit [N m] (a joint that carries almost nothing keeps room).
 TORQUE_FLOOR_NM = 1.0
 
@@ -44,7 +55,8 @@ class CoatSolution:
     Attributes:
         part: the part.
         config: the options.
-        plan: the start's raster.
+        baseline: the best constant-speed raster (its mean film is the default target).
+        plan: the start's raster (its pass count, at the speed of the target's mean film).
         phases: the phases.
         limits: the limits imposed.
         nlp: the NLP.
@@ -68,6 +80,7 @@ class CoatSolution:
 
     part: CoatPart
     config: CoatConfig
+    baseline: RasterPlan
     plan: RasterPlan
     phases: tuple[CoatPhase, ...]
     limits: Limits = field(repr=False)
@@ -159,15 +172,59 @@ def _violation(nlp: CoatNLP, g: np.ndarray, z: np.ndarray) -> tuple[float, str]:
     return worst, name
 
 
-def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
-               config: CoatConfig | None = None) -> CoatSolution:
-    """Solve the coat-optimal OCP of a part (module docstring).
+@dataclass(frozen=True)
+class CoatSetup:
+    """Everything of a coat-optimal OCP before its solve.
+
+    Attributes:
+        part: the part.
+        config: the options.
+        baseline: the best constant-speed raster.
+        plan: the start's raster.
+        phases: the phases.
+        limits: the limits imposed.
+        film: the film's sample points.
+        target: target thickness H [m].
+        nlp: the NLP.
+        z0: the start's variable vector.
+        build_s: time to build it [s].
+    """
+
+    part: CoatPart
+    config: CoatConfig
+    baseline: RasterPlan
+    plan: RasterPlan
+    phases: tuple[CoatPhase, ...]
+    limits: Limits = field(repr=False)
+    film: SurfaceSamples = field(repr=False)
+    target: float
+    nlp: CoatNLP = field(repr=False)
+    z0: np.ndarray = field(repr=False)
+    build_s: float
+
+
+def _effort(robot: Robot, phases: tuple[CoatPhase, ...], x: np.ndarray, D: np.ndarray
+            ) -> float:
+    """∫(τᵀτ + q̈ᵀq̈) dt of node states by the trapezoid rule [N²m²s]."""
+    tau = robot.rnea(x[:, 0:6], x[:, 6:12], x[:, 12:18])
+    h = np.concatenate([np.full(p.intervals, d / p.intervals) for p, d in zip(phases, D,
+                                                                              strict=True)])
+    hn = np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]])
+    return float(hn @ np.sum(tau ** 2 + x[:, 12:18] ** 2, axis=1))
+
+
+def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
+               config: CoatConfig | None = None, *, baseline: RasterPlan | None = None
+               ) -> CoatSetup:
+    """The start, the limits, the film samples and the NLP of a part's coat-optimal OCP.
 
     Args:
         part: the part or its name (:data:`ocp.coat.part.PARTS`).
         robot: the robot.
         gun: the gun (default :class:`SprayGun`).
         config: the options.
+        baseline: the best constant-speed raster if known (default: searched,
+            :func:`start_plan`).
 
     Raises:
         InputError: bad options, an elliptical gun, or a part out of reach.
@@ -178,39 +235,54 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     if gun.is_elliptical:
         raise InputError("coat optimize gun", "the coat-optimal OCP needs a circular pattern")
     t0 = time.perf_counter()
-    plan = start_plan(part, gun, cfg.n_passes)
+    baseline = start_plan(part, gun) if baseline is None else baseline
+    if cfg.target_um is None:
+        target = part.coat(baseline.history(part), gun, TARGET_RESOLUTION_M).metrics.part.mean
+    else:
+        target = cfg.target_um * 1e-6
+    n = 2 * baseline.n_passes if cfg.n_passes is None else cfg.n_passes
+    plan = at_mean_film(part, gun, start_plan(part, gun, n), target, TARGET_RESOLUTION_M)
     length = part.size[0] + 2 * plan.run_out
     phases = coat_phases(cfg, RAMP_S, np.full(plan.n_passes, length / plan.speed),
                          np.full(plan.n_passes - 1, TURN_S))
     x0, w0, D0 = robot_start(robot, part, plan, phases)
     limits = _limits(robot, x0, cfg)
-    film = part.samples(cfg.film_resolution_m, margin=0.0)
-    if cfg.target_um is None:
-        start_film = part.coat(plan.history(part), gun, TARGET_RESOLUTION_M)
-        target = start_film.metrics.part.mean
-    else:
-        target = cfg.target_um * 1e-6
-    tau0 = robot.rnea(x0[:, 0:6], x0[:, 6:12], x0[:, 12:18])
-    h0 = np.concatenate([np.full(p.intervals, d / p.intervals) for p, d in zip(phases, D0,
-                                                                               strict=True)])
-    hn = np.concatenate([[h0[0] / 2], (h0[:-1] + h0[1:]) / 2, [h0[-1] / 2]])
-    effort_ref = float(hn @ np.sum(tau0 ** 2 + x0[:, 12:18] ** 2, axis=1))
+    n_u = max(2, math.ceil(part.size[0] / cfg.film_step_u_m))
+    n_v = max(2, math.ceil(part.size[1] / plan.spacing * cfg.film_points_per_pass))
+    film = part.film_samples(n_u, n_v)
     nlp = build_nlp(robot, part, gun, film, phases, limits, cfg, q0=x0[0, 0:6], target=target,
-                    effort_ref=effort_ref, cycle_max_s=cfg.cycle_factor * float(D0.sum()))
-    solver = ca.nlpsol("coat", "ipopt", nlp.nlp, {
+                    effort_ref=_effort(robot, phases, x0, D0),
+                    cycle_max_s=cfg.cycle_factor * float(D0.sum()))
+    return CoatSetup(part=part, config=cfg, baseline=baseline, plan=plan, phases=phases,
+                     limits=limits, film=film, target=float(target), nlp=nlp,
+                     z0=nlp.pack(x0, w0, D0, plan.centres(part)),
+                     build_s=time.perf_counter() - t0)
+
+
+def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
+               config: CoatConfig | None = None, *, baseline: RasterPlan | None = None
+               ) -> CoatSolution:
+    """Solve the coat-optimal OCP of a part (module docstring; arguments: :func:`setup_coat`).
+
+    Raises:
+        InputError: bad options, an elliptical gun, or a part out of reach.
+    """
+    st = setup_coat(part, robot, gun, config, baseline=baseline)
+    nlp, z0, cfg = st.nlp, st.z0, st.config
+    J0 = float(ca.Function("f", [nlp.nlp["x"]], [nlp.nlp["f"]])(z0))
+    scaled = {**nlp.nlp, "f": nlp.nlp["f"] / J0}  # the start's objective is 1
+    solver = ca.nlpsol("coat", "ipopt", scaled, {
         "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": cfg.max_iter,
-        "ipopt.tol": cfg.tol, "ipopt.print_level": 0, "print_time": False,
-        "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10})
-    build_s = time.perf_counter() - t0
-    z0 = nlp.pack(x0, w0, D0, plan.centres(part))
-    f_of = ca.Function("f", [nlp.nlp["x"]], [nlp.nlp["f"]])
-    J0 = float(f_of(z0))
+        "ipopt.tol": cfg.tol, "ipopt.print_level": 0, "ipopt.sb": "yes",
+        "print_time": False,
+        "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10,
+        "ipopt.limited_memory_max_history": LBFGS_HISTORY})
     t1 = time.perf_counter()
     res = solver(x0=z0, lbx=nlp.lbz, ubx=nlp.ubz, lbg=nlp.lbg, ubg=nlp.ubg)
     wall = time.perf_counter() - t1
     stats = solver.stats()
     z = np.asarray(res["x"]).ravel()
-    J = float(res["f"])
+    J = float(res["f"]) * J0
     status = "success" if stats["success"] else str(stats["return_status"])
     if J > J0:
         status, z, J = "not improved", z0, J0
@@ -218,14 +290,15 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     viol, binding = _violation(nlp, g, z)
     dev, over, eff, T = (np.asarray(a).ravel() for a in nlp.terms(z))
     x, w, D, V = nlp.unpack(z)
-    return CoatSolution(part=part, config=cfg, plan=plan, phases=phases, limits=limits, nlp=nlp,
-                        film_samples=film, target=float(target), status=status,
-                        iterations=int(stats["iter_count"]), wall_s=wall, build_s=build_s,
-                        objective_start=J0, objective=J,
-                        terms={"deviation": float(dev[0]), "overspray": float(over[0]),
-                               "effort": float(eff[0])},
-                        film=T.ravel(), x=x, w=w, durations=D, offsets=V,
-                        max_violation=viol, binding=binding)
+    return CoatSolution(part=st.part, config=cfg, baseline=st.baseline, plan=st.plan,
+                        phases=st.phases, limits=st.limits, nlp=nlp, film_samples=st.film,
+                        target=st.target, status=status, iterations=int(stats["iter_count"]),
+                        wall_s=wall, build_s=st.build_s, objective_start=J0,
+                        objective=J, terms={"deviation": float(dev[0]),
+                                            "overspray": float(over[0]),
+                                            "effort": float(eff[0])},
+                        film=T, x=x, w=w, durations=D, offsets=V, max_violation=viol,
+                        binding=binding)
 
 
-__all__ = ["CoatSolution", "solve_coat", "start_plan"]
+__all__ = ["CoatSetup", "CoatSolution", "setup_coat", "solve_coat", "start_plan"]

@@ -11,7 +11,7 @@ motion by the robot's closed-form IK, node by node of the OCP's phases: the warm
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import optimize
@@ -86,11 +86,14 @@ def best_raster(part: CoatPart, gun: SprayGun, *, passes: tuple[int, ...] = (3, 
                 scan: int = 9, speed: float = START_SPEED) -> RasterPlan:
     """The centred constant-speed raster with the smallest film CV over the part.
 
+    The spacing is capped so that the outer passes' centre lines lie within R/2 of the part's
+    edges (:func:`max_spacing`): a raster does not spray mostly beside the part.
+
     Args:
         part: the part.
         gun: the gun.
         passes: numbers of passes tried.
-        overlaps: the overlap range scanned (fractions of W).
+        overlaps: the overlap range scanned (fractions of W), cut by the cap.
         resolution: grid of the ordinary coat path [m].
         scan: scan points per number of passes before the refinement.
         speed: the constant speed [m/s].
@@ -100,7 +103,8 @@ def best_raster(part: CoatPart, gun: SprayGun, *, passes: tuple[int, ...] = (3, 
         def cv(o: float, n: int = n) -> float:
             plan = RasterPlan(n, (1.0 - o) * gun.width, speed, gun.radius, gun.standoff)
             return raster_cv(part, gun, plan, resolution, max_step=gun.radius * SEARCH_STEP_R)
-        grid = np.linspace(*overlaps, scan)
+        lo_o = max(overlaps[0], 1.0 - max_spacing(part, gun, n) / gun.width)
+        grid = np.linspace(lo_o, overlaps[1], scan)
         vals = [cv(float(o)) for o in grid]
         i = int(np.argmin(vals))
         lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, scan - 1)]
@@ -111,6 +115,18 @@ def best_raster(part: CoatPart, gun: SprayGun, *, passes: tuple[int, ...] = (3, 
             best = RasterPlan(n, (1.0 - o) * gun.width, speed, gun.radius, gun.standoff, c)
     assert best is not None
     return best
+
+
+def max_spacing(part: CoatPart, gun: SprayGun, n_passes: int) -> float:
+    """Largest spacing with the outer centre lines within R/2 of the edges [m]."""
+    return (part.size[1] + gun.radius) / max(n_passes - 1, 1)
+
+
+def at_mean_film(part: CoatPart, gun: SprayGun, plan: RasterPlan, target: float,
+                 resolution: float) -> RasterPlan:
+    """The plan at the constant speed whose mean film over the part is ``target`` [m]."""
+    mean = part.coat(plan.history(part), gun, resolution).metrics.part.mean
+    return replace(plan, speed=plan.speed * mean / target)
 
 
 def _ik_path(robot: Robot, part: CoatPart, u: np.ndarray, v: np.ndarray,
@@ -207,4 +223,5 @@ def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
     return x, w, D
 
 
-__all__ = ["START_SPEED", "RasterPlan", "best_raster", "raster_cv", "robot_start"]
+__all__ = ["START_SPEED", "RasterPlan", "at_mean_film", "best_raster", "max_spacing",
+           "raster_cv", "robot_start"]

@@ -19,6 +19,7 @@ from spraybench.models.paint.coating import CoatingResult
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import RasterSpec, pass_spacing
 from spraybench.models.validate import degrees_not_radians
+from spraybench.studies.cli.coat import optimize_cmd
 from spraybench.studies.cli.common import (
     add_common,
     keyword_default,
@@ -188,6 +189,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                           description="Paint deposition model: film thickness, uniformity "
                                       "and overspray of spray-gun motions.")
     coat_sub = coat.add_subparsers(dest="coat_command", metavar="WHAT")
+    optimize_cmd.register(coat_sub)
 
     p = coat_sub.add_parser(
         "overlap", help="optimal pass overlap of an infinite raster",
