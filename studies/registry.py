@@ -59,6 +59,9 @@ STUDIES: tuple[StudyEntry, ...] = (
     StudyEntry("sensitivity", "coating.sensitivity",
                "coating: film against standoff and speed errors"),
     StudyEntry("plate", "coating.plate", "coating: the seed's 3-pass plate", weight=3),
+    StudyEntry("coatopt", "coating.coatopt",
+               "coating: coat-optimal motion against the 50 % rule, the optimum overlap and "
+               "a kinematic speed optimum", weight=4),
 )
 
 

@@ -56,12 +56,15 @@ def _compile(cc: str, flags: tuple[str, ...], src: Path, so: Path) -> None:
             os.unlink(tmp_so)
 
 
-def compile_function(f: ca.Function, *, flags: tuple[str, ...] = CFLAGS) -> ca.Function:
+def compile_function(f: ca.Function, *, flags: tuple[str, ...] = CFLAGS,
+                     derivatives: bool = False) -> ca.Function:
     """Generate C for ``f``, compile it (cached) and load it as an external ``Function``.
 
     Args:
         f: the function to compile (keeps its name and its input/output names).
         flags: compiler flags.
+        derivatives: also compile its first forward and reverse derivatives (the external
+            function then differentiates in C, not by finite differences).
 
     Returns:
         A ``casadi.external`` function with the same signature as ``f``.
@@ -76,6 +79,9 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = CFLAGS) -> ca.F
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False, "casadi_real": "double"})
         cg.add(f)
+        if derivatives:
+            cg.add(f.forward(1))
+            cg.add(f.reverse(1))
         src_path = Path(cg.generate(tmp + os.sep))
         source = src_path.read_bytes()
         digest = hashlib.sha256(source + " ".join(flags).encode()).hexdigest()[:16]

@@ -96,11 +96,7 @@ def smooth_rate(gun: SprayGun, points: np.ndarray, normals: np.ndarray, nozzle: 
     Raises:
         InputError: an elliptical gun or a non-positive softness.
     """
-    if gun.is_elliptical:
-        raise InputError("smooth deposition rate", "needs a circular pattern (beta_minor and "
-                         "half_angle_minor None)")
-    if not (math.isfinite(softness) and softness > 0.0):
-        raise InputError("smooth deposition rate softness", f"must be > 0, got {softness!r}")
+    _check(gun, softness)
     X = np.asarray(points, dtype=float)
     Nrm = np.asarray(normals, dtype=float)
     origin = X.mean(axis=0)  # a local origin, as in rate_matrix (no cancellation)
@@ -117,6 +113,40 @@ def smooth_rate(gun: SprayGun, points: np.ndarray, normals: np.ndarray, nozzle: 
         ua = X @ a - p @ a
         dist2 = np.einsum("ij,ij->i", X, X) - 2.0 * (X @ p) + p @ p
         un = Nrm @ p - np.einsum("ij,ij->i", X, Nrm)
+    return _rate(gun, ua, dist2, un, softness, ops)
+
+
+def smooth_rate_point(gun: SprayGun, point: Any, normal: Any, nozzle: Any, axis: Any, *,
+                      softness: float = DEFAULT_SOFTNESS) -> ca.SX:
+    """The smooth rate at one surface point, all four vectors CasADi 3×1 expressions [m/s].
+
+    The point is an input here (not a constant), so that one small function, mapped over
+    the points and the gun poses, serves every part and compiles to a short loop.
+
+    Args:
+        gun: the gun (circular pattern).
+        point: surface point [m].
+        normal: unit outward normal.
+        nozzle: nozzle position [m].
+        axis: unit gun axis, pointing at the surface.
+        softness: width ε of the soft edge [-].
+    """
+    _check(gun, softness)
+    u = point - nozzle
+    ua = ca.dot(u, axis)
+    return _rate(gun, ua, ca.dot(u, u), -ca.dot(u, normal), softness, CASADI)
+
+
+def _check(gun: SprayGun, softness: float) -> None:
+    if gun.is_elliptical:
+        raise InputError("smooth deposition rate", "needs a circular pattern (beta_minor and "
+                         "half_angle_minor None)")
+    if not (math.isfinite(softness) and softness > 0.0):
+        raise InputError("smooth deposition rate softness", f"must be > 0, got {softness!r}")
+
+
+def _rate(gun: SprayGun, ua: Any, dist2: Any, un: Any, softness: float, ops: Ops) -> Any:
+    """``K·exp((β − 1)·log softplus_ε(1 − ρ²))·(−u·n)/(u·a)³`` from u·a, |u|² and −u·n."""
     t = math.tan(gun.half_angle)
     rho2 = (dist2 - ua * ua) / (ua * ua * (t * t))
     shape = ops.exp((gun.beta - 1.0) * soft_log_base(1.0 - rho2, softness, ops))
@@ -149,4 +179,4 @@ def smooth_film(history: GunHistory, surface: SurfaceSamples, gun: SprayGun, *,
 
 
 __all__ = ["CASADI", "DEFAULT_SOFTNESS", "NUMPY", "Ops", "smooth_film", "smooth_rate",
-           "soft_log_base"]
+           "smooth_rate_point", "soft_log_base"]

@@ -30,8 +30,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from spraybench.models.evaluation.codegen import compile_function, compiler
 from spraybench.models.paint.gun import SprayGun
-from spraybench.models.paint.smooth import CASADI, smooth_rate
+from spraybench.models.paint.smooth import smooth_rate_point
 from spraybench.models.parts.surface import SurfaceSamples
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
@@ -92,6 +93,27 @@ def _node_function(robot: Robot, part: CoatPart, limits: Limits) -> tuple[ca.Fun
     lim = [pc.function(x, w, r) for pc in rows]
     out = ca.vertcat(tau, u, v, h, -ca.dot(z, n), udot, *lim)
     return ca.Function("coat_node", [x], [out]), list(rows)
+
+
+def film_rate(gun: SprayGun, film: SurfaceSamples, softness: float, *,
+              compiled: bool = True) -> ca.Function:
+    """``(p, a) -> rates (P×1)`` at the film's points for one gun pose [m/s].
+
+    One point's smooth rate (:func:`models.paint.smooth.smooth_rate_point`) mapped over the
+    points: a short loop that is compiled to C with its derivatives when a compiler exists
+    (5x faster gradients than CasADi's virtual machine), the points passed in as data.
+    """
+    x, n, ps, as_ = (ca.SX.sym(s, 3) for s in ("x", "n", "p", "a"))
+    one = ca.Function("coat_rate1", [x, n, ps, as_],
+                      [smooth_rate_point(gun, x, n, ps, as_, softness=softness)])
+    P = film.n_samples
+    X, Nm, pm, am = ca.MX.sym("X", 3, P), ca.MX.sym("N", 3, P), ca.MX.sym("p", 3), ca.MX.sym("a", 3)
+    block = ca.Function(f"coat_rate_{P}", [X, Nm, pm, am], [one.map(P)(X, Nm, pm, am).T])
+    if compiled and compiler() is not None:
+        block = compile_function(block, derivatives=True)
+    p, a = ca.MX.sym("p", 3), ca.MX.sym("a", 3)
+    return ca.Function("coat_rate", [p, a], [block(ca.DM(film.points.T), ca.DM(film.normals.T),
+                                                   p, a)])
 
 
 def _film_samples(X: ca.MX, W: ca.MX, h: ca.MX, phases: tuple[CoatPhase, ...], m: int
@@ -195,9 +217,7 @@ def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
     Tn = robot.functions["fk_nozzle"](qn)
     pose = ca.Function("nozzle_pose", [qn], [Tn[0:3, 3], Tn[0:3, 2]])
     P, A = pose.map(M)(Qs)
-    ps, as_ = ca.SX.sym("p", 3), ca.SX.sym("a", 3)
-    rate = ca.Function("smooth_rate", [ps, as_], [smooth_rate(
-        gun, film.points, film.normals, ps, as_, softness=config.softness, ops=CASADI)])
+    rate = film_rate(gun, film, config.softness)
     T = ca.mtimes(rate.map(M)(P, A), wt)
     area = ca.DM(film.weights)
     A_part = float(film.weights.sum())

@@ -74,7 +74,7 @@ class CoatConfig:
     cycle_factor: float = 1.25
     torque_margin: float = 1.25
     n_passes: int | None = None
-    max_iter: int = 300
+    max_iter: int = 100
     tol: float = 1e-6
 
     def __post_init__(self) -> None:

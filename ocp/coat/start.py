@@ -11,6 +11,7 @@ motion by the robot's closed-form IK, node by node of the OCP's phases: the warm
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -22,8 +23,9 @@ from spraybench.models.paint.coating import coat_surface
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.robot.model import Robot
+from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.part import CoatPart, raster
-from spraybench.ocp.coat.problem import PAINT, CoatPhase
+from spraybench.ocp.coat.problem import PAINT, RAMP, TURN, CoatPhase
 
 #: The scenario's gun speed [m/s] (the seed's 0.5 m/s).
 START_SPEED = 0.5
@@ -172,50 +174,80 @@ def _quintic(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...], T: float,
             a0 + 6 * c3 * s + 12 * c4 * s ** 2 + 20 * c5 * s ** 3)
 
 
+Piece = tuple[str, float, Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]]
+#: A pass's timing: node times (from 0) [s] and the nozzle's ``u`` there [m].
+Timing = tuple[np.ndarray, np.ndarray]
+
+
+def constant_timings(part: CoatPart, plan: RasterPlan) -> list[Timing]:
+    """The passes' timings at the plan's constant speed (serpentine, first along +u)."""
+    size_u = part.size[0]
+    out = []
+    for k in range(plan.n_passes):
+        a, b = -plan.run_out, size_u + plan.run_out
+        u0, u1 = (a, b) if k % 2 == 0 else (b, a)
+        T = abs(u1 - u0) / plan.speed
+        t = np.linspace(0.0, T, max(8, math.ceil(T / IK_STEP_S) + 1))
+        out.append((t, u0 + (u1 - u0) * t / T))
+    return out
+
+
+def joint_pieces(robot: Robot, part: CoatPart, centres: np.ndarray, timings: list[Timing],
+                 ramp_s: float = RAMP_S, turn_s: float = TURN_S) -> list[Piece]:
+    """The robot's motion along a raster, piece by piece: ramp-up, passes and turnarounds.
+
+    Each pass is the IK of its stroke at its timing, splined in time; the ramp-up (from rest
+    where a constant acceleration along the first pass's line would start) and each
+    turnaround are joint quintics between the neighbouring states.
+
+    Returns:
+        ``(kind, duration, state(t))`` per piece, ``state`` giving (q, q̇, q̈) at local times.
+    """
+    branch: int | None = None
+    passes: list[CubicSpline] = []
+    for (t, u), v in zip(timings, centres, strict=True):
+        q, branch = _ik_path(robot, part, u, np.full(t.size, v), branch)
+        passes.append(CubicSpline(t, q, axis=0))
+
+    def spline(cs: CubicSpline) -> Callable[[np.ndarray], tuple[np.ndarray, ...]]:
+        return lambda t: (cs(t), cs(t, 1), cs(t, 2))
+
+    def ends(cs: CubicSpline, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return cs(t), cs(t, 1), cs(t, 2)
+
+    t0, u0 = timings[0]
+    speed0 = abs(u0[1] - u0[0]) / (t0[1] - t0[0])
+    back = u0[0] - np.sign(u0[1] - u0[0]) * 0.5 * speed0 * ramp_s
+    q_rest, _ = _ik_path(robot, part, np.array([back]), centres[:1], branch)
+    first = ends(passes[0], 0.0)
+    q_rest = q_rest[0] + 2 * np.pi * np.round((first[0] - q_rest[0]) / (2 * np.pi))
+    rest = (q_rest, np.zeros(6), np.zeros(6))
+    pieces: list[Piece] = [(RAMP, ramp_s, lambda t, a=rest, b=first: _quintic(a, b, ramp_s, t))]
+    for k, cs in enumerate(passes):
+        if k:
+            a, b = ends(passes[k - 1], passes[k - 1].x[-1]), ends(cs, 0.0)
+            pieces.append((TURN, turn_s, lambda t, a=a, b=b: _quintic(a, b, turn_s, t)))
+        pieces.append((PAINT, float(cs.x[-1]), spline(cs)))
+    return pieces
+
+
 def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
                 phases: tuple[CoatPhase, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The start's node states, jerks and phase durations for the robot along a raster.
 
-    Each pass is the IK of the constant-speed stroke (splined in time), each turnaround and
-    the ramp-up a joint quintic between the neighbouring states; the ramp-up starts at rest
-    where a constant acceleration along the first pass's line would start.
+    The pieces of :func:`joint_pieces` at the plan's constant speed, sampled at the phases'
+    nodes (the phases' durations must be the pieces').
 
     Returns:
         ``(x, w, D)``: states (N + 1, 18) [rad, rad/s, rad/s²], jerks (N, 6) [rad/s³] (the
         difference quotients of q̈) and the durations (len(phases),) [s].
     """
-    size_u = part.size[0]
-    centres = plan.centres(part)
-    branch: int | None = None
-    passes: list[CubicSpline] = []
-    for k, v in enumerate(centres):
-        a, b = -plan.run_out, size_u + plan.run_out
-        u0, u1 = (a, b) if k % 2 == 0 else (b, a)
-        T = abs(u1 - u0) / plan.speed
-        t = np.linspace(0.0, T, max(8, math.ceil(T / IK_STEP_S) + 1))
-        q, branch = _ik_path(robot, part, u0 + (u1 - u0) * t / T, np.full(t.size, v), branch)
-        passes.append(CubicSpline(t, q, axis=0))
+    pieces = joint_pieces(robot, part, plan.centres(part), constant_timings(part, plan),
+                          phases[0].guess_s, phases[2].guess_s if len(phases) > 2 else TURN_S)
     D = np.array([p.guess_s for p in phases])
     xs: list[np.ndarray] = []
-    for i, ph in enumerate(phases):
-        tl = np.linspace(0.0, D[i], ph.intervals + 1)
-        if ph.kind == PAINT:
-            cs = passes[ph.pass_index]
-            tl = tl * cs.x[-1] / D[i]
-            seg = np.hstack([cs(tl), cs(tl, 1), cs(tl, 2)])
-        else:
-            nxt = passes[phases[i + 1].pass_index]
-            end = (nxt(0.0), nxt(0.0, 1), nxt(0.0, 2))
-            if i == 0:
-                back = -plan.run_out - 0.5 * plan.speed * D[0]
-                q0, _ = _ik_path(robot, part, np.array([back]), centres[:1], branch)
-                q0 = q0[0] + 2 * np.pi * np.round((end[0] - q0[0]) / (2 * np.pi))
-                start = (q0, np.zeros(6), np.zeros(6))
-            else:
-                prev = passes[phases[i - 1].pass_index]
-                te = prev.x[-1]
-                start = (prev(te), prev(te, 1), prev(te, 2))
-            seg = np.hstack(_quintic(start, end, D[i], tl))
+    for (_, dur, state), ph in zip(pieces, phases, strict=True):
+        seg = np.hstack(state(np.linspace(0.0, dur, ph.intervals + 1)))
         xs.append(seg if not xs else seg[1:])
     x = np.vstack(xs)
     h = np.concatenate([np.full(p.intervals, D[i] / p.intervals) for i, p in enumerate(phases)])
@@ -223,5 +255,25 @@ def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
     return x, w, D
 
 
-__all__ = ["START_SPEED", "RasterPlan", "at_mean_film", "best_raster", "max_spacing",
-           "raster_cv", "robot_start"]
+def pieces_motion(robot: Robot, pieces: list[Piece], dt: float = 0.001
+                  ) -> tuple[JointMotion, np.ndarray]:
+    """The pieces sampled every ``dt`` [s] with RNEA torques, and the gun state (on on passes)."""
+    ts, qs, on = [], [], []
+    t0 = 0.0
+    for kind, dur, state in pieces:
+        n = max(2, math.ceil(dur / dt) + 1)
+        tl = np.linspace(0.0, dur, n)
+        if ts:
+            tl = tl[1:]
+        ts.append(t0 + tl)
+        qs.append(np.hstack(state(tl)))
+        on.append(np.full(tl.size, kind == PAINT))
+        t0 += dur
+    t, x = np.concatenate(ts), np.vstack(qs)
+    tau = robot.rnea(x[:, 0:6], x[:, 6:12], x[:, 12:18])
+    return JointMotion("raster", t, x[:, 0:6], x[:, 6:12], x[:, 12:18], tau=tau), \
+        np.concatenate(on)
+
+
+__all__ = ["START_SPEED", "RasterPlan", "at_mean_film", "best_raster", "constant_timings",
+           "joint_pieces", "max_spacing", "pieces_motion", "raster_cv", "robot_start"]

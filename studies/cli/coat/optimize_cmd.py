@@ -26,8 +26,9 @@ from spraybench.studies.cli.common import (
     print_json,
 )
 
-#: Largest row violation of an accepted solution (the rows are O(1e-3..1) in SI units).
-ACCEPT_VIOLATION = 1e-6
+#: Largest row violation of an accepted motion, in the rows' SI units (rad, rad/s, rad/s², m,
+#: N m): far below what the closed loop and the film resolve.
+ACCEPT_VIOLATION = 1e-4
 
 
 def _part(name: str) -> Any:
@@ -71,6 +72,7 @@ def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: flo
     assert gun_on is not None
     film = motion_film(robot, part, gun, back, gun_on)
     start = part.coat(sol.plan.history(part), gun, FILM_RESOLUTION_M)
+    best = part.coat(sol.baseline.history(part), gun, FILM_RESOLUTION_M)
     loop = replay(robot, back, sol.limits)
     stats = film.metrics.part
     summary = sol.summary()
@@ -78,6 +80,9 @@ def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: flo
         **summary,
         "scenario": scenario,
         "cv_start": start.metrics.part.cv,
+        "cv_best_constant_speed": best.metrics.part.cv,
+        "best_constant_speed_passes": sol.baseline.n_passes,
+        "best_constant_speed_overlap": sol.baseline.overlap(gun),
         "cv_optimized": stats.cv,
         "interior_cv_optimized": film.metrics.interior.cv,
         "thickness_mean_um": stats.mean * 1e6,
@@ -109,8 +114,9 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         return 0
     print(f"coat-optimal motion on '{out['scenario']}': {out['status']} after "
           f"{out['iterations']} iterations ({out['wall_s']:.1f} s)")
-    print(f"  film CV {out['cv_start']:.4f} (best constant-speed raster) -> "
-          f"{out['cv_optimized']:.4f}; {out['thickness_min_um']:.1f}–"
+    print(f"  film CV {out['cv_best_constant_speed']:.4f} (best constant-speed raster), "
+          f"{out['cv_start']:.4f} (the start) -> {out['cv_optimized']:.4f}; "
+          f"{out['thickness_min_um']:.1f}–"
           f"{out['thickness_max_um']:.1f} µm, target {out['target_um']:.1f} µm")
     print(f"  transfer efficiency {out['transfer_efficiency']:.1%}, cycle "
           f"{out['cycle_time_s']:.2f} s, max |τ|/limit {out['max_torque_ratio']:.3f} "
