@@ -131,3 +131,9 @@ def test_cli_refuses_a_job_file_in_one_line(capsys, tmp_path) -> None:
     assert rc == 2
     assert len(err) == 1 and "plate" in err[0] and "cylinder" in err[0]
     assert not (tmp_path / "trajectory.csv").exists()
+
+
+def test_unreachable_target_is_one_line(robot) -> None:  # noqa: ANN001
+    """A film the gun cannot lay within the speed limits is refused before the solve."""
+    with pytest.raises(InputError, match="speed limits"):
+        setup_coat("plate", robot, GUN, replace(SMALL, target_um=5000.0), baseline=PLAN)

@@ -137,6 +137,69 @@ def _film_samples(X: ca.MX, W: ca.MX, h: ca.MX, phases: tuple[CoatPhase, ...], m
     return ca.horzcat(*qs), ca.vertcat(*ws)
 
 
+class _Rows:
+    """The NLP's rows, collected group by group with their bounds."""
+
+    def __init__(self) -> None:
+        self.g: list[ca.MX] = []
+        self.lb: list[np.ndarray] = []
+        self.ub: list[np.ndarray] = []
+        self.names: list[tuple[str, int]] = []
+
+    def add(self, name: str, expr: ca.MX, lo: np.ndarray | float, hi: np.ndarray | float
+            ) -> None:
+        """Add a row group ``lo ≤ expr ≤ hi`` (bounds broadcast)."""
+        n = expr.numel()
+        self.g.append(ca.vec(expr))
+        self.lb.append(np.broadcast_to(np.asarray(lo, float), (n,)).copy())
+        self.ub.append(np.broadcast_to(np.asarray(hi, float), (n,)).copy())
+        self.names.append((name, n))
+
+    def slices(self) -> tuple[tuple[str, slice], ...]:
+        """Each group's name and rows."""
+        offs = np.cumsum([0] + [n for _, n in self.names])
+        return tuple((nm, slice(int(offs[i]), int(offs[i + 1])))
+                     for i, (nm, _) in enumerate(self.names))
+
+
+def _painting_rows(rows: _Rows, out: ca.MX, V: ca.MX, part: CoatPart, gun: SprayGun,
+                   phases: tuple[CoatPhase, ...], config: CoatConfig) -> None:
+    """Standoff, line, gun axis, speed and run-out rows at every node of every pass."""
+    size_u = part.size[0]
+    run = gun.radius + 0.05 if config.run_out_max_m is None else config.run_out_max_m
+    starts = np.concatenate([[0], np.cumsum([p.intervals for p in phases])])
+    cos_tol = math.cos(math.radians(config.axis_tol_deg))
+    for i, p in enumerate(phases):
+        if p.kind != PAINT:
+            continue
+        j = p.pass_index
+        sl = slice(int(starts[i]), int(starts[i + 1]) + 1)
+        u, v, hh, cz, ud = (out[6 + r, sl] for r in range(5))
+        sgn = 1.0 if j % 2 == 0 else -1.0
+        rows.add(f"pass {j + 1} standoff", hh - gun.standoff, -config.standoff_tol_m,
+                 config.standoff_tol_m)
+        rows.add(f"pass {j + 1} line", v - V[j], -config.line_tol_m, config.line_tol_m)
+        rows.add(f"pass {j + 1} gun axis", cz, cos_tol, 1.0)
+        rows.add(f"pass {j + 1} speed", sgn * ud, config.speed_min, config.speed_max)
+        first, last = (0.0, size_u) if sgn > 0 else (size_u, 0.0)
+        rows.add(f"pass {j + 1} run-out", ca.vertcat(sgn * (first - u[0]),
+                                                     sgn * (u[-1] - last)),
+                 -0.5 * gun.radius, run)
+
+
+def _film(robot: Robot, gun: SprayGun, film: SurfaceSamples, X: ca.MX, W: ca.MX, h: ca.MX,
+          phases: tuple[CoatPhase, ...], config: CoatConfig) -> ca.MX:
+    """The film at the sample points (P×1) [m]: FK of the samples, the smooth rate, Σ w."""
+    Qs, wt = _film_samples(X, W, h, phases, config.substeps)
+    M = Qs.shape[1]
+    qn = ca.SX.sym("q", 6)
+    Tn = robot.functions["fk_nozzle"](qn)
+    pose = ca.Function("nozzle_pose", [qn], [Tn[0:3, 3], Tn[0:3, 2]])
+    P, A = pose.map(M)(Qs)
+    rate = film_rate(gun, film, config.softness)
+    return ca.mtimes(rate.map(M)(P, A), wt)
+
+
 def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
               phases: tuple[CoatPhase, ...], limits: Limits, config: CoatConfig, *,
               q0: np.ndarray, target: float, effort_ref: float, cycle_max_s: float
@@ -167,81 +230,39 @@ def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
     h = ca.mtimes(ca.DM(S), D)
     hr = ca.repmat(h.T, 6, 1)
     q, qd, qdd = X[0:6, :-1], X[6:12, :-1], X[12:18, :-1]
-    cont = ca.vertcat(q + qd * hr + qdd * hr ** 2 / 2 + W * hr ** 3 / 6 - X[0:6, 1:],
-                      qd + qdd * hr + W * hr ** 2 / 2 - X[6:12, 1:],
-                      qdd + W * hr - X[12:18, 1:])
-    g: list[ca.MX] = [ca.vec(cont)]
-    lb: list[np.ndarray] = [np.zeros(cont.numel())]
-    ub: list[np.ndarray] = [np.zeros(cont.numel())]
-    names: list[tuple[str, int]] = [("dynamics", cont.numel())]
-
-    def add(name: str, expr: ca.MX, lo: np.ndarray | float, hi: np.ndarray | float) -> None:
-        n = expr.numel()
-        g.append(ca.vec(expr))
-        lb.append(np.broadcast_to(np.asarray(lo, float), (n,)).copy())
-        ub.append(np.broadcast_to(np.asarray(hi, float), (n,)).copy())
-        names.append((name, n))
-
-    node_fn, rows = _node_function(robot, part, limits)
+    rows = _Rows()
+    rows.add("dynamics", ca.vertcat(q + qd * hr + qdd * hr ** 2 / 2 + W * hr ** 3 / 6
+                                    - X[0:6, 1:], qd + qdd * hr + W * hr ** 2 / 2 - X[6:12, 1:],
+                                    qdd + W * hr - X[12:18, 1:]), 0.0, 0.0)
+    node_fn, limit_pcs = _node_function(robot, part, limits)
     out = node_fn.map(N + 1)(X)
-    add("initial state", X[:, 0] - ca.DM(np.concatenate([q0, np.zeros(12)])), 0.0, 0.0)
+    rows.add("initial state", X[:, 0] - ca.DM(np.concatenate([q0, np.zeros(12)])), 0.0, 0.0)
     off = 11
-    for pc in rows:
+    for pc in limit_pcs:
         n = pc.lower.size
-        add(pc.name, out[off:off + n, :], np.tile(pc.lower, N + 1), np.tile(pc.upper, N + 1))
+        rows.add(pc.name, out[off:off + n, :], np.tile(pc.lower, N + 1),
+                 np.tile(pc.upper, N + 1))
         off += n
-    size_u = part.size[0]
-    run = gun.radius + 0.05 if config.run_out_max_m is None else config.run_out_max_m
-    starts = np.concatenate([[0], np.cumsum([p.intervals for p in phases])])
-    cos_tol = math.cos(math.radians(config.axis_tol_deg))
-    for i, p in enumerate(phases):
-        if p.kind != PAINT:
-            continue
-        j = p.pass_index
-        sl = slice(int(starts[i]), int(starts[i + 1]) + 1)
-        u, v, hh, cz, ud = (out[6 + r, sl] for r in range(5))
-        sgn = 1.0 if j % 2 == 0 else -1.0
-        add(f"pass {j + 1} standoff", hh - gun.standoff, -config.standoff_tol_m,
-            config.standoff_tol_m)
-        add(f"pass {j + 1} line", v - V[j], -config.line_tol_m, config.line_tol_m)
-        add(f"pass {j + 1} gun axis", cz, cos_tol, 1.0)
-        add(f"pass {j + 1} speed", sgn * ud, config.speed_min, config.speed_max)
-        first, last = (0.0, size_u) if sgn > 0 else (size_u, 0.0)
-        add(f"pass {j + 1} run-out", ca.vertcat(sgn * (first - u[0]), sgn * (u[-1] - last)),
-            -0.5 * gun.radius, run)
-    add("cycle time", ca.sum1(D), 0.0, cycle_max_s)
-    # ---------------------------------------------------------------- objective
-    Qs, wt = _film_samples(X, W, h, phases, config.substeps)
-    M = Qs.shape[1]
-    qn = ca.SX.sym("q", 6)
-    Tn = robot.functions["fk_nozzle"](qn)
-    pose = ca.Function("nozzle_pose", [qn], [Tn[0:3, 3], Tn[0:3, 2]])
-    P, A = pose.map(M)(Qs)
-    rate = film_rate(gun, film, config.softness)
-    T = ca.mtimes(rate.map(M)(P, A), wt)
+    _painting_rows(rows, out, V, part, gun, phases, config)
+    rows.add("cycle time", ca.sum1(D), 0.0, cycle_max_s)
+    T = _film(robot, gun, film, X, W, h, phases, config)
     area = ca.DM(film.weights)
-    A_part = float(film.weights.sum())
-    dev = ca.dot(area, (T - target) ** 2) / (A_part * target ** 2)
+    dev = ca.dot(area, (T - target) ** 2) / (float(film.weights.sum()) * target ** 2)
     t_on = ca.sum1(ca.vertcat(*[D[i] for i, p in enumerate(phases) if p.kind == PAINT]))
     over = 1.0 - ca.dot(area, T) / (gun.flow_rate * t_on)
-    tau = out[0:6, :]
     hn = ca.vertcat(h[0] / 2, (h[:-1] + h[1:]) / 2, h[-1] / 2)
-    effort = ca.mtimes(ca.sum1(tau ** 2 + X[12:18, :] ** 2), hn)
+    effort = ca.mtimes(ca.sum1(out[0:6, :] ** 2 + X[12:18, :] ** 2), hn)
     f = dev + config.overspray_weight * over + config.effort_weight * effort / effort_ref
-    lbz = np.full(z.numel(), -np.inf)
-    ubz = np.full(z.numel(), np.inf)
+    lbz, ubz = np.full(z.numel(), -np.inf), np.full(z.numel(), np.inf)
     d0 = NX * (N + 1) + 6 * N
     lbz[d0:d0 + nph] = [p.bounds_s[0] for p in phases]
     ubz[d0:d0 + nph] = [p.bounds_s[1] for p in phases]
-    offs = np.cumsum([0] + [n for _, n in names])
     return CoatNLP(
-        nlp={"x": z, "f": f, "g": ca.vertcat(*g)}, lbg=np.concatenate(lb),
-        ubg=np.concatenate(ub), lbz=lbz, ubz=ubz,
+        nlp={"x": z, "f": f, "g": ca.vertcat(*rows.g)}, lbg=np.concatenate(rows.lb),
+        ubg=np.concatenate(rows.ub), lbz=lbz, ubz=ubz,
         parts=ca.Function("coat_parts", [z], [X, W, D, V]),
         terms=ca.Function("coat_terms", [z], [dev, over, effort, T]),
-        row_names=tuple((nm, slice(int(offs[i]), int(offs[i + 1])))
-                        for i, (nm, _) in enumerate(names)),
-        n_passes=npass)
+        row_names=rows.slices(), n_passes=npass)
 
 
-__all__ = ["NX", "CoatNLP", "build_nlp"]
+__all__ = ["NX", "CoatNLP", "build_nlp", "film_rate"]

@@ -49,23 +49,45 @@ TORQUE_FLOOR_NM = 1.0
 
 
 @dataclass(frozen=True)
-class CoatSolution:
-    """A solved coat-optimal OCP.
+class CoatSetup:
+    """Everything of a coat-optimal OCP before its solve.
 
     Attributes:
         part: the part.
         config: the options.
-        baseline: the best constant-speed raster (its mean film is the default target).
-        plan: the start's raster (its pass count, at the speed of the target's mean film).
+        baseline: the best constant-speed raster.
+        plan: the start's raster.
         phases: the phases.
         limits: the limits imposed.
-        nlp: the NLP.
-        film_samples: the OCP's film sample points.
+        film: the film's sample points.
         target: target thickness H [m].
+        nlp: the NLP.
+        z0: the start's variable vector.
+        build_s: time to build it [s].
+    """
+
+    part: CoatPart
+    config: CoatConfig
+    baseline: RasterPlan
+    plan: RasterPlan
+    phases: tuple[CoatPhase, ...]
+    limits: Limits = field(repr=False)
+    film: SurfaceSamples = field(repr=False)
+    target: float
+    nlp: CoatNLP = field(repr=False)
+    z0: np.ndarray = field(repr=False)
+    build_s: float
+
+
+@dataclass(frozen=True)
+class CoatSolution:
+    """A solved coat-optimal OCP.
+
+    Attributes:
+        setup: the problem (:class:`CoatSetup`: part, options, start, limits, NLP).
         status: ``"success"``, the solver's status, or ``"not improved"``.
         iterations: IPOPT iterations.
         wall_s: solve time [s] (the NLP's build excluded).
-        build_s: time to build the NLP [s].
         objective_start: the objective at the start [-].
         objective: the objective at the result [-].
         terms: the result's deviation, overspray fraction and effort [-, -, N²m²s].
@@ -78,19 +100,10 @@ class CoatSolution:
         binding: the name of the most violated row group ("none" if feasible).
     """
 
-    part: CoatPart
-    config: CoatConfig
-    baseline: RasterPlan
-    plan: RasterPlan
-    phases: tuple[CoatPhase, ...]
-    limits: Limits = field(repr=False)
-    nlp: CoatNLP = field(repr=False)
-    film_samples: SurfaceSamples = field(repr=False)
-    target: float
+    setup: CoatSetup = field(repr=False)
     status: str
     iterations: int
     wall_s: float
-    build_s: float
     objective_start: float
     objective: float
     terms: dict[str, float]
@@ -101,6 +114,46 @@ class CoatSolution:
     offsets: np.ndarray
     max_violation: float
     binding: str
+
+    @property
+    def part(self) -> CoatPart:
+        """The part."""
+        return self.setup.part
+
+    @property
+    def config(self) -> CoatConfig:
+        """The options."""
+        return self.setup.config
+
+    @property
+    def baseline(self) -> RasterPlan:
+        """The best constant-speed raster."""
+        return self.setup.baseline
+
+    @property
+    def plan(self) -> RasterPlan:
+        """The start's raster."""
+        return self.setup.plan
+
+    @property
+    def phases(self) -> tuple[CoatPhase, ...]:
+        """The phases."""
+        return self.setup.phases
+
+    @property
+    def limits(self) -> Limits:
+        """The limits imposed."""
+        return self.setup.limits
+
+    @property
+    def film_samples(self) -> SurfaceSamples:
+        """The OCP's film sample points."""
+        return self.setup.film
+
+    @property
+    def target(self) -> float:
+        """Target thickness H [m]."""
+        return self.setup.target
 
     @property
     def cycle_time_s(self) -> float:
@@ -133,7 +186,7 @@ class CoatSolution:
     def summary(self) -> dict[str, Any]:
         """The solver's side of the JSON of ``coat optimize``."""
         return {"status": self.status, "iterations": self.iterations, "wall_s": self.wall_s,
-                "build_s": self.build_s, "objective_start": self.objective_start,
+                "build_s": self.setup.build_s, "objective_start": self.objective_start,
                 "objective": self.objective, "deviation": self.terms["deviation"],
                 "overspray_fraction_ocp": self.terms["overspray"],
                 "target_um": self.target * 1e6, "cycle_time_s": self.cycle_time_s,
@@ -170,37 +223,6 @@ def _violation(nlp: CoatNLP, g: np.ndarray, z: np.ndarray) -> tuple[float, str]:
     if vb > worst:
         worst, name = vb, "phase duration bounds"
     return worst, name
-
-
-@dataclass(frozen=True)
-class CoatSetup:
-    """Everything of a coat-optimal OCP before its solve.
-
-    Attributes:
-        part: the part.
-        config: the options.
-        baseline: the best constant-speed raster.
-        plan: the start's raster.
-        phases: the phases.
-        limits: the limits imposed.
-        film: the film's sample points.
-        target: target thickness H [m].
-        nlp: the NLP.
-        z0: the start's variable vector.
-        build_s: time to build it [s].
-    """
-
-    part: CoatPart
-    config: CoatConfig
-    baseline: RasterPlan
-    plan: RasterPlan
-    phases: tuple[CoatPhase, ...]
-    limits: Limits = field(repr=False)
-    film: SurfaceSamples = field(repr=False)
-    target: float
-    nlp: CoatNLP = field(repr=False)
-    z0: np.ndarray = field(repr=False)
-    build_s: float
 
 
 def _effort(robot: Robot, phases: tuple[CoatPhase, ...], x: np.ndarray, D: np.ndarray
@@ -242,6 +264,12 @@ def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
         target = cfg.target_um * 1e-6
     n = 2 * baseline.n_passes if cfg.n_passes is None else cfg.n_passes
     plan = at_mean_film(part, gun, start_plan(part, gun, n), target, TARGET_RESOLUTION_M)
+    lo, hi = target * plan.speed / cfg.speed_max, target * plan.speed / cfg.speed_min
+    if not cfg.speed_min <= plan.speed <= cfg.speed_max:
+        raise InputError("coat optimize: target_um", (
+            f"{target * 1e6:.4g} µm needs a gun speed of {plan.speed:.3g} m/s on {n} passes, "
+            f"outside the speed limits [{cfg.speed_min:g}, {cfg.speed_max:g}] m/s: the gun "
+            f"cannot lay it; choose a target between {lo * 1e6:.3g} and {hi * 1e6:.3g} µm"))
     length = part.size[0] + 2 * plan.run_out
     phases = coat_phases(cfg, RAMP_S, np.full(plan.n_passes, length / plan.speed),
                          np.full(plan.n_passes - 1, TURN_S))
@@ -290,13 +318,10 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     viol, binding = _violation(nlp, g, z)
     dev, over, eff, T = (np.asarray(a).ravel() for a in nlp.terms(z))
     x, w, D, V = nlp.unpack(z)
-    return CoatSolution(part=st.part, config=cfg, baseline=st.baseline, plan=st.plan,
-                        phases=st.phases, limits=st.limits, nlp=nlp, film_samples=st.film,
-                        target=st.target, status=status, iterations=int(stats["iter_count"]),
-                        wall_s=wall, build_s=st.build_s, objective_start=J0,
-                        objective=J, terms={"deviation": float(dev[0]),
-                                            "overspray": float(over[0]),
-                                            "effort": float(eff[0])},
+    return CoatSolution(setup=st, status=status, iterations=int(stats["iter_count"]),
+                        wall_s=wall, objective_start=J0, objective=J,
+                        terms={"deviation": float(dev[0]), "overspray": float(over[0]),
+                               "effort": float(eff[0])},
                         film=T, x=x, w=w, durations=D, offsets=V, max_violation=viol,
                         binding=binding)
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 from scipy import optimize
@@ -174,7 +175,8 @@ def _quintic(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...], T: float,
             a0 + 6 * c3 * s + 12 * c4 * s ** 2 + 20 * c5 * s ** 3)
 
 
-Piece = tuple[str, float, Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]]
+State = tuple[np.ndarray, np.ndarray, np.ndarray]
+Piece = tuple[str, float, Callable[[np.ndarray], State]]
 #: A pass's timing: node times (from 0) [s] and the nozzle's ``u`` there [m].
 Timing = tuple[np.ndarray, np.ndarray]
 
@@ -209,10 +211,7 @@ def joint_pieces(robot: Robot, part: CoatPart, centres: np.ndarray, timings: lis
         q, branch = _ik_path(robot, part, u, np.full(t.size, v), branch)
         passes.append(CubicSpline(t, q, axis=0))
 
-    def spline(cs: CubicSpline) -> Callable[[np.ndarray], tuple[np.ndarray, ...]]:
-        return lambda t: (cs(t), cs(t, 1), cs(t, 2))
-
-    def ends(cs: CubicSpline, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def ends(cs: CubicSpline, t: float | np.ndarray) -> State:
         return cs(t), cs(t, 1), cs(t, 2)
 
     t0, u0 = timings[0]
@@ -222,12 +221,12 @@ def joint_pieces(robot: Robot, part: CoatPart, centres: np.ndarray, timings: lis
     first = ends(passes[0], 0.0)
     q_rest = q_rest[0] + 2 * np.pi * np.round((first[0] - q_rest[0]) / (2 * np.pi))
     rest = (q_rest, np.zeros(6), np.zeros(6))
-    pieces: list[Piece] = [(RAMP, ramp_s, lambda t, a=rest, b=first: _quintic(a, b, ramp_s, t))]
+    pieces: list[Piece] = [(RAMP, ramp_s, partial(_quintic, rest, first, ramp_s))]
     for k, cs in enumerate(passes):
         if k:
             a, b = ends(passes[k - 1], passes[k - 1].x[-1]), ends(cs, 0.0)
-            pieces.append((TURN, turn_s, lambda t, a=a, b=b: _quintic(a, b, turn_s, t)))
-        pieces.append((PAINT, float(cs.x[-1]), spline(cs)))
+            pieces.append((TURN, turn_s, partial(_quintic, a, b, turn_s)))
+        pieces.append((PAINT, float(cs.x[-1]), partial(ends, cs)))
     return pieces
 
 
@@ -258,7 +257,9 @@ def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
 def pieces_motion(robot: Robot, pieces: list[Piece], dt: float = 0.001
                   ) -> tuple[JointMotion, np.ndarray]:
     """The pieces sampled every ``dt`` [s] with RNEA torques, and the gun state (on on passes)."""
-    ts, qs, on = [], [], []
+    ts: list[np.ndarray] = []
+    qs: list[np.ndarray] = []
+    on: list[np.ndarray] = []
     t0 = 0.0
     for kind, dur, state in pieces:
         n = max(2, math.ceil(dur / dt) + 1)

@@ -173,7 +173,8 @@ def pareto_figure(front: list[tuple[float, float, float]], fixed: list[list[Any]
 def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     """Run the comparison; figures go to ``out_dir/figures/``."""
     robot, gun = load_robot(), SprayGun()
-    tables, key = [], {}
+    tables: list[Table] = []
+    key: dict[str, float] = {}
     sols = {}
     for name in ("plate", "cylinder"):
         t, k, sols[name] = part_table(robot, name, gun, quick)

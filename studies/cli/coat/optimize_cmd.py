@@ -61,7 +61,8 @@ def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: flo
     with options_for({"coat optimize: overspray_weight": "coat optimize --overspray-weight"}):
         cfg = CoatConfig(target_um=target_um, overspray_weight=overspray_weight,
                          max_iter=max_iter)
-    sol = solve_coat(part, robot, gun, cfg)
+    with options_for({"coat optimize: target_um": "coat optimize --target-um"}):
+        sol = solve_coat(part, robot, gun, cfg)
     if sol.max_violation > ACCEPT_VIOLATION:
         raise SolveFailed(f"coat optimize {scenario}: no feasible motion ({sol.status}); the "
                           f"binding limit is '{sol.binding}' (violated by "
