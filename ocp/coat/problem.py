@@ -49,8 +49,10 @@ class CoatConfig:
         cycle_factor: cycle-time bound as a multiple of the start's cycle time [-].
         torque_margin: where the robot file gives no torque limit, the limit is this
             multiple of the start's peak |τ| per joint [-].
-        n_passes: number of passes, or ``None`` for twice the best constant-speed raster's
-            (at constant speed more passes do not help; with a speed per pass they do).
+        n_passes: number of passes, or ``None``: the best constant-speed raster's, or
+            twice as many if its best constant-speed raster (spacing capped) lays a smaller
+            CV (more passes at constant speed rarely help much; with a speed per pass the
+            extra passes can even out the edges).
         max_iter: IPOPT iteration limit.
         tol: IPOPT tolerance.
     """

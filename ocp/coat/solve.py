@@ -262,8 +262,12 @@ def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
         target = part.coat(baseline.history(part), gun, TARGET_RESOLUTION_M).metrics.part.mean
     else:
         target = cfg.target_um * 1e-6
-    n = 2 * baseline.n_passes if cfg.n_passes is None else cfg.n_passes
-    plan = at_mean_film(part, gun, start_plan(part, gun, n), target, TARGET_RESOLUTION_M)
+    if cfg.n_passes is None:  # the best raster, or twice its passes if that is better
+        plan = min(baseline, start_plan(part, gun, 2 * baseline.n_passes), key=lambda p: p.cv)
+    else:
+        plan = start_plan(part, gun, cfg.n_passes)
+    n = plan.n_passes
+    plan = at_mean_film(part, gun, plan, target, TARGET_RESOLUTION_M)
     lo, hi = target * plan.speed / cfg.speed_max, target * plan.speed / cfg.speed_min
     if not cfg.speed_min <= plan.speed <= cfg.speed_max:
         raise InputError("coat optimize: target_um", (

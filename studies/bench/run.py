@@ -14,6 +14,7 @@ import platform
 from collections.abc import Callable
 from pathlib import Path
 
+from spraybench.studies.bench.coat import bench_coat
 from spraybench.studies.bench.ocp import bench_ocp
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
 from spraybench.studies.bench.timing import BenchRow
@@ -24,6 +25,7 @@ GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
     "dynamics": bench_dynamics,
     "simulation": bench_simulation,
     "ocp": bench_ocp,
+    "coat": bench_coat,
 }
 
 

@@ -51,10 +51,12 @@ NAME = "coating_coatopt"
 #: Grid of the ordinary coat path [m], full and quick.
 RESOLUTION_M, QUICK_RESOLUTION_M = 0.005, 0.01
 #: The OCP's options in the study, full and quick (quick: fewer iterations, coarser film).
-FULL = CoatConfig(max_iter=150)
+FULL = CoatConfig()
 QUICK = CoatConfig(max_iter=40, film_step_u_m=0.04, substeps=2, pass_step_s=0.1)
 #: Overspray weights of the Pareto front (the first is the table's OCP), full and quick.
 PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.003, 0.01, 0.03), (0.0, 0.01)
+#: Iterations of the Pareto front's extra solves (each from the start), full and quick.
+PARETO_ITER, QUICK_PARETO_ITER = 60, 30
 COLUMNS = ["strategy", "CV", "min [µm]", "max [µm]", "transfer efficiency", "cycle [s]",
            "peak |τ|/limit", "energy [J]"]
 
@@ -73,12 +75,16 @@ def _row(label: str, film: CoatingResult, cycle: float, ratio: float, energy: fl
             ratio, energy]
 
 
-def _closed_loop(robot: Robot, motion: JointMotion, on: np.ndarray
+def _closed_loop(robot: Robot, motion: JointMotion, on: np.ndarray, limits: Any
                  ) -> tuple[JointMotion, np.ndarray]:
-    """The computed-torque closed loop along a motion: the executed motion and gun state."""
+    """The computed-torque closed loop along a motion, saturating at the torque limits.
+
+    Returns the executed motion and the gun state.
+    """
     from spraybench.ocp.control.simulate import SimConfig, simulate
 
-    sim = simulate(robot, motion, SimConfig())
+    sim = simulate(robot, motion, SimConfig(torque_limits=tuple(float(x) for x in
+                                                                limits.torque)))
     executed = sim.applied_motion(robot)
     gun_on = np.interp(executed.t, motion.t, on.astype(float)) > 0.5
     return executed, gun_on
@@ -113,12 +119,12 @@ def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
     motion, on = pieces_motion(robot, pieces)
     rows.append(_row(f"kinematic speed optimum, {sol.plan.n_passes} passes", kin_film,
                      motion.duration, torque_ratio(motion, lim), _energy(motion)))
-    executed, gun_on = _closed_loop(robot, motion, on)
+    executed, gun_on = _closed_loop(robot, motion, on, lim)
     rows.append(_row("  tracked by computed torque", motion_film(robot, part, gun, executed,
                                                                   gun_on, res),
                      motion.duration, torque_ratio(executed, lim), _energy(executed)))
     ocp_motion, ocp_on = sol.motion(robot)
-    executed, gun_on = _closed_loop(robot, ocp_motion, ocp_on)
+    executed, gun_on = _closed_loop(robot, ocp_motion, ocp_on, lim)
     rows.append(_row(f"coat-optimal OCP, {sol.plan.n_passes} passes", motion_film(
         robot, part, gun, executed, gun_on, res), sol.cycle_time_s,
         torque_ratio(executed, lim), _energy(executed)))
@@ -130,21 +136,23 @@ def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
                       f"Ordinary coat path on a {res * 1000:g} mm grid; CV, min and max over "
                       f"the part. Target film {sol.target * 1e6:.1f} µm (the best constant-"
                       f"speed raster's mean). The OCP: {sol.status} after {sol.iterations} "
-                      f"iterations, {sol.wall_s:.0f} s; its film and torques are those of "
-                      "the closed loop's executed motion. Robot-free rows (50 %, optimum "
-                      "overlap, kinematic) take torque and energy from the IK motion along "
-                      "their gun path (ramp-up and turnarounds: joint quintics of "
+                      f"iterations, {sol.wall_s:.0f} s. The tracked and OCP rows: the film "
+                      "and torques of the closed loop's executed motion, its actuators "
+                      "saturating at the limits (so their ratio is at most 1; the kinematic "
+                      "row's ratio is what its speed profile demands). Robot-free rows "
+                      "(50 %, optimum overlap, kinematic) take torque and energy from the IK "
+                      "motion along their gun path (ramp-up and turnarounds: joint quintics of "
                       f"{RAMP_S:g} and {TURN_S:g} s)."))
     return table, key, sol
 
 
 def pareto(robot: Robot, sol: CoatSolution, gun: SprayGun, weights: tuple[float, ...],
-           res: float) -> list[tuple[float, float, float]]:
+           res: float, iters: int) -> list[tuple[float, float, float]]:
     """``(weight, overspray fraction, CV)`` of the OCP as the overspray weight grows."""
     out = []
     for w in weights:
         s = sol if w == sol.config.overspray_weight else solve_coat(
-            sol.part, robot, gun, replace(sol.config, overspray_weight=w),
+            sol.part, robot, gun, replace(sol.config, overspray_weight=w, max_iter=iters),
             baseline=sol.baseline)
         motion, on = s.motion(robot)
         film = motion_film(robot, s.part, gun, motion, on, res)
@@ -182,7 +190,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         key |= k
     res = QUICK_RESOLUTION_M if quick else RESOLUTION_M
     front = pareto(robot, sols["plate"], gun, QUICK_PARETO_WEIGHTS if quick else
-                   PARETO_WEIGHTS, res)
+                   PARETO_WEIGHTS, res, QUICK_PARETO_ITER if quick else PARETO_ITER)
     tables.append(Table("pareto", "Seed plate: the OCP's CV against overspray",
                         ["overspray weight", "overspray fraction", "CV"],
                         [list(p) for p in front], digits=4))
