@@ -88,6 +88,8 @@ class CoatSolution:
         status: ``"success"``, the solver's status, or ``"not improved"``.
         iterations: IPOPT iterations.
         wall_s: solve time [s] (the NLP's build excluded).
+        cpu_s: the solve's processor time [s] (IPOPT's ``t_proc_total``: on a shared machine
+            closer to an idle core's wall time).
         objective_start: the objective at the start [-].
         objective: the objective at the result [-].
         terms: the result's deviation, overspray fraction and effort [-, -, N²m²s].
@@ -104,6 +106,7 @@ class CoatSolution:
     status: str
     iterations: int
     wall_s: float
+    cpu_s: float
     objective_start: float
     objective: float
     terms: dict[str, float]
@@ -186,6 +189,7 @@ class CoatSolution:
     def summary(self) -> dict[str, Any]:
         """The solver's side of the JSON of ``coat optimize``."""
         return {"status": self.status, "iterations": self.iterations, "wall_s": self.wall_s,
+                "cpu_s": self.cpu_s,
                 "build_s": self.setup.build_s, "objective_start": self.objective_start,
                 "objective": self.objective, "deviation": self.terms["deviation"],
                 "overspray_fraction_ocp": self.terms["overspray"],
@@ -323,7 +327,8 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     dev, over, eff, T = (np.asarray(a).ravel() for a in nlp.terms(z))
     x, w, D, V = nlp.unpack(z)
     return CoatSolution(setup=st, status=status, iterations=int(stats["iter_count"]),
-                        wall_s=wall, objective_start=J0, objective=J,
+                        wall_s=wall, cpu_s=float(stats.get("t_proc_total", float("nan"))),
+                        objective_start=J0, objective=J,
                         terms={"deviation": float(dev[0]), "overspray": float(over[0]),
                                "effort": float(eff[0])},
                         film=T, x=x, w=w, durations=D, offsets=V, max_violation=viol,
