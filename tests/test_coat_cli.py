@@ -82,7 +82,7 @@ def test_plate_ideal_json_and_heat_map(capsys: pytest.CaptureFixture[str],
 
 def test_coat_without_a_subcommand_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
     rc, _, err = run_cli(capsys, ["coat"])
-    assert rc == 2 and "missing WHAT: choose one of overlap, plate" in err
+    assert rc == 2 and "missing WHAT: choose one of optimize, overlap, plate" in err
 
 
 def test_plate_from_the_painting_ocp(capsys: pytest.CaptureFixture[str],

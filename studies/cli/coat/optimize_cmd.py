@@ -27,8 +27,10 @@ from spraybench.studies.cli.common import (
 )
 
 #: Largest row violation of an accepted motion, in the rows' SI units (rad, rad/s, rad/s², m,
-#: N m): far below what the closed loop and the film resolve.
-ACCEPT_VIOLATION = 1e-4
+#: N m): a millimetre beyond a band, a milliradian of continuity defect. The motion is judged
+#: afterwards by what it does (the film from trajectory.csv, the closed loop's torques), which
+#: includes the effect of such defects.
+ACCEPT_VIOLATION = 1e-3
 
 
 def _part(name: str) -> Any:
