@@ -76,7 +76,7 @@ def test_options_for_names_the_option_the_user_typed() -> None:
 
 @pytest.mark.parametrize(("argv", "message"), [
     (["ocp"], r"spraybench ocp: error: missing PROBLEM: choose one of transfer, paint, mpc"),
-    (["coat"], r"spraybench coat: error: missing WHAT: choose one of overlap, plate"),
+    (["coat"], r"spraybench coat: error: missing WHAT: choose one of optimize, overlap, plate"),
 ])
 def test_a_group_without_its_subcommand_is_a_usage_error(capsys, argv, message) -> None:
     assert main(argv) == EXIT_INPUT

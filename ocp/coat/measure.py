@@ -12,13 +12,12 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from spraybench.models.paint.coating import CoatingResult, coat_surface
 from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory
+from spraybench.models.parts.surface import SurfaceSamples
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion
@@ -42,7 +41,7 @@ def motion_film(robot: Robot, part: CoatPart, gun: SprayGun, motion: JointMotion
 
 
 def film_agreement(robot: Robot, gun: SprayGun, motion: JointMotion, gun_on: np.ndarray,
-                   samples: Any, film: np.ndarray, target: float) -> float:
+                   samples: SurfaceSamples, film: np.ndarray, target: float) -> float:
     """Largest |ordinary − OCP| film at the OCP's sample points, over the target [-]."""
     ordinary = coat_surface(gun_history(robot, motion, gun_on), samples, gun).thickness
     return float(np.max(np.abs(ordinary - film)) / target)
