@@ -22,7 +22,7 @@ GUN = SprayGun()
 #: A small problem: 2 passes half a pattern width apart, coarse film samples.
 PLAN = RasterPlan(2, 0.5 * GUN.width, 0.5, GUN.radius, GUN.standoff)
 SMALL = CoatConfig(n_passes=2, film_step_u_m=0.05, film_points_per_pass=2, substeps=2,
-                   pass_step_s=0.15, ramp_intervals=4, turn_intervals=4, max_iter=25)
+                   pass_step_s=0.15, ramp_intervals=4, turn_intervals=4, max_iter=40)
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +81,15 @@ def test_start_film_agrees_with_the_ordinary_path(setup, robot) -> None:
     assert np.max(np.abs(T - ordinary)) < 0.05 * setup.target
 
 
+def test_start_is_a_jerk_hold_motion(setup) -> None:
+    """The start satisfies the dynamics and initial rows exactly (a feasible fallback)."""
+    nlp = setup.nlp
+    g = np.asarray(ca.Function("g", [nlp.nlp["x"]], [nlp.nlp["g"]])(setup.z0)).ravel()
+    for name, sl in nlp.row_names:
+        if name in ("dynamics", "initial state"):
+            assert np.max(np.abs(g[sl])) < 1e-9, name
+
+
 def test_short_solve_improves_and_replays(setup, robot, tmp_path) -> None:
     from spraybench.studies.motion_csv import read_motion_csv, write_motion_csv
 
@@ -133,7 +142,7 @@ def test_cli_refuses_a_job_file_in_one_line(capsys, tmp_path) -> None:
     assert not (tmp_path / "trajectory.csv").exists()
 
 
-def test_unreachable_target_is_one_line(robot) -> None:  # noqa: ANN001
+def test_unreachable_target_is_one_line(robot) -> None:
     """A film the gun cannot lay within the speed limits is refused before the solve."""
     with pytest.raises(InputError, match="speed limits"):
         setup_coat("plate", robot, GUN, replace(SMALL, target_um=5000.0), baseline=PLAN)

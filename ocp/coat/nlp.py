@@ -236,7 +236,7 @@ def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
                                     qdd + W * hr - X[12:18, 1:]), 0.0, 0.0)
     node_fn, limit_pcs = _node_function(robot, part, limits)
     out = node_fn.map(N + 1)(X)
-    rows.add("initial state", X[:, 0] - ca.DM(np.concatenate([q0, np.zeros(12)])), 0.0, 0.0)
+    rows.add("initial state", X[0:12, 0] - ca.DM(np.concatenate([q0, np.zeros(6)])), 0.0, 0.0)
     off = 11
     for pc in limit_pcs:
         n = pc.lower.size

@@ -5,8 +5,9 @@ solves it with IPOPT (limited-memory Hessian: the film couples every node), and 
 motion exactly between the nodes (the jerk hold: :func:`ocp.paint.evaluate.cubic_motion`).
 The result is never worse than its start on the objective: if the solver ends above the
 start's objective the status says so (``"not improved"``) and the start is what the solve
-returns. The film of the result is measured by the ordinary coat path elsewhere
-(:mod:`ocp.coat.measure`), never by the NLP's own model alone.
+returns (the start is a jerk-hold motion, so it satisfies the dynamics rows exactly). The
+film of the result is measured by the ordinary coat path elsewhere (:mod:`ocp.coat.measure`),
+never by the NLP's own model alone.
 """
 
 from __future__ import annotations

@@ -234,12 +234,13 @@ def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
                 phases: tuple[CoatPhase, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The start's node states, jerks and phase durations for the robot along a raster.
 
-    The pieces of :func:`joint_pieces` at the plan's constant speed, sampled at the phases'
-    nodes (the phases' durations must be the pieces').
+    The pieces of :func:`joint_pieces` at the plan's constant speed, their positions at the
+    phases' nodes (the phases' durations must be the pieces'), joined by the C2 cubic spline
+    through them from rest.
 
     Returns:
         ``(x, w, D)``: states (N + 1, 18) [rad, rad/s, rad/s²], jerks (N, 6) [rad/s³] (the
-        difference quotients of q̈) and the durations (len(phases),) [s].
+        spline's third derivative on each interval) and the durations (len(phases),) [s].
     """
     pieces = joint_pieces(robot, part, plan.centres(part), constant_timings(part, plan),
                           phases[0].guess_s, phases[2].guess_s if len(phases) > 2 else TURN_S)
@@ -248,10 +249,14 @@ def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
     for (_, dur, state), ph in zip(pieces, phases, strict=True):
         seg = np.hstack(state(np.linspace(0.0, dur, ph.intervals + 1)))
         xs.append(seg if not xs else seg[1:])
-    x = np.vstack(xs)
+    q = np.vstack(xs)[:, 0:6]
     h = np.concatenate([np.full(p.intervals, D[i] / p.intervals) for i, p in enumerate(phases)])
-    w = np.diff(x[:, 12:18], axis=0) / h[:, None]
-    return x, w, D
+    tn = np.concatenate([[0.0], np.cumsum(h)])
+    # the C2 cubic spline through the nodes' IK positions, from rest: a jerk-hold motion, so
+    # the start satisfies the NLP's dynamics rows exactly (and is a feasible fallback)
+    cs = CubicSpline(tn, q, axis=0, bc_type=((1, np.zeros(6)), "natural"))
+    x = np.hstack([cs(tn), cs(tn, 1), cs(tn, 2)])
+    return x, 6.0 * cs.c[0], D
 
 
 def pieces_motion(robot: Robot, pieces: list[Piece], dt: float = 0.001

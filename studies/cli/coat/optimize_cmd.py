@@ -88,6 +88,7 @@ def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: flo
         "best_constant_speed_overlap": sol.baseline.overlap(gun),
         "cv_optimized": stats.cv,
         "interior_cv_optimized": film.metrics.interior.cv,
+        "cv_improved_over_start": bool(stats.cv <= start.metrics.part.cv),
         "thickness_mean_um": stats.mean * 1e6,
         "thickness_min_um": stats.min * 1e6,
         "thickness_max_um": stats.max * 1e6,
