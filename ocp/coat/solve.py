@@ -89,8 +89,8 @@ class CoatSolution:
         status: ``"success"``, the solver's status, or ``"not improved"``.
         iterations: IPOPT iterations.
         wall_s: solve time [s] (the NLP's build excluded).
-        cpu_s: the solve's processor time [s] (IPOPT's ``t_proc_total``: on a shared machine
-            closer to an idle core's wall time).
+        cpu_s: the solve's processor time [s] (on a shared machine closer to an idle core's
+            wall time than ``wall_s``).
         objective_start: the objective at the start [-].
         objective: the objective at the result [-].
         terms: the result's deviation, overspray fraction and effort [-, -, N²m²s].
@@ -314,9 +314,9 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
         "print_time": False,
         "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10,
         "ipopt.limited_memory_max_history": LBFGS_HISTORY})
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     res = solver(x0=z0, lbx=nlp.lbz, ubx=nlp.ubz, lbg=nlp.lbg, ubg=nlp.ubg)
-    wall = time.perf_counter() - t1
+    wall, cpu = time.perf_counter() - t1, time.process_time() - c1
     stats = solver.stats()
     z = np.asarray(res["x"]).ravel()
     J = float(res["f"]) * J0
@@ -328,7 +328,7 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     dev, over, eff, T = (np.asarray(a).ravel() for a in nlp.terms(z))
     x, w, D, V = nlp.unpack(z)
     return CoatSolution(setup=st, status=status, iterations=int(stats["iter_count"]),
-                        wall_s=wall, cpu_s=float(stats.get("t_proc_total", float("nan"))),
+                        wall_s=wall, cpu_s=cpu,
                         objective_start=J0, objective=J,
                         terms={"deviation": float(dev[0]), "overspray": float(over[0]),
                                "effort": float(eff[0])},

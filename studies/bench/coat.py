@@ -34,7 +34,7 @@ def bench_coat(quick: bool = False) -> list[BenchRow]:
         BenchRow(group, case, "ipopt, limited-memory Hessian", sol.wall_s, "s", None,
                  f"{sol.iterations} it, {sol.status}; goal {GOAL_WALL_S:g} s {met}"),
         BenchRow(group, case, "ipopt, processor time", sol.cpu_s, "s", None,
-                 "t_proc_total: on a shared machine closer to an idle core's wall time"),
+                 "on a shared machine closer to an idle core's wall time"),
         BenchRow(group, case, "ipopt, per iteration", sol.wall_s / max(sol.iterations, 1),
                  "s/iteration"),
     ]

@@ -50,13 +50,16 @@ from spraybench.studies.io import save_figure
 NAME = "coating_coatopt"
 #: Grid of the ordinary coat path [m], full and quick.
 RESOLUTION_M, QUICK_RESOLUTION_M = 0.005, 0.01
-#: The OCP's options in the study, full and quick (quick: fewer iterations, coarser film).
-FULL = CoatConfig()
+#: The OCP's options in the study, full and quick (quick: fewer iterations, coarser film);
+#: the report's time budget keeps both short of the CLI's default 100 iterations.
+FULL = CoatConfig(max_iter=60)
 QUICK = CoatConfig(max_iter=40, film_step_u_m=0.04, substeps=2, pass_step_s=0.1)
 #: Overspray weights of the Pareto front (the first is the table's OCP), full and quick.
 PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.003, 0.01, 0.03), (0.0, 0.01)
 #: Iterations of the Pareto front's extra solves (each from the start), full and quick.
-PARETO_ITER, QUICK_PARETO_ITER = 60, 30
+PARETO_ITER, QUICK_PARETO_ITER = 30, 30
+#: Film sample grid (along, across the passes) of the kinematic speed optimum.
+KINEMATIC_GRID = (30, 36)
 COLUMNS = ["strategy", "CV", "min [µm]", "max [µm]", "transfer efficiency", "cycle [s]",
            "peak |τ|/limit", "energy [J]"]
 
@@ -112,7 +115,7 @@ def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
             _planned(robot, part, gun, sol.baseline, lim, res,
                      f"optimum overlap {sol.baseline.overlap(gun):.0%}, "
                      f"{sol.baseline.n_passes} passes")]
-    film_pts = part.film_samples(50, 60)
+    film_pts = part.film_samples(*KINEMATIC_GRID)
     prof = optimise_speeds(part, gun, replace(sol.plan, speed=0.5), film_pts, sol.target)
     kin_film = part.coat(profile_history(part, prof), gun, res)
     pieces = joint_pieces(robot, part, sol.plan.centres(part), timings(part, prof))
