@@ -23,7 +23,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.gun_history import GunHistory, concatenate
 from spraybench.models.paint.rate import rate_matrix
 from spraybench.models.parts.surface import SurfaceSamples
-from spraybench.ocp.coat.part import CoatPart
+from spraybench.ocp.coat.part import CoatPart, off_move
 from spraybench.ocp.coat.start import RasterPlan, Timing
 
 #: Knots of the inverse-speed profile per pass.
@@ -117,10 +117,7 @@ def profile_history(part: CoatPart, profile: SpeedProfile) -> GunHistory:
                                         strict=True)):
         _, _, noz, ax = _pass_samples(part, profile.plan, k, float(v))
         if pieces:
-            last = pieces[-1]
-            pieces.append(GunHistory(times=[t0, t0 + 1.0],
-                                     nozzle_positions=[last.nozzle_positions[-1], noz[0]],
-                                     axes=[last.axes[-1], ax[0]], trigger=[0.0, 0.0]))
+            pieces.append(off_move(pieces[-1], noz[0], ax[0], t0, 1.0))
             t0 += 1.0
         pieces.append(GunHistory(times=t0 + t, nozzle_positions=noz, axes=ax))
         t0 += float(t[-1])

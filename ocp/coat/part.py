@@ -150,6 +150,22 @@ def pass_history(part: CoatPart, v: float, u0: float, u1: float, speeds: np.ndar
     return GunHistory(times=t, nozzle_positions=pos, axes=axes)
 
 
+def off_move(prev: GunHistory, nozzle: np.ndarray, axis: np.ndarray, t0: float, dt: float
+             ) -> GunHistory:
+    """A straight move with the gun off from the end of ``prev`` to a pose, from ``t0`` [s].
+
+    Args:
+        prev: the history the move starts from (its last pose).
+        nozzle: the nozzle position the move ends at [m].
+        axis: the gun axis it ends with.
+        t0: start time [s].
+        dt: duration [s].
+    """
+    return GunHistory(times=np.array([t0, t0 + dt]),
+                      nozzle_positions=np.stack([prev.nozzle_positions[-1], nozzle]),
+                      axes=np.stack([prev.axes[-1], axis]), trigger=np.zeros(2))
+
+
 def raster(part: CoatPart, centres: np.ndarray, speeds: np.ndarray, run_out: np.ndarray,
            standoff: float, step: float = 0.005) -> GunHistory:
     """A serpentine raster: pass k at ``v = centres[k]``, trigger off on the straight moves.
@@ -177,9 +193,7 @@ def raster(part: CoatPart, centres: np.ndarray, speeds: np.ndarray, run_out: np.
             prev = pieces[-1]
             p0, p1 = prev.nozzle_positions[-1], piece.nozzle_positions[0]
             dt = max(float(np.linalg.norm(p1 - p0)) / float(np.min(speeds[k])), MIN_TRANSIT_S)
-            move = GunHistory(times=[t, t + dt], nozzle_positions=[p0, p1],
-                              axes=[prev.axes[-1], piece.axes[0]], trigger=[0.0, 0.0])
-            pieces.append(move)
+            pieces.append(off_move(prev, p1, piece.axes[0], t, dt))
             piece = GunHistory(times=piece.times + dt, nozzle_positions=piece.nozzle_positions,
                                axes=piece.axes)
         pieces.append(piece)
@@ -187,4 +201,4 @@ def raster(part: CoatPart, centres: np.ndarray, speeds: np.ndarray, run_out: np.
     return concatenate(pieces)
 
 
-__all__ = ["PARTS", "CoatPart", "coat_part", "pass_history", "raster"]
+__all__ = ["PARTS", "CoatPart", "coat_part", "off_move", "pass_history", "raster"]
