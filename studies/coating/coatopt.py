@@ -199,12 +199,20 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
                         [list(p) for p in front], digits=4))
     fig = f"{NAME}_pareto.png"
     pareto_figure(front, tables[0].rows[:3], Path(out_dir) / "figures" / fig)
-    plate = tables[0].rows
+    plate, cyl = tables[0].rows, tables[1].rows
     ratio = plate[4][1] / plate[1][1]
     intro = (f"On the seed's plate the best constant-speed raster lays CV {plate[1][1]:.4f}; "
              f"the coat-optimal OCP's motion, replayed through the closed loop, "
              f"{plate[4][1]:.4f} ({ratio:.2f} of it), with the largest applied torque at "
-             f"{plate[4][6]:.2f} of its limit. The 50 % rule lays {plate[0][1]:.3f}.")
+             f"{plate[4][6]:.2f} of its limit. The 50 % rule lays {plate[0][1]:.3f}. The "
+             "kinematic speed optimum lays a uniform film on paper but demands more torque "
+             "than the actuators have; tracked by the computed-torque loop with its torques "
+             "saturating at the limits, the robot cannot follow it. On the cylinder panel the "
+             f"best constant-speed raster is already at CV {cyl[1][1]:.4f}; the OCP's film "
+             "model (a soft cone edge, a coarse sample grid) agrees with the ordinary film "
+             "only to 1–2 % of the target, so below that level it cannot see an improvement: "
+             f"it ends at {cyl[4][1]:.4f}, better than its start on its own objective, not on "
+             "the ordinary film.")
     key["plate_ocp_over_best_constant"] = float(ratio)
     return StudyResult(name=NAME, title="Coating: coat-optimal motion against the rules",
                        intro=intro, tables=tables,
