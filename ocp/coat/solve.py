@@ -297,9 +297,12 @@ def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
 
 
 def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
-               config: CoatConfig | None = None, *, baseline: RasterPlan | None = None
-               ) -> CoatSolution:
+               config: CoatConfig | None = None, *, baseline: RasterPlan | None = None,
+               warm: CoatSolution | None = None) -> CoatSolution:
     """Solve the coat-optimal OCP of a part (module docstring; arguments: :func:`setup_coat`).
+
+    ``warm`` is a solution of the same problem with other weights: IPOPT starts from it (the
+    never-worse check still compares with the raster start).
 
     Raises:
         InputError: bad options, an elliptical gun, or a part out of reach.
@@ -315,7 +318,8 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
         "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10,
         "ipopt.limited_memory_max_history": LBFGS_HISTORY})
     t1, c1 = time.perf_counter(), time.process_time()
-    res = solver(x0=z0, lbx=nlp.lbz, ubx=nlp.ubz, lbg=nlp.lbg, ubg=nlp.ubg)
+    first = z0 if warm is None else nlp.pack(warm.x, warm.w, warm.durations, warm.offsets)
+    res = solver(x0=first, lbx=nlp.lbz, ubx=nlp.ubz, lbg=nlp.lbg, ubg=nlp.ubg)
     wall, cpu = time.perf_counter() - t1, time.process_time() - c1
     stats = solver.stats()
     z = np.asarray(res["x"]).ravel()

@@ -50,13 +50,13 @@ from spraybench.studies.io import save_figure
 NAME = "coating_coatopt"
 #: Grid of the ordinary coat path [m], full and quick.
 RESOLUTION_M, QUICK_RESOLUTION_M = 0.005, 0.01
-#: The OCP's options in the study, full and quick (quick: fewer iterations, coarser film);
-#: the report's time budget keeps both short of the CLI's default 100 iterations.
-FULL = CoatConfig(max_iter=60)
-QUICK = CoatConfig(max_iter=40, film_step_u_m=0.04, substeps=2, pass_step_s=0.1)
+#: The OCP's options in the study, full (the CLI's) and quick (fewer iterations, coarser film).
+FULL = CoatConfig()
+QUICK = CoatConfig(max_iter=60, film_step_u_m=0.04, substeps=2, pass_step_s=0.1)
 #: Overspray weights of the Pareto front (the first is the table's OCP), full and quick.
 PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.003, 0.01, 0.03), (0.0, 0.01)
-#: Iterations of the Pareto front's extra solves (each from the start), full and quick.
+#: Iterations of the Pareto front's extra solves (each warm-started from the first), full
+#: and quick.
 PARETO_ITER, QUICK_PARETO_ITER = 30, 30
 #: Film sample grid (along, across the passes) of the kinematic speed optimum.
 KINEMATIC_GRID = (30, 36)
@@ -156,7 +156,7 @@ def pareto(robot: Robot, sol: CoatSolution, gun: SprayGun, weights: tuple[float,
     for w in weights:
         s = sol if w == sol.config.overspray_weight else solve_coat(
             sol.part, robot, gun, replace(sol.config, overspray_weight=w, max_iter=iters),
-            baseline=sol.baseline)
+            baseline=sol.baseline, warm=sol)
         motion, on = s.motion(robot)
         film = motion_film(robot, s.part, gun, motion, on, res)
         out.append((w, film.metrics.overspray_fraction, film.metrics.part.cv))
