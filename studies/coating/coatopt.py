@@ -50,9 +50,10 @@ from spraybench.studies.io import save_figure
 NAME = "coating_coatopt"
 #: Grid of the ordinary coat path [m], full and quick.
 RESOLUTION_M, QUICK_RESOLUTION_M = 0.005, 0.01
-#: The OCP's options in the study, full (the CLI's) and quick (fewer iterations, coarser film).
+#: The OCP's options in the study, full (the CLI's) and quick (fewer iterations; a coarser
+#: film grid or time step lets the model alias the ripple between the passes).
 FULL = CoatConfig()
-QUICK = CoatConfig(max_iter=60, film_step_u_m=0.04, substeps=2, pass_step_s=0.1)
+QUICK = CoatConfig(max_iter=60)
 #: Overspray weights of the Pareto front (the first is the table's OCP), full and quick.
 PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.003, 0.01, 0.03), (0.0, 0.01)
 #: Iterations of the Pareto front's extra solves (each warm-started from the first), full
