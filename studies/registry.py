@@ -63,6 +63,9 @@ STUDIES: tuple[StudyEntry, ...] = (
     StudyEntry("jobs_study", "jobs.study",
                "job files: the seed plate, a curved panel and a step panel through teach-in, "
                "closed loop, OCP and coat", weight=3),
+    StudyEntry("coatopt", "coating.coatopt",
+               "coating: coat-optimal motion against the 50 % rule, the optimum overlap and "
+               "a kinematic speed optimum", weight=4),
 )
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from spraybench.studies.bench.film import bench_film
 from spraybench.studies.bench.ik import bench_ik
+from spraybench.studies.bench.coat import bench_coat
 from spraybench.studies.bench.ocp import bench_ocp
 from spraybench.studies.bench.realtime import bench_realtime
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
@@ -32,6 +33,7 @@ GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
     "film": bench_film,
     "ik": bench_ik,
     "realtime": bench_realtime,
+    "coat": bench_coat,
 }
 
 
