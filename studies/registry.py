@@ -52,6 +52,9 @@ STUDIES: tuple[StudyEntry, ...] = (
                "in closed loop", weight=4),
     StudyEntry("model_checks", "robot.model_checks",
                "N–E against Lagrange and Pinocchio; operation counts"),
+    StudyEntry("arms_study", "robot.arms",
+               "URDF arms (UR5, PUMA 560) beside the seed: law, closed loop, transfer OCP",
+               weight=2),
     StudyEntry("overlap", "coating.overlap",
                "coating: CV of an infinite raster against the pass overlap"),
     StudyEntry("arcing", "coating.arcing",
@@ -59,7 +62,6 @@ STUDIES: tuple[StudyEntry, ...] = (
     StudyEntry("sensitivity", "coating.sensitivity",
                "coating: film against standoff and speed errors"),
     StudyEntry("plate", "coating.plate", "coating: the seed's 3-pass plate", weight=3),
-    # --- job files (issue 16)
     StudyEntry("jobs_study", "jobs.study",
                "job files: the seed plate, a curved panel and a step panel through teach-in, "
                "closed loop, OCP and coat", weight=3),
@@ -72,9 +74,3 @@ STUDIES: tuple[StudyEntry, ...] = (
 def study_keys() -> list[str]:
     """The ``--only`` keys, in report order."""
     return [s.key for s in STUDIES]
-
-
-# ---- issue 15: the shipped URDF arms beside the seed robot
-STUDIES = (*STUDIES, StudyEntry(
-    "arms_study", "robot.arms",
-    "URDF arms (UR5, PUMA 560) beside the seed: law, closed loop, transfer OCP", weight=2))
