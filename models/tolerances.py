@@ -156,3 +156,9 @@ OCCLUSION_SLACK_REL = 1e-4
 #: Section points of one pass closer than this along the pass direction are one point [m]
 #: (the shared end of two neighbouring faces' segments).
 SLICE_POINT_MERGE_M = 1e-9
+
+# ---- painting OCP on curved rasters and knot files
+#: A user's knots that turn by more than this between consecutive chords have a corner [deg]:
+#: the painting OCP refuses them as one smooth pass (a constant-speed pass through a corner
+#: needs an infinite acceleration).
+KNOT_CORNER_DEG = 30.0

@@ -47,6 +47,7 @@ from scipy.ndimage import gaussian_filter1d
 from spraybench.models.exceptions import InputError
 from spraybench.models.frozen import freeze
 from spraybench.models.parts.mesh import MeshPart
+from spraybench.models.paths.geometry.curved_raster import CurvedRaster
 from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.knots import KnotSet
 from spraybench.models.tolerances import (
@@ -241,6 +242,20 @@ class SurfaceRaster:
             verts += [a, b]
         return PolylinePath(self.name, np.array(verts), (-n0).tolist(),
                             self.tangents[0].tolist())
+
+    def to_path(self) -> PolylinePath:
+        """The raster as the painting OCP's path.
+
+        The polyline of a flat part (:meth:`to_polyline`), else a
+        :class:`models.paths.geometry.curved_raster.CurvedRaster` through the passes' samples
+        (points, gun axes, tangents).
+        """
+        try:
+            return self.to_polyline()
+        except InputError:
+            return CurvedRaster(self.name, [
+                (self.points[p.start:p.stop], self.axes[p.start:p.stop],
+                 self.tangents[p.start:p.stop]) for p in self.passes])
 
 
 def _frame(part: MeshPart, direction: Sequence[float]) -> tuple[np.ndarray, np.ndarray,

@@ -113,7 +113,7 @@ def project(path: PaintPath, points: np.ndarray, s_guess: np.ndarray, s_lo: np.n
     for _ in range(PROJECTION_ITERATIONS):
         p, T, _ = travel_frame(path, s)
         s = np.clip(s + np.einsum("mi,mi->m", points - p, T), s_lo, s_hi)
-        if isinstance(path, PolylinePath):
+        if isinstance(path, PolylinePath) and path.straight_passes:
             break
     return s
 

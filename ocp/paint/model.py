@@ -57,6 +57,7 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.paths.geometry.curved_raster import PIECE_SIZE, CurvedRaster, piece_frame
 from spraybench.models.paths.geometry.paint_path import CurvePath, PaintPath
 from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.ocp.nlp.layout import JERK_STATE, paint_state_layout
@@ -83,19 +84,45 @@ U = paint_state_layout(0).index("u")
 
 # ---------------------------------------------------------------------- geometry
 def geometry_size(path: PaintPath) -> int:
-    """Numbers per node that describe the painting segment (a polyline's line: c, d)."""
+    """Numbers per node that describe the painting segment.
+
+    A polyline's line: c, d; a curved raster's spline piece at the node
+    (:data:`models.paths.geometry.curved_raster.PIECE_SIZE`).
+    """
+    if isinstance(path, CurvedRaster):
+        return PIECE_SIZE
     return 6 if isinstance(path, PolylinePath) else 0
 
 
 def segment_geometry(path: PaintPath, phase: Phase) -> np.ndarray:
-    """The geometry data of a painting phase: for a polyline's segment p = c + u·d."""
-    if not isinstance(path, PolylinePath):
+    """The geometry data of a painting phase: for a polyline's segment p = c + u·d.
+
+    A curved raster's data varies along the phase (:func:`phase_geometry`).
+    """
+    if not isinstance(path, PolylinePath) or isinstance(path, CurvedRaster):
         return np.zeros(0)
     v = path.vertices
     sv = path.vertex_arc_lengths
     k = phase.segment
     d = (v[k + 1] - v[k]) / (sv[k + 1] - sv[k])
     return np.concatenate([v[k] - sv[k] * d, d])
+
+
+def phase_geometry(path: PaintPath, phase: Phase) -> tuple[np.ndarray, np.ndarray]:
+    """The geometry data of a painting phase at its intervals (N_phase, ng) and nodes.
+
+    A straight segment's line is the same everywhere; on a curved raster's pass the progress
+    at the nodes is known (u̇ = S on a fixed-duration phase, so the nodes are evenly spaced in
+    u), and each node carries the spline piece it lies on, each interval the piece of its
+    midpoint (for the rows inside it).
+    """
+    if not isinstance(path, CurvedRaster):
+        g = segment_geometry(path, phase)
+        return (np.broadcast_to(g, (phase.intervals, g.size)),
+                np.broadcast_to(g, (phase.intervals + 1, g.size)))
+    u = np.linspace(phase.u_start, phase.u_end, phase.intervals + 1)
+    return (path.piece_data(0.5 * (u[:-1] + u[1:]), phase.segment),
+            path.piece_data(u, phase.segment))
 
 
 def path_functions(path: PaintPath) -> tuple[ca.Function, ca.Function]:
@@ -113,6 +140,11 @@ def path_functions(path: PaintPath) -> tuple[ca.Function, ca.Function]:
         fn = path.casadi_frame().function
         p, t, n, ds = fn(u)
         T = ca.jacobian(p, u) / ds
+    elif isinstance(path, CurvedRaster):
+        p, t, n = piece_frame(u, g)
+        T = ca.jacobian(p, u)
+        T = T / ca.norm_2(T)
+        ds = ca.SX(1.0)
     elif isinstance(path, PolylinePath):
         p = g[0:3] + u * g[3:6]
         T = g[3:6]
@@ -180,8 +212,7 @@ def stage_data(problem: PaintProblem) -> tuple[StageData, DataLayout]:
         if p.painting:
             rows[a:b, lay.phi] = 1.0
             # the interval rows carry it too: the constraints inside an interval see those
-            rows[a:b, lay.g] = segment_geometry(problem.path, p)
-            nodes[a:b + 1, lay.g] = segment_geometry(problem.path, p)
+            rows[a:b, lay.g], nodes[a:b + 1, lay.g] = phase_geometry(problem.path, p)
         else:
             rows[a:b, lay.c] = (p.u_end - p.u_start) / p.intervals
     return StageData(rows, nodes), lay
@@ -370,6 +401,7 @@ __all__ = [
     "build_paint_model",
     "geometry_size",
     "path_functions",
+    "phase_geometry",
     "segment_geometry",
     "stage_data",
     "state_names",

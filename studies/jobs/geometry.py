@@ -13,8 +13,11 @@ apart (or ``spacing_m``), centred on the area to paint, each running ``margin_m`
 edges with the gun on, joined by turnarounds off the part with the gun off. The teach-in knots
 are the raster's pass ends and points about ``knot_spacing_m`` apart
 (:meth:`models.paths.surface_raster.SurfaceRaster.to_knots`); a flat part's raster is also the
-polyline the painting OCP takes (:meth:`~models.paths.surface_raster.SurfaceRaster.to_polyline`).
-A knot file is one pass, the gun on along all of it.
+polyline the painting OCP takes (:meth:`~models.paths.surface_raster.SurfaceRaster.to_polyline`),
+a curved part's the :class:`models.paths.geometry.curved_raster.CurvedRaster` through its
+passes (:meth:`~models.paths.surface_raster.SurfaceRaster.to_path`). A knot file is one pass,
+the gun on along all of it (for the OCP the smooth pass through its knots,
+:meth:`~models.paths.geometry.curved_raster.CurvedRaster.from_knots`, unless it has a corner).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.paint.raster import RasterSpec
 from spraybench.models.parts.mesh import MeshPart, load_part, placement, plate_part
 from spraybench.models.parts.plate import PLATE_SIZE, RectangularPlate, seed_plate
+from spraybench.models.paths.geometry.curved_raster import CurvedRaster
 from spraybench.models.paths.geometry.polyline import PolylinePath
 from spraybench.models.paths.knots import KnotSet, read_knots
 from spraybench.models.paths.surface_raster import SurfaceRaster, raster_on_mesh
@@ -90,7 +94,9 @@ class JobPath:
         normals: their gun axes (M, 3), pointing at the surface.
         pass_index: the pass of each sample, ``-1`` on a turnaround (M,).
         pass_s: arc length of each sample from its pass's start [m] (M,).
-        polyline: the raster polyline of a flat part (the painting OCP's path), else ``None``.
+        polyline: the painting OCP's path: the raster polyline of a flat part, a curved
+            raster (curved part, or a knot file's one smooth pass), or ``None`` (a knot file
+            with a corner; ``polyline_reason`` says why).
         raster: the surface raster, or ``None`` for a knot file.
         spacing_m: pass spacing [m] (``None`` for a knot file).
     """
@@ -130,14 +136,9 @@ def raster_path(job: Job, part: MeshPart, gun: SprayGun) -> JobPath:
     start = np.zeros(r.n_samples)
     for p in r.passes:
         start[p.start:p.stop] = arc[p.start]
-    poly, why = None, ""
-    try:
-        poly = r.to_polyline()
-    except InputError as e:
-        why = e.reason
     ks = job.path.knot_spacing_m
     return JobPath(r.to_knots(ks), r.knot_gun_on(ks), r.points, r.tangents, r.axes,
-                   r.pass_index, arc - start, poly, r, r.spacing_m, why)
+                   r.pass_index, arc - start, r.to_path(), r, r.spacing_m)
 
 
 def knot_path(job: Job) -> JobPath:
@@ -148,8 +149,13 @@ def knot_path(job: Job) -> JobPath:
     chords = np.linalg.norm(np.diff(knots.points, axis=0), axis=1)
     p, t, n = chord_samples(knots, max(1, int(np.ceil(chords.max() / CHORD_STEP_M))))
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    poly, why = None, ""
+    try:
+        poly = CurvedRaster.from_knots(knots)
+    except InputError as e:
+        why = e.reason
     return JobPath(knots, np.ones(len(knots), bool), p, t, n, np.zeros(len(s), int), s,
-                   polyline_reason="a knot file has no passes and turnarounds")
+                   poly, polyline_reason=why)
 
 
 def job_path(job: Job, part: MeshPart, gun: SprayGun) -> JobPath:

@@ -12,8 +12,10 @@ motions through the robot's FK (:mod:`studies.jobs.coat`).
 - ``closed_loop``: that reference through the computed-torque closed loop from rest
   (:class:`ocp.control.simulate.Simulator`, the ``[controller]`` settings), the gun on the
   reference's knot times.
-- ``ocp``: the painting OCP along the raster (:func:`ocp.paint.solve.solve_paint` with the
-  job's polyline and the teach-in as reference and warm start); gun on its painting phases.
+- ``ocp``: the painting OCP along the job's path (:func:`ocp.paint.solve.solve_paint` with the
+  job's raster — a flat part's polyline, a curved part's
+  :class:`models.paths.geometry.curved_raster.CurvedRaster`, a knot file's one smooth pass —
+  and the teach-in as reference and warm start); gun on its painting phases.
 """
 
 from __future__ import annotations
@@ -150,9 +152,9 @@ def check_ocp_path(job: Job, jp: JobPath) -> None:
     """
     if "ocp" in job.stages.run and jp.polyline is None:
         where = f"{job.source}: [stages] run" if job.source is not None else "[stages] run"
-        raise InputError(where, "the \"ocp\" stage takes a raster of straight passes with a "
-                         f"constant gun axis, not this path ({jp.polyline_reason}); run teach, "
-                         "closed_loop and coat on it")
+        raise InputError(where, "the \"ocp\" stage takes a raster or one smooth pass, not "
+                         f"this path ({jp.polyline_reason}); run teach, closed_loop and coat "
+                         "on it")
 
 
 def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
@@ -160,7 +162,7 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
     """The painting OCP along the job's raster, warm-started from the teach-in.
 
     Raises:
-        InputError: the job's path is a knot file (the OCP needs the raster's passes).
+        InputError: the job's path is a knot file with a corner (not one smooth pass).
         SolveFailed: the solver did not succeed (names the largest violation).
     """
     from spraybench.ocp.nlp.solvers import SolverOptions
@@ -170,7 +172,7 @@ def ocp_stage(robot: Robot, job: Job, jp: JobPath, ref: SampledTrajectory,
 
     check_ocp_path(job, jp)
     if jp.polyline is None:  # pragma: no cover - check_ocp_path raised (a job without "ocp")
-        raise InputError("[stages] run", "the painting OCP needs a raster polyline")
+        raise InputError("[stages] run", "the painting OCP needs a raster or a smooth pass")
     cfg = PaintConfig(speed=job.process.speed_m_s, axis_tol_deg=job.ocp.axis_tol_deg,
                       phases=PhaseOptions(step_s=job.ocp.step_s),
                       solver_options=SolverOptions(max_iter=job.ocp.max_iter))

@@ -69,6 +69,11 @@ class PolylinePath(PaintPath):
         return False
 
     @property
+    def straight_passes(self) -> bool:
+        """True: straight segments with one gun axis (a curved raster's passes are curves)."""
+        return True
+
+    @property
     def vertex_arc_lengths(self) -> np.ndarray:
         """Arc length of each vertex [m], (M,)."""
         return self._knots_s.copy()

@@ -85,7 +85,7 @@ def scenario_input(text: str, robot_file: str | None) -> MotionInput | None:
     """``None`` for a scenario name, the read job for a job file.
 
     Raises:
-        InputError: an unknown scenario, or a file that is not a job with a raster.
+        InputError: an unknown scenario, or a file that is not a job.
     """
     if not is_file_input(text):
         if text not in PAINT_SCENARIOS:
@@ -95,8 +95,8 @@ def scenario_input(text: str, robot_file: str | None) -> MotionInput | None:
     given = motion_input(text, robot_file)
     if given.path is None:
         raise InputError("ocp paint SCENARIO", f"{text}: the painting OCP takes a job file "
-                         "(.toml) whose path is a raster; knot and trajectory files have no "
-                         "passes and turnarounds")
+                         "(.toml), whose part and process it paints with; for knots write a "
+                         "job with [path] kind = \"knots\"")
     return given
 
 
@@ -104,12 +104,12 @@ def job_ocp(given: MotionInput, robot: Robot, cfg: PaintConfig, solver: str) -> 
     """Solve the painting OCP along a job's raster, warm-started from its teach-in.
 
     Raises:
-        InputError: the job's raster is not flat (straight passes, constant gun axis).
+        InputError: the job's knots are not one smooth pass (a corner).
     """
     assert given.path is not None
     if given.path.polyline is None:
-        raise InputError("ocp paint SCENARIO", "the painting OCP takes straight passes with a "
-                         f"constant gun axis, not this raster ({given.path.polyline_reason})")
+        raise InputError("ocp paint SCENARIO", "the painting OCP takes a raster or one smooth "
+                         f"pass, not this path ({given.path.polyline_reason})")
     return solve_paint(given.name, robot, cfg, solver=solver,
                        reference=given.reference,  # type: ignore[arg-type]
                        path=given.path.polyline)
@@ -196,7 +196,8 @@ def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
                     "measured with the robot's own FK on a 1 ms reconstruction.")
     p.add_argument("scenario", metavar="SCENARIO", type=_scenario_arg,
                    help="one of " + ", ".join(PAINT_SCENARIOS) + ", or a job file (.toml) "
-                        "whose path is a raster (its teach-in is the reference)")
+                        "(a raster on its part, flat or curved, or its knot file as one "
+                        "smooth pass; its teach-in is the reference)")
     add_solver_options(p, keyword_default(compare_paint, "solver"))
     p.add_argument("--speed", type=positive_float("--speed"), default=cfg.speed,
                    help=f"spot speed S [m/s] (default: the scenario's, {SCENARIO_SPEED:g})")
