@@ -195,3 +195,26 @@ def test_coat_job_with_a_trajectory(capsys, tmp_path: Path) -> None:
     gun = SprayGun()
     assert data["thickness_mean_um"] > 0 and 0 <= data["overspray_fraction"] < 1
     assert data["files"] == ["thickness.ply", "thickness.png"] and gun.standoff > 0
+
+
+def test_simulate_job_takes_its_controller_section(capsys, tmp_path: Path) -> None:
+    """The job's [controller] gives what the command line does not; an option given wins."""
+    job = _job(tmp_path, '"teach"', extra='[controller]\nrate_hz = 500.0\npolicy = "period"\n'
+                                          'period_s = 0.25\nhorizon_s = 0.08\n')
+    assert main(["simulate", str(job), "--json"]) == 0
+    data = json.loads(capsys.readouterr()[0])
+    assert (data["rate_hz"], data["policy"], data["horizon_s"]) == (500.0, "period", 0.08)
+    expected = int(np.ceil(data["duration_s"] / 0.25))
+    assert abs(data["model_updates"] - expected) <= 1  # one J and k update every 0.25 s
+    assert main(["simulate", str(job), "--rate", "1000", "--policy", "every-step",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr()[0])
+    assert (data["rate_hz"], data["policy"], data["horizon_s"]) == (1000.0, "every-step", 0.08)
+
+
+def test_coat_job_takes_a_bare_knot_csv(capsys) -> None:
+    knots = ROOT / "models/data/teach-plate.csv"
+    rc = main(["coat", "job", str(knots), "--json"])
+    data = json.loads(capsys.readouterr()[0])
+    assert rc == 0 and data["job"] == "teach-plate"
+    assert data["coverage"] > 0.9 and data["thickness_mean_um"] > 0

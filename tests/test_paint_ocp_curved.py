@@ -108,6 +108,8 @@ def test_ocp_keeps_standoff_and_gun_axis_on_the_part_at_the_nodes(curved) -> Non
     assert hit.size >= 0.3 * len(nodes)
     # the mesh is a faceted cylinder: its chords lie up to ~0.1 mm inside the smooth surface
     assert np.abs(dist - job.process.standoff_m).max() < 2e-4
+    # the OCP holds its spline of the thinned Phong normals within 1°; that spline and the
+    # mesh's Phong normal differ by < 0.001° (measured 1.0007° at most)
     assert angle.max() <= res.problem.axis_tol_deg + 0.02
 
 
@@ -138,12 +140,21 @@ def test_run_with_the_ocp_stage_on_a_knot_file_job(capsys, tmp_path: Path) -> No
     assert on is not None and on.any() and not on.all()  # gun off on the ramp-up
 
 
-def test_ocp_paint_cli_takes_the_knot_file_job(capsys, tmp_path: Path) -> None:
-    p = tmp_path / "knots.toml"
-    p.write_text(KNOT_JOB)
+def test_ocp_paint_cli_on_the_curved_panel_job(capsys, curved, tmp_path: Path) -> None:
+    """The motion a user takes elsewhere (trajectory.csv) keeps the standoff and the gun axis
+    on the mesh where the gun sprays."""
+    job, robot, part, _, res = curved
+    p = tmp_path / "curved.toml"
+    p.write_text(CURVED_JOB)
     rc = main(["ocp", "paint", str(p), "--step", "0.1", "--no-compare", "--json", "--out",
                str(tmp_path / "p")])
     out, err = capsys.readouterr()
     assert rc == 0, err
     assert json.loads(out)["files"] == ["trajectory.csv"]
+    motion, on = read_motion_csv(tmp_path / "p" / "trajectory.csv")
+    assert on is not None and on.any() and not on.all()
+    dist, angle, hit = _on_mesh(robot, part, motion.q[on], motion.qd[on])
+    assert hit.size > 0
+    assert np.abs(dist - job.process.standoff_m).max() < 5e-4
+    assert angle.max() <= res.problem.axis_tol_deg + 0.3
 

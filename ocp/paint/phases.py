@@ -16,7 +16,9 @@ corners where a constant-speed spot would need an infinite acceleration: its eve
 passes) are ``paint`` phases, its odd segments (the connecting strokes) become free ``turn`` phases,
 so constant speed is required exactly where the gun sprays (the coating's trigger is on the passes
 only, :mod:`studies.coating.executed`) and the turnarounds are the optimiser's (they may overshoot
-the plate's edge: a run-out with the gun off).
+the plate's edge: a run-out with the gun off). A raster with curved passes
+(:class:`models.paths.geometry.curved_raster.CurvedRaster`, a curved part's or a knot file's)
+has the same segments and phases.
 
 Every phase also says how the path progress u (the curve parameter; the arc length for a
 polyline) moves: on a ``paint`` phase u̇ = S/(ds/du); on a free phase u moves linearly in the

@@ -117,8 +117,8 @@ class PaintProblem(PaintFormulation):
 
     Attributes:
         robot: the model.
-        path: the paint path (:class:`models.paths.geometry.paint_path.CurvePath` or a raster
-            polyline).
+        path: the paint path (:class:`models.paths.geometry.paint_path.CurvePath`, a raster
+            polyline, or a raster with curved passes).
         speed: spot speed S on the painting segments [m/s].
         phases: the phases (:func:`ocp.paint.phases.path_phases`).
         initial: the state at t = 0 (at rest after a ramp-up phase; on the path at speed

@@ -23,7 +23,7 @@ from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.trajectory import JointTrajectory
 from spraybench.ocp.paint.evaluate import DENSE_DT_S
 from spraybench.studies.jobs.geometry import JobPath, job_part, job_path
-from spraybench.studies.jobs.load import load_job
+from spraybench.studies.jobs.load import load_job, parse_job
 from spraybench.studies.jobs.spec import Job
 from spraybench.studies.jobs.stages import gun_state, teach_stage
 from spraybench.studies.motion_csv import read_motion_csv
@@ -73,6 +73,23 @@ def is_file_input(text: str) -> bool:
     return Path(text).suffix.lower() in (".toml", ".csv")
 
 
+def knot_job(path: str | Path) -> Job:
+    """The job of a bare knot CSV: every default, with the knots as its path.
+
+    The seed plate in its placement, the seed robot, gun and process, and ``[path] kind =
+    "knots"`` with this file.
+
+    Raises:
+        InputError: the file is missing or not a knot file (one line, naming its row).
+    """
+    import json
+
+    p = Path(path).resolve()
+    read_knots(p)  # its own messages name the file and the row
+    return parse_job(f"[path]\nkind = \"knots\"\nknots = {json.dumps(str(p))}\n",
+                     p.with_suffix(".toml"))
+
+
 def motion_input(text: str, robot_file: str | None = None) -> MotionInput:
     """Read a job file, a knot CSV or a trajectory CSV (see the module docstring).
 
@@ -114,4 +131,4 @@ def motion_input(text: str, robot_file: str | None = None) -> MotionInput:
                              "trajectory.csv (header t,q1,...,q6,...)")
 
 
-__all__ = ["MotionInput", "is_file_input", "motion_input"]
+__all__ = ["MotionInput", "is_file_input", "knot_job", "motion_input"]

@@ -4,8 +4,11 @@ Three job files, run through :func:`studies.jobs.run.run_job` exactly as ``spray
 runs them: the seed's plate (teach-in, closed loop, painting OCP, coat), the curved panel
 (``models/data/curved-panel.stl``, a cylinder section: teach-in, closed loop, coat) and the
 step panel (``models/data/step-panel.ply``, a flat panel with an 8 cm step whose wall shadows
-the part behind it: teach-in, closed loop, coat; self-occlusion by ray casting). The curved and
-the stepped rasters have no painting OCP (it takes straight passes with a constant gun axis).
+the part behind it: teach-in, closed loop, coat; self-occlusion by ray casting). The painting OCP
+runs on the curved panel too (its passes as smooth curves, docs/ocp.md "Curved paths"), but
+it is not in this study: it would add 12–40 s per run plus the film of one more motion
+(measured on this 2-core machine under varying load: 7–29 s to build the NLP and 4–10 s to
+solve it, at 0.1 s and 0.05 s intervals).
 Each film is reported with the plate's metrics (mean, CV, min/max, coverage of the area to
 paint, overspray) and each motion with its torques.
 """

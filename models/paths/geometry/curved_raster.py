@@ -101,6 +101,10 @@ class CurvedRaster(PolylinePath):
             [m], gun axes (pointing at the surface) and stroke tangents, in travel order.
         spline_step_m: spacing of the spline knots along a pass [m] (0: every sample).
 
+    The polyline's attributes keep their meaning where they still have one: ``vertices`` are
+    the pass ends, ``normal`` is the gun axis at the start only (the axis of every point:
+    :meth:`frame`), ``tangent`` is ``None``.
+
     Raises:
         InputError: no pass, a pass with fewer than two distinct points, or touching passes.
     """
@@ -142,10 +146,10 @@ class CurvedRaster(PolylinePath):
         self._knots_s = np.array([self._breaks[np.flatnonzero(self._seg == j)[0]]
                                   for j in range(n_seg)] + [self._breaks[-1]])
         self.vertices = self._point(self._knots_s, None)
-        fr = self.frame_at_u(self._knots_s)
-        self.normal = fr.n[0]
+        self.normal = self.frame_at_u(0.0).n[0]
         self.tangent = None
-        self._dirs = np.diff(self.vertices, axis=0)
+        chords = np.diff(self.vertices, axis=0)
+        self._dirs = chords / np.linalg.norm(chords, axis=1)[:, None]
 
     @staticmethod
     def _pass(name: str, k: int, pts: np.ndarray, axes: np.ndarray, tans: np.ndarray,

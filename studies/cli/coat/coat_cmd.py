@@ -188,11 +188,12 @@ def cmd_job(args: argparse.Namespace) -> int:
     from spraybench.studies.jobs import load_job
     from spraybench.studies.jobs.coat import coat_motion, film_metrics, occlusion_for
     from spraybench.studies.jobs.geometry import job_part, job_path
+    from spraybench.studies.jobs.inputs import knot_job
     from spraybench.studies.jobs.run import robot_for
     from spraybench.studies.jobs.stages import StageMotion, teach_stage
     from spraybench.studies.motion_csv import read_motion_csv
 
-    job = load_job(args.job)
+    job = knot_job(args.job) if Path(args.job).suffix.lower() == ".csv" else load_job(args.job)
     robot = robot_for(job)
     part = job_part(job)
     gun = job.gun.gun(job.process.standoff_m)
@@ -234,7 +235,9 @@ def _register_job(coat_sub: argparse._SubParsersAction) -> None:
                     "motion of a trajectory.csv (its gun_on column; on everywhere without it) "
                     "through the robot's FK. --out writes thickness.ply (per-vertex "
                     "thickness_um) and thickness.png.")
-    p.add_argument("job", metavar="JOB.toml", help="the job file (docs/job-file.md)")
+    p.add_argument("job", metavar="JOB.toml", help="the job file (docs/job-file.md), or a "
+                   "knot CSV (the job with every default and these knots as its path: the "
+                   "seed plate in its placement)")
     p.add_argument("--trajectory", metavar="FILE", default=None,
                    help="a trajectory.csv to coat instead of the job's teach-in")
     p.add_argument("--out", metavar="DIR", default=None,

@@ -79,6 +79,31 @@ def write_trajectory(res: object, robot: object, out: Path, dt: float, given: ob
     return write_motion_csv(out / "trajectory.csv", resampled, gun)
 
 
+class _Given(argparse.Action):
+    """Store the value and record that the option was given (the job's defaults yield)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: object, option_string: str | None = None) -> None:
+        setattr(namespace, self.dest, values)
+        namespace.given = {*getattr(namespace, "given", set()), self.dest}
+
+
+#: The options a job's ``[controller]`` sets (option dest -> ControllerSpec field).
+JOB_CONTROLLER = {"horizon": "horizon_s", "horizon_mode": "horizon_mode", "rate": "rate_hz",
+                  "policy": "policy", "period": "period_s"}
+
+
+def job_controller(args: argparse.Namespace, job: object) -> None:
+    """With a job file, its ``[controller]`` gives the options the command line does not."""
+    controller = getattr(job, "controller", None)
+    if controller is None:
+        return
+    given = getattr(args, "given", set())
+    for dest, name in JOB_CONTROLLER.items():
+        if dest not in given and not (dest == "period" and args.policy != "period"):
+            setattr(args, dest, getattr(controller, name))
+
+
 def _check_combination(args: argparse.Namespace) -> None:
     """Options without effect in the given combination are errors; then resolve the defaults.
 
@@ -118,6 +143,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                          f"unknown scenario {args.scenario!r}; choose one of "
                          f"{', '.join(scenario_names())}, or give a job, knot or trajectory "
                          "file")
+    if given is not None:
+        job_controller(args, given.job)
     _check_combination(args)
     robot = load_robot(args.robot) if given is None else given.robot
     plant = robot
@@ -180,22 +207,26 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "teach-plate.")
     p.add_argument("scenario", metavar="SCENARIO",
                    help="line | helix | parabola | teach-helix | teach-plate, or a job file "
-                        "(.toml: its raster or knots, taught), a knot CSV (taught at 0.5 m/s) "
-                        "or a trajectory.csv (replayed as the reference)")
-    p.add_argument("--horizon", type=positive_float("--horizon"), default=SIM.horizon_s,
+                        "(.toml: its raster or knots, taught; its [controller] gives the "
+                        "options not given here), a knot CSV (taught at 0.5 m/s) or a "
+                        "trajectory.csv (replayed as the reference)")
+    p.add_argument("--horizon", action=_Given, type=positive_float("--horizon"),
+                   default=SIM.horizon_s,
                    metavar="T", help=f"time-to-go T of the law [s] (default {SIM.horizon_s:g})")
-    p.add_argument("--horizon-mode", choices=("receding", "shrinking"), default=SIM.horizon_mode,
+    p.add_argument("--horizon-mode", action=_Given, choices=("receding", "shrinking"),
+                   default=SIM.horizon_mode,
                    help="constant T, or T shrinking to the next knot (default "
                         f"{SIM.horizon_mode})")
-    p.add_argument("--policy", choices=POLICIES, default=SIM.policy,
+    p.add_argument("--policy", action=_Given, choices=POLICIES, default=SIM.policy,
                    help=f"when J and k are recomputed (default {SIM.policy})")
-    p.add_argument("--period", type=positive_float("--period"), default=None,
+    p.add_argument("--period", action=_Given, type=positive_float("--period"), default=None,
                    metavar="S", help="update period of the 'period' policy [s] (default "
                                      f"{SIM.period_s:g})")
     p.add_argument("--strata-boundaries", type=_radii, default=SIM.strata, metavar="R1,R2,…",
                    help="shell radii of the 'strata' policy [m], measured from the shoulder "
                         "(default: derived from trace J, see the chapter-4 study)")
-    p.add_argument("--rate", type=positive_float("--rate"), default=SIM.rate_hz, metavar="HZ",
+    p.add_argument("--rate", action=_Given, type=positive_float("--rate"), default=SIM.rate_hz,
+                   metavar="HZ",
                    help=f"controller rate [Hz] (default {SIM.rate_hz:g})")
     p.add_argument("--substeps", type=positive_int("--substeps"), default=None,
                    metavar="N", help=f"RK4 sub-steps per controller period (default {SIM.n_sub})")
