@@ -98,7 +98,7 @@ def job_controller(args: argparse.Namespace, job: object) -> None:
     controller = getattr(job, "controller", None)
     if controller is None:
         return
-    given = getattr(args, "given", set())
+    given: set[str] = getattr(args, "given", set())
     for dest, name in JOB_CONTROLLER.items():
         if dest not in given and not (dest == "period" and args.policy != "period"):
             setattr(args, dest, getattr(controller, name))
