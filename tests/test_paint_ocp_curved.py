@@ -26,38 +26,30 @@ from spraybench.studies.jobs import load_job
 from spraybench.studies.jobs.geometry import job_part, job_path
 from spraybench.studies.jobs.run import robot_for
 from spraybench.studies.jobs.stages import teach_stage
+from spraybench.studies.jobs.study import JOBS
 from spraybench.studies.motion_csv import read_motion_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "models" / "data"
-#: The jobs study's curved panel (studies/jobs/study.py), coarse OCP intervals.
-CURVED_JOB = f"""
-[part]
-mesh = "{DATA / 'curved-panel.stl'}"
-units = "m"
-position = [0.0, 1.5, 0.8]
-rpy_deg = [90.0, 0.0, 0.0]
-[path]
-direction = [1.0, 0.0, 0.0]
-overlap = 0.3
+#: Coarse OCP intervals, no figures, the teach-in and the OCP only.
+TAIL = """
 [ocp]
 step_s = 0.1
 [outputs]
 figures = false
-[stages]
-run = ["teach", "ocp"]
 """
+STAGES = 'run = ["teach", "ocp"]'
+#: The jobs study's curved panel at the study's placement (studies/jobs/study.py).
+_STUDY = {name: text for name, _, text in JOBS}["curved-panel"]
+CURVED_JOB = _STUDY.replace("{data}", str(DATA)).replace(
+    'run = ["teach", "closed_loop", "coat"]', STAGES) + TAIL
 KNOT_JOB = f"""
 [path]
 kind = "knots"
 knots = "{DATA / 'teach-helix.csv'}"
-[ocp]
-step_s = 0.1
-[outputs]
-figures = false
 [stages]
-run = ["teach", "ocp"]
-"""
+{STAGES}
+""" + TAIL
 
 
 @pytest.fixture(scope="module")
