@@ -190,3 +190,9 @@ IK_NUMERIC_DUPLICATE_TOL_RAD = 1e-6
 #: deficient and needs 414 iterations instead of 14. 1e-12 sits far above round-off and
 #: below every structural pivot of the benchmarked problems.
 FATROP_LU_PIVOT_TOL = 1e-12
+
+# ---- painting OCP on curved rasters and knot files
+#: A user's knots that turn by more than this between consecutive chords have a corner [deg]:
+#: the painting OCP refuses them as one smooth pass (a constant-speed pass through a corner
+#: needs an infinite acceleration).
+KNOT_CORNER_DEG = 30.0
