@@ -14,9 +14,9 @@ import platform
 from collections.abc import Callable
 from pathlib import Path
 
+from spraybench.studies.bench.coat import bench_coat
 from spraybench.studies.bench.film import bench_film
 from spraybench.studies.bench.ik import bench_ik
-from spraybench.studies.bench.coat import bench_coat
 from spraybench.studies.bench.ocp import bench_ocp
 from spraybench.studies.bench.realtime import bench_realtime
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
