@@ -39,6 +39,9 @@ N_REF = 18
 N_NOISE = 12  # measurement noise on q and qd
 N_GAIN = 2  # kp, kd
 N_P = 3 * N_REF + N_NOISE + N_GAIN + 1
+#: The plant's parameters, an input of the step (not baked in): its mass scale F (every link
+#: mass and inertia of the true robot is F times the file's; the controller keeps the file's).
+N_THETA = 1
 
 
 @dataclass(frozen=True)
@@ -67,22 +70,32 @@ class StepOptions:
     cvodes_tol: float = 1e-10
 
 
-def _rk4(f: ca.Function, x: ca.SX, tau: ca.SX, h: float, n: int) -> ca.SX:
+def _rk4(f: ca.Function, x: ca.SX, tau: ca.SX, theta: ca.SX, h: float, n: int) -> ca.SX:
     for _ in range(n):
-        k1 = f(x, tau)
-        k2 = f(x + 0.5 * h * k1, tau)
-        k3 = f(x + 0.5 * h * k2, tau)
-        k4 = f(x + h * k3, tau)
+        k1 = f(x, tau, theta)
+        k2 = f(x + 0.5 * h * k1, tau, theta)
+        k3 = f(x + 0.5 * h * k2, tau, theta)
+        k4 = f(x + h * k3, tau, theta)
         x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
     return x
 
 
 def plant_ode(plant: Robot) -> ca.Function:
-    """ẋ = (q̇, q̈) of the true robot under a torque: ``(x, tau) -> xdot``."""
+    """ẋ = (q̇, q̈) of the true robot under a torque: ``(x, tau, theta) -> xdot``.
+
+    ``theta`` = (F,) scales every link mass and inertia of ``plant`` by F (centres of mass
+    kept): then J, f and g scale by F and the thrust term h does not, so
+    q̈ = J⁻¹((τ − h)/F − f − g), which is the file's forward dynamics under the torque
+    h + (τ − h)/F. F = 1 passes τ through unchanged (bit for bit).
+    """
     x = ca.SX.sym("x", N_X)
     tau = ca.SX.sym("tau", 6)
-    qdd = plant.functions["forward_dynamics"](x[:6], x[6:], tau)
-    return ca.Function("plant_ode", [x, tau], [ca.vertcat(x[6:], qdd)], ["x", "tau"], ["xdot"])
+    theta = ca.SX.sym("theta", N_THETA)
+    h = plant.functions["hand"](x[:6])
+    tau_eff = ca.if_else(theta[0] == 1, tau, h + (tau - h) / theta[0])
+    qdd = plant.functions["forward_dynamics"](x[:6], x[6:], tau_eff)
+    return ca.Function("plant_ode", [x, tau, theta], [ca.vertcat(x[6:], qdd)],
+                       ["x", "tau", "theta"], ["xdot"])
 
 
 def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
@@ -94,9 +107,10 @@ def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
         opts: period, integration and limits.
 
     Returns:
-        ``step(acc, p) -> (acc_next, tau, updated, stratum)`` with ``acc`` = (q, qd, held J,
-        held k, held stratum, update count) and ``p`` = (reference at t_k, t_k + h/2, t_k + h;
-        noise on q and qd; kp; kd; forced-update flag).
+        ``step(acc, p, theta) -> (acc_next, tau, updated, stratum)`` with ``acc`` = (q, qd,
+        held J, held k, held stratum, update count), ``p`` = (reference at t_k, t_k + h/2,
+        t_k + h; noise on q and qd; kp; kd; forced-update flag) and ``theta`` the plant's
+        parameters (:data:`N_THETA`, see :func:`plant_ode`).
 
     J and k are evaluated lazily (a CasADi ``if_else`` *function*, compiled to an ``if`` in C),
     so a step without an update really skips the model evaluation: the CPU time of the
@@ -143,27 +157,27 @@ def build_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
     torque = ca.Function("torque", [acc, p, Ms, ks], [tau])
     ode = plant_ode(plant)
 
-    acc_mx, p_mx = ca.MX.sym("acc", N_ACC), ca.MX.sym("p", N_P)
+    acc_mx, p_mx, th_mx = ca.MX.sym("acc", N_ACC), ca.MX.sym("p", N_P), ca.MX.sym("th", N_THETA)
     upd, st, qm, qdm = decide(acc_mx, p_mx)
     M_held = ca.reshape(acc_mx[N_X:N_X + 36], 6, 6)
     k_held = acc_mx[N_X + 36:N_X + 42]
     M, k = pick(upd, qm, qdm, M_held, k_held)
     tau_mx = torque(acc_mx, p_mx, M, k)
     if opts.integrator == "rk4":
-        xs, us = ca.SX.sym("x", N_X), ca.SX.sym("u", 6)
-        rk = ca.Function("rk4", [xs, us], [_rk4(ode, xs, us, opts.period_s / opts.n_sub,
-                                                 opts.n_sub)])
-        x_next = rk(acc_mx[:N_X], tau_mx)
+        xs, us, ths = ca.SX.sym("x", N_X), ca.SX.sym("u", 6), ca.SX.sym("th", N_THETA)
+        rk = ca.Function("rk4", [xs, us, ths], [_rk4(ode, xs, us, ths,
+                                                     opts.period_s / opts.n_sub, opts.n_sub)])
+        x_next = rk(acc_mx[:N_X], tau_mx, th_mx)
     elif opts.integrator == "cvodes":
-        xs, us = ca.MX.sym("x", N_X), ca.MX.sym("u", 6)
-        F = ca.integrator("plant", "cvodes", {"x": xs, "u": us, "ode": ode(xs, us)}, 0.0,
-                          opts.period_s, {"abstol": opts.cvodes_tol, "reltol": opts.cvodes_tol})
-        x_next = F(x0=acc_mx[:N_X], u=tau_mx)["xf"]
+        xs, us = ca.MX.sym("x", N_X), ca.MX.sym("u", 6 + N_THETA)
+        F = ca.integrator("plant", "cvodes", {"x": xs, "u": us, "ode": ode(xs, us[:6], us[6:])},
+                          0.0, opts.period_s, dict(abstol=opts.cvodes_tol, reltol=opts.cvodes_tol))
+        x_next = F(x0=acc_mx[:N_X], u=ca.vertcat(tau_mx, th_mx))["xf"]
     else:
         raise InputError("integrator", f"must be 'rk4' or 'cvodes', got {opts.integrator!r}")
     acc_next = ca.vertcat(x_next, ca.vec(M), k, st, acc_mx[N_X + 43] + upd)
-    return ca.Function("ct_step", [acc_mx, p_mx], [acc_next, tau_mx, upd, st],
-                       ["acc", "p"], ["acc_next", "tau", "updated", "stratum"])
+    return ca.Function("ct_step", [acc_mx, p_mx, th_mx], [acc_next, tau_mx, upd, st],
+                       ["acc", "p", "theta"], ["acc_next", "tau", "updated", "stratum"])
 
 
 def _continuous_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Function:
@@ -173,6 +187,7 @@ def _continuous_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Functi
                          f"n_sub=1, got {opts.integrator!r} and {opts.n_sub}")
     acc = ca.SX.sym("acc", N_ACC)
     p = ca.SX.sym("p", N_P)
+    theta = ca.SX.sym("theta", N_THETA)
     x = acc[:N_X]
     refs = [p[18 * j:18 * (j + 1)] for j in range(3)]
     noise = p[3 * N_REF:3 * N_REF + N_NOISE]
@@ -191,17 +206,17 @@ def _continuous_step(model: Robot, plant: Robot, opts: StepOptions) -> ca.Functi
 
     h = opts.period_s
     tau, M0, k0 = law(x, refs[0])
-    k1 = ode(x, tau)
+    k1 = ode(x, tau, theta)
     x2 = x + 0.5 * h * k1
-    k2 = ode(x2, law(x2, refs[1])[0])
+    k2 = ode(x2, law(x2, refs[1])[0], theta)
     x3 = x + 0.5 * h * k2
-    k3 = ode(x3, law(x3, refs[1])[0])
+    k3 = ode(x3, law(x3, refs[1])[0], theta)
     x4 = x + h * k3
-    k4 = ode(x4, law(x4, refs[2])[0])
+    k4 = ode(x4, law(x4, refs[2])[0], theta)
     x_next = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
     acc_next = ca.vertcat(x_next, ca.vec(M0), k0, acc[N_X + 42], acc[N_X + 43] + 1)
-    return ca.Function("ct_step", [acc, p], [acc_next, tau, ca.SX(1), acc[N_X + 42]],
-                       ["acc", "p"], ["acc_next", "tau", "updated", "stratum"])
+    return ca.Function("ct_step", [acc, p, theta], [acc_next, tau, ca.SX(1), acc[N_X + 42]],
+                       ["acc", "p", "theta"], ["acc_next", "tau", "updated", "stratum"])
 
 
 def initial_accumulator(q0: np.ndarray, qd0: np.ndarray) -> np.ndarray:

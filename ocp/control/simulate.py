@@ -26,103 +26,32 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.evaluation.batch import call_columns
-from spraybench.models.exceptions import InputError
+from spraybench.models.exceptions import InputError, SolveFailed
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
-from spraybench.models.tolerances import TIME_ROUNDOFF_S
 from spraybench.models.trajectory import JointMotion, JointTrajectory
 from spraybench.models.validate import SUBSTEP_BYTES, sample_budget
 from spraybench.ocp.control.computed_torque import (
     ACCUMULATOR,
     N_ACC,
     N_P,
+    N_THETA,
     StepOptions,
     build_step,
-    initial_accumulator,
 )
-from spraybench.ocp.control.strata import Strata
-from spraybench.ocp.nlp.layout import StateLayout
+from spraybench.ocp.control.sim_config import (
+    BUILD_FIELDS,
+    NOISE,
+    POLICIES,
+    RunInputs,
+    SimConfig,
+    horizons,
+)
 
-POLICIES = ("every-step", "strata", "period")
-#: The accumulated state of a step (plant state, held model) and the measurement noise.
+__all__ = ["POLICIES", "SimConfig", "SimResult", "Simulator", "horizons", "simulate"]
+#: The accumulated state of a step (plant state, held model).
 ACC = ACCUMULATOR
-NOISE = StateLayout.joints("q", "qd")
 CHUNK_STEPS = 500
-
-
-@dataclass(frozen=True)
-class SimConfig:
-    """Closed-loop simulation settings.
-
-    Attributes:
-        horizon_s: time-to-go T of the law [s].
-        horizon_mode: ``"receding"`` or ``"shrinking"`` (see the module docstring).
-        min_horizon_s: floor of the shrinking horizon [s].
-        rate_hz: controller rate [Hz].
-        n_sub: RK4 sub-steps per controller period.
-        sample_and_hold: a digital controller holding the torque over each period (default);
-            ``False`` is the ideal continuous computed torque (law evaluated at every RK4
-            stage, ``every-step`` policy only).
-        integrator: ``"rk4"`` (generated C) or ``"cvodes"``.
-        policy: ``"every-step"``, ``"strata"`` or ``"period"`` (update of J and k).
-        period_s: update period of the ``period`` policy [s].
-        strata: strata for the ``strata`` policy (default: derived by
-            :func:`ocp.control.strata.derive_strata`).
-        torque_limits: symmetric actuator limits [N m], or ``None``; the plant's robot-file
-            limits ``max_torque_Nm`` apply too (per joint the smaller, see
-            :meth:`models.robot.limits.Limits.from_robot`).
-        noise_q_rad: standard deviation of the joint-position measurement noise [rad].
-        noise_qd_rad_s: standard deviation of the joint-rate measurement noise [rad/s].
-        seed: noise seed.
-        start_at_rest: start from rest at q_d(0) (the seed); else on the reference.
-        q0_offset_rad: initial position error added to q_d(0) [rad] (6,).
-        codegen: compile the RK4 run to C (default) or use CasADi's VM.
-    """
-
-    horizon_s: float = 0.05
-    horizon_mode: str = "receding"
-    min_horizon_s: float = 0.01
-    rate_hz: float = 1000.0
-    n_sub: int = 1
-    sample_and_hold: bool = True
-    integrator: str = "rk4"
-    policy: str = "every-step"
-    period_s: float = 0.05
-    strata: Strata | None = None
-    torque_limits: tuple[float, ...] | None = None
-    noise_q_rad: float = 0.0
-    noise_qd_rad_s: float = 0.0
-    seed: int = 0
-    start_at_rest: bool = True
-    q0_offset_rad: tuple[float, ...] | None = None
-    codegen: bool = True
-
-    def __post_init__(self) -> None:
-        for name in ("horizon_s", "min_horizon_s", "rate_hz", "period_s"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise InputError(f"SimConfig.{name}", f"must be a finite number > 0, got {v}")
-        if self.horizon_mode not in ("receding", "shrinking"):
-            raise InputError("SimConfig.horizon_mode",
-                             f"must be 'receding' or 'shrinking', got {self.horizon_mode!r}")
-        if self.policy not in POLICIES:
-            raise InputError("SimConfig.policy",
-                             f"must be one of {', '.join(POLICIES)}, got {self.policy!r}")
-        if self.integrator not in ("rk4", "cvodes"):
-            raise InputError("SimConfig.integrator",
-                             f"must be 'rk4' or 'cvodes', got {self.integrator!r}")
-        if self.n_sub < 1:
-            raise InputError("SimConfig.n_sub", f"must be >= 1, got {self.n_sub}")
-        if not self.sample_and_hold and (self.policy != "every-step" or self.n_sub != 1
-                                         or self.integrator != "rk4"):
-            raise InputError("SimConfig.sample_and_hold",
-                             "the continuous controller needs policy 'every-step', n_sub 1 and "
-                             "integrator 'rk4'")
-        if self.noise_q_rad < 0 or self.noise_qd_rad_s < 0:
-            raise InputError("SimConfig.noise", "standard deviations must be >= 0")
-        if self.torque_limits is not None and (
-                len(self.torque_limits) != 6 or min(self.torque_limits) <= 0):
-            raise InputError("SimConfig.torque_limits", "must be six limits > 0 [N m]")
 
 
 @dataclass
@@ -237,32 +166,12 @@ class SimResult:
         }
 
 
-def _gains(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    from spraybench.ocp.control.law import MinEnergyLaw
-
-    law = MinEnergyLaw(horizon=1.0)
-    # kp = c_p / T², kd = c_d / T with the constants of the symbolic derivation
-    return law.kp / T ** 2, law.kd / T
-
-
 def _torque_limits(plant: Robot, config: SimConfig) -> tuple[float, ...] | None:
     """The saturation: the configured limits tightened by the plant's robot-file limits."""
     if plant.params.torque_limits is None:
         return config.torque_limits
     lim = Limits.from_robot(plant, torque=config.torque_limits, position=False).torque
     return None if lim is None else tuple(float(x) for x in lim)
-
-
-def horizons(config: SimConfig, t: np.ndarray, targets: np.ndarray | None) -> np.ndarray:
-    """Time-to-go T at each sample instant [s]."""
-    if config.horizon_mode == "receding":
-        return np.full(t.shape, config.horizon_s)
-    if targets is None or len(targets) == 0:
-        targets = np.arange(config.horizon_s, t[-1] + config.horizon_s, config.horizon_s)
-    targets = np.sort(np.asarray(targets, dtype=float))
-    idx = np.searchsorted(targets, t + TIME_ROUNDOFF_S, side="right")
-    nxt = np.where(idx < len(targets), targets[np.minimum(idx, len(targets) - 1)], t[-1])
-    return np.maximum(nxt - t, config.min_horizon_s)
 
 
 class Simulator:
@@ -296,16 +205,19 @@ class Simulator:
         self.file_limits = own if own.rate is not None or own.torque is not None else None
         acc = ca.MX.sym("acc", N_ACC)
         P = ca.MX.sym("P", N_P, CHUNK_STEPS)
+        theta = ca.MX.sym("theta", N_THETA)
         run = self.step.mapaccum(CHUNK_STEPS)
-        acc_traj, tau, upd, st = run(acc, P)
-        chunk = ca.Function("ct_run", [acc, P], [ca.densify(o) for o in (acc_traj, tau, upd, st)],
-                            ["acc0", "P"], ["acc", "tau", "updated", "stratum"])
+        acc_traj, tau, upd, st = run(acc, P, ca.repmat(theta, 1, CHUNK_STEPS))
+        chunk = ca.Function("ct_run", [acc, P, theta],
+                            [ca.densify(o) for o in (acc_traj, tau, upd, st)],
+                            ["acc0", "P", "theta"], ["acc", "tau", "updated", "stratum"])
         use_c = config.codegen and config.integrator == "rk4"
         if use_c:
             from spraybench.models.evaluation.codegen import compile_function
 
             chunk = compile_function(chunk)
         self._chunk = chunk
+        self._maps: dict[int, ca.Function] = {}
         self.build_s = time.perf_counter() - t0
 
     def run(self, traj: JointTrajectory, *, duration_s: float | None = None) -> SimResult:
@@ -314,72 +226,106 @@ class Simulator:
         Args:
             traj: the reference.
             duration_s: run length [s] (default: the trajectory's duration).
+
+        Raises:
+            SolveFailed: the closed loop diverged.
         """
-        cfg = self.config
-        period = 1.0 / cfg.rate_hz
+        res = self.run_batch(traj, [self.config], duration_s=duration_s)[0]
+        if isinstance(res, SolveFailed):
+            raise res
+        return res
+
+    def run_batch(self, traj: JointTrajectory, configs: list[SimConfig], *,
+                  duration_s: float | None = None) -> list[SimResult | SolveFailed]:
+        """Simulate one run per configuration in one compiled call per chunk of steps.
+
+        The runs share the reference and the compiled loop (the fields :data:`BUILD_FIELDS`
+        of every configuration equal this simulator's); their horizons, noise, seeds, initial
+        states and plant mass scales differ. The chunk of :data:`CHUNK_STEPS` steps is mapped
+        over the batch (``Function.map``): one call evaluates every run. :meth:`run` is a
+        batch of one, so a run's numbers do not depend on its batch.
+
+        Args:
+            traj: the reference.
+            configs: one configuration per run.
+            duration_s: run length [s] (default: the trajectory's duration).
+
+        Returns:
+            Per run its :class:`SimResult`, or the :class:`SolveFailed` of a diverged run.
+        """
+        for c in configs:
+            bad = [f for f in BUILD_FIELDS if getattr(c, f) != getattr(self.config, f)]
+            if bad:
+                raise InputError("run_batch configs", f"{', '.join(bad)} differ from the "
+                                 "simulator's; build one Simulator per value")
+        period = 1.0 / self.config.rate_hz
         T_end = traj.duration if duration_s is None else float(duration_s)
-        sample_budget(T_end * cfg.rate_hz, "rate_hz", what="controller steps",
-                      hint="lower the rate or shorten the run")
+        sample_budget(T_end * self.config.rate_hz * max(1, len(configs)), "rate_hz",
+                      what="controller steps", hint="lower the rate or shorten the run")
         n = max(1, round(T_end / period))
         t = np.arange(n + 1) * period
         q_ref, qd_ref, qdd_ref = traj.sample(t)
         mid = traj.sample(t[:-1] + 0.5 * period)
-        rng = np.random.default_rng(cfg.seed)
-        noise = np.zeros((n, NOISE.size))
-        if cfg.noise_q_rad > 0:
-            noise[:, NOISE["q"]] = rng.normal(0.0, cfg.noise_q_rad, (n, 6))
-        if cfg.noise_qd_rad_s > 0:
-            noise[:, NOISE["qd"]] = rng.normal(0.0, cfg.noise_qd_rad_s, (n, 6))
+        ref = np.hstack([q_ref[:-1], qd_ref[:-1], qdd_ref[:-1], *mid, q_ref[1:], qd_ref[1:],
+                         qdd_ref[1:]])
         targets = getattr(getattr(traj, "meta", None), "knot_times_s", None)  # a teach-in's
-        kp, kd = _gains(horizons(cfg, t[:-1], targets))
-        k = np.arange(n)
-        if cfg.policy == "every-step":
-            forced = np.ones(n)
-        elif cfg.policy == "period":
-            every = max(1, round(cfg.period_s / period))
-            forced = (k % every == 0).astype(float)
-        else:
-            forced = (k == 0).astype(float)
-        P = np.hstack([q_ref[:-1], qd_ref[:-1], qdd_ref[:-1], *mid, q_ref[1:], qd_ref[1:],
-                       qdd_ref[1:], noise, kp[:, None], kd[:, None], forced[:, None]])
-        q0 = q_ref[0].copy()
-        if cfg.q0_offset_rad is not None:
-            q0 = q0 + np.asarray(cfg.q0_offset_rad)
-        qd0 = np.zeros(6) if cfg.start_at_rest else qd_ref[0].copy()
-        acc = initial_accumulator(q0, qd0)
-        accs, taus, upds, sts = [], [], [], []
+        runs = [RunInputs.build(c, t, q_ref[0], qd_ref[0], targets) for c in configs]
         t0 = time.perf_counter()
+        A, tau, upd, st = self._evaluate(ref, runs)
+        wall = (time.perf_counter() - t0) / max(1, len(runs))
+        reference = JointMotion(getattr(traj, "name", ""), t, q_ref, qd_ref, qdd_ref)
+        return [self._result(reference, r, A[b], tau[b], upd[b], st[b], wall)
+                for b, r in enumerate(runs)]
+
+    def _mapped(self, batch: int) -> ca.Function:
+        """The compiled chunk mapped over ``batch`` runs (cached)."""
+        if batch not in self._maps:
+            self._maps[batch] = self._chunk.map(batch)
+        return self._maps[batch]
+
+    def _evaluate(self, ref: np.ndarray, runs: list[RunInputs]
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every run's accumulator (B, n, N_ACC), torque (B, n, 6), flags (B, n)."""
+        B, n = len(runs), ref.shape[0]
+        fn = self._mapped(B)
+        acc = np.array([r.acc0 for r in runs])
+        theta = np.array([r.theta for r in runs])
+        A, taus = np.empty((B, n, N_ACC)), np.empty((B, n, 6))
+        upd, st = np.empty((B, n)), np.empty((B, n))
+        Pc = np.empty((B, CHUNK_STEPS, N_P))
         for start in range(0, n, CHUNK_STEPS):
             stop = min(start + CHUNK_STEPS, n)
-            Pc = np.zeros((CHUNK_STEPS, N_P))
-            Pc[: stop - start] = P[start:stop]
-            Pc[stop - start:] = P[stop - 1]  # padding steps are computed and discarded
-            outs = call_columns(self._chunk, [acc, Pc])
-            a, tau_c, u_c, s_c = outs
             m = stop - start
-            accs.append(a[:m])
-            taus.append(tau_c[:m])
-            upds.append(u_c[:m, 0])
-            sts.append(s_c[:m, 0])
-            acc = a[m - 1].copy()
-        wall = time.perf_counter() - t0
-        A = np.vstack(accs)
-        q = np.vstack([q0, A[:, ACC["q"]]])
-        qd = np.vstack([qd0, A[:, ACC["qd"]]])
+            Pc[:, :m, :ref.shape[1]] = ref[start:stop]
+            for b, r in enumerate(runs):
+                Pc[b, :m, ref.shape[1]:] = r.per_step[start:stop]
+            Pc[:, m:] = Pc[:, m - 1:m]  # padding steps are computed and discarded
+            a, tau_c, u_c, s_c = call_columns(fn, [acc, Pc, theta])
+            A[:, start:stop] = a.reshape(B, CHUNK_STEPS, N_ACC)[:, :m]
+            taus[:, start:stop] = tau_c.reshape(B, CHUNK_STEPS, 6)[:, :m]
+            upd[:, start:stop] = u_c.reshape(B, CHUNK_STEPS)[:, :m]
+            st[:, start:stop] = s_c.reshape(B, CHUNK_STEPS)[:, :m]
+            acc = A[:, stop - 1].copy()
+        return A, taus, upd, st
+
+    def _result(self, reference: JointMotion, r: RunInputs, A: np.ndarray, tau: np.ndarray,
+                upd: np.ndarray, st: np.ndarray, wall: float) -> SimResult | SolveFailed:
+        """One run's :class:`SimResult` (or its divergence)."""
+        t = reference.t
+        q = np.vstack([r.acc0[ACC["q"]], A[:, ACC["q"]]])
+        qd = np.vstack([r.acc0[ACC["qd"]], A[:, ACC["qd"]]])
         if not np.all(np.isfinite(q)):
             bad = int(np.argmax(~np.all(np.isfinite(q), axis=1)))
-            from spraybench.models.exceptions import SolveFailed
-
-            raise SolveFailed(f"closed loop diverged (non-finite state) at t = {t[bad]:.4f} s; "
-                              "check the horizon, rate and torque limits")
-        meta: dict[str, object] = {"horizon_s": horizons(cfg, t[:-1], targets)}
+            return SolveFailed(f"closed loop diverged (non-finite state) at t = {t[bad]:.4f} s; "
+                               "check the horizon, rate and torque limits")
+        cfg = r.config
+        meta: dict[str, object] = {"horizon_s": r.horizon_s}
         if cfg.policy != "every-step" and cfg.sample_and_hold:
-            meta["disturbance"] = self._held_model_error(A, q, qd, q_ref, qd_ref, qdd_ref,
-                                                         noise, kp, kd)
-        reference = JointMotion(getattr(traj, "name", ""), t, q_ref, qd_ref, qdd_ref)
-        return SimResult(reference=reference, q=q, qd=qd, tau=np.vstack(taus),
-                         updated=np.concatenate(upds), stratum=np.concatenate(sts), config=cfg,
-                         wall_s=wall, build_s=self.build_s, meta=meta,
+            meta["disturbance"] = self._held_model_error(
+                A, q, qd, reference.q, reference.qd, reference.qdd, r.per_step[:, :NOISE.size],
+                r.per_step[:, NOISE.size], r.per_step[:, NOISE.size + 1])
+        return SimResult(reference=reference, q=q, qd=qd, tau=tau, updated=upd, stratum=st,
+                         config=cfg, wall_s=wall, build_s=self.build_s, meta=meta,
                          file_limits=self.file_limits)
 
     def _held_model_error(self, A: np.ndarray, q: np.ndarray, qd: np.ndarray,
@@ -400,7 +346,7 @@ class Simulator:
         return np.linalg.solve(M, rhs[..., None])[..., 0]
 
 
-def simulate(model: Robot, traj: JointTrajectory, config: SimConfig = SimConfig(),
+def simulate(model: Robot, traj: JointTrajectory, config: SimConfig | None = None,
              plant: Robot | None = None) -> SimResult:
     """Build the closed loop and run it once (see :class:`Simulator` to reuse the build)."""
-    return Simulator(model, config, plant).run(traj)
+    return Simulator(model, config or SimConfig(), plant).run(traj)

@@ -25,6 +25,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "spraybench.studies.cli.motion.ocp_cmd",
     "spraybench.studies.cli.bench_cmd",
     "spraybench.studies.cli.report_cmd",
+    "spraybench.studies.cli.sweep_cmd",
 )
 
 

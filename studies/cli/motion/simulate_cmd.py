@@ -90,8 +90,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     """Run one closed-loop simulation."""
     from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
     from spraybench.models.robot.model import Robot, load_robot
-    from spraybench.models.robot.variants import with_mass_scale, with_payload
+    from spraybench.models.robot.variants import with_payload
     from spraybench.ocp.control.simulate import SimConfig, Simulator
+    from spraybench.studies.sweep.tasks import result_row
 
     if args.scenario not in scenario_names():
         raise InputError("simulate SCENARIO",
@@ -102,8 +103,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     plant = robot
     if args.payload:
         plant = Robot(with_payload(plant.params, args.payload))
-    if args.mass_scale != 1.0:
-        plant = Robot(with_mass_scale(plant.params, args.mass_scale))
     strata = None
     if args.strata_boundaries:
         from spraybench.ocp.control.strata import Strata, shoulder
@@ -116,15 +115,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         period_s=args.period, strata=strata, torque_limits=args.torque_limits,
         noise_q_rad=args.noise_q, noise_qd_rad_s=args.noise_qd, seed=args.seed,
         start_at_rest=not args.start_on_path,
-        sample_and_hold=not args.continuous)
+        sample_and_hold=not args.continuous, mass_scale=args.mass_scale)
     traj = reference_trajectory(args.scenario, robot)
     with options_for({"rate_hz": "simulate --rate", "n_sub": "simulate --substeps"}):
-        res = Simulator(robot, cfg, plant if plant is not robot else None).run(traj)
+        res = Simulator(robot, cfg, plant if plant is not robot else None).run(
+            traj, duration_s=args.duration)
     m = res.metrics()
-    m.update({"scenario": args.scenario, "horizon_s": args.horizon,
-              "horizon_mode": args.horizon_mode, "policy": args.policy, "rate_hz": args.rate,
-              "duration_s": float(res.t[-1]), "integrator": args.integrator,
-              "build_s": float(res.build_s)})
+    m.update({k: v for k, v in result_row(res, args.scenario).items() if k not in m})
+    m["build_s"] = float(res.build_s)
     if args.out:
         from spraybench.studies.plots import simulation_figures
 
@@ -182,14 +180,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    metavar="T1,…,T6", help="symmetric actuator limits [N m]")
     p.add_argument("--payload", type=float, default=0.0, metavar="KG",
                    help="model mismatch: extra mass at the nozzle of the true robot [kg]")
-    p.add_argument("--mass-scale", type=positive_float("--mass-scale"), default=1.0,
-                   metavar="F", help="model mismatch: true masses = F × nominal")
-    p.add_argument("--noise-q", type=float, default=SIM.noise_q_rad, metavar="RAD",
-                   help="std of the joint-position measurement noise [rad]")
+    p.add_argument("--mass-scale", type=positive_float("--mass-scale"), default=SIM.mass_scale,
+                   metavar="F", help="model mismatch: every link mass and inertia of the true "
+                                     "robot = F × nominal (the controller keeps the nominal)")
+    p.add_argument("--noise-q", "--noise-std-rad", dest="noise_q", type=float,
+                   default=SIM.noise_q_rad, metavar="RAD",
+                   help="std of the joint-position (joint-sensor) measurement noise [rad]")
     p.add_argument("--noise-qd", type=float, default=SIM.noise_qd_rad_s, metavar="RAD_S",
                    help="std of the joint-rate measurement noise [rad/s]")
     p.add_argument("--seed", type=int, default=None,
                    help=f"seed of the measurement noise (default {SIM.seed})")
+    p.add_argument("--duration", type=positive_float("--duration"), default=None, metavar="S",
+                   help="run length [s] (default: the scenario's; past its end the reference "
+                        "holds its last sample)")
     p.add_argument("--start-on-path", action="store_true",
                    help="start on the reference instead of at rest")
     p.add_argument("--out", metavar="DIR", help="write timeseries.csv and PNG plots to DIR")

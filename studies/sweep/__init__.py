@@ -1,0 +1,1 @@
+"""Sweeps on Dask: the spec, the seeded samples, the per-task result store, the batched runs."""

@@ -1,0 +1,200 @@
+"""Tasks of a sweep: batches of runs, their keys, and their evaluation on a worker.
+
+A task is a batch of runs that share the compiled loop (the base, the robot, the controller
+rate and the run length); its key is a hash of everything it computes from, so that a stored
+result is found again by any later invocation of the same sweep. A worker evaluates a task
+with one :meth:`ocp.control.simulate.Simulator.run_batch` (one compiled call per chunk of
+steps for the whole batch) and returns one row per run; a diverged run is a row with
+``status = "failed"`` and its reason.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from spraybench.models.exceptions import InputError, SprayBenchError
+from spraybench.models.validate import DEFAULT_MAX_SAMPLES
+from spraybench.ocp.control.simulate import SimConfig, SimResult
+from spraybench.studies.sweep.spec import RunParams, SweepSpec
+
+#: Bumped when a row's meaning changes: stored results of older code are not reused.
+STORE_VERSION = 1
+#: The wall time a task aims at [s]: long against Dask's per-task cost (a few ms).
+TASK_TARGET_S = 1.0
+#: A rough cost of one controller step of one run [s] (RK4 with the seed robot, generated C).
+STEP_COST_S = 3e-6
+#: Tasks per group at least (so that every worker of a small cluster gets work).
+MIN_TASKS = 8
+#: The defaults of every run: those of :class:`ocp.control.simulate.SimConfig`.
+SIM = SimConfig()
+#: Metrics that are timings, not results: left out of the rows.
+TIMINGS = ("wall_s", "real_time_factor", "build_s")
+
+
+@dataclass(frozen=True)
+class Task:
+    """A batch of runs evaluated in one call on one worker.
+
+    Attributes:
+        key: hash of the inputs (:func:`task_key`).
+        base: the scenario.
+        robot: the robot file, or ``None`` for the seed robot.
+        rate_hz: controller rate [Hz].
+        duration_s: run length [s], or ``None`` for the base's.
+        runs: the runs.
+    """
+
+    key: str
+    base: str
+    robot: str | None
+    rate_hz: float
+    duration_s: float | None
+    runs: tuple[RunParams, ...]
+
+
+def _file_digest(path: str | None) -> str | None:
+    if path is None:
+        return None
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError as e:
+        raise InputError(f"robot {path}", f"cannot read the robot file: {e.strerror or e}") from e
+
+
+def task_key(base: str, robot_digest: str | None, rate_hz: float, duration_s: float | None,
+             runs: tuple[RunParams, ...]) -> str:
+    """The hash of a task's inputs (24 hex digits)."""
+    data = {"version": STORE_VERSION, "base": base, "robot": robot_digest, "rate_hz": rate_hz,
+            "duration_s": duration_s,
+            "runs": [[r.run, r.sample, [list(v) for v in r.values], r.noise_seed] for r in runs]}
+    text = json.dumps(data, sort_keys=True, allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def batch_size(group_runs: int, steps: int) -> int:
+    """Runs per task: about :data:`TASK_TARGET_S` of work, within the memory budget.
+
+    At least :data:`MIN_TASKS` tasks per group. Depends on the spec only (never on the
+    cluster), so that the tasks and their keys are the same on any cluster.
+    """
+    by_time = max(1, round(TASK_TARGET_S / (max(1, steps) * STEP_COST_S)))
+    by_memory = max(1, DEFAULT_MAX_SAMPLES // max(1, steps))
+    spread = max(1, math.ceil(group_runs / MIN_TASKS))
+    return min(by_time, by_memory, spread)
+
+
+def make_tasks(spec: SweepSpec, runs: list[RunParams], base_duration_s: float) -> list[Task]:
+    """Group the runs by rate and run length and cut every group into batches.
+
+    Args:
+        spec: the sweep.
+        runs: :func:`studies.sweep.spec.expand` of it.
+        base_duration_s: the base's own duration [s] (for the step count).
+    """
+    digest = _file_digest(spec.robot)
+    groups: dict[tuple[float, float | None], list[RunParams]] = {}
+    for r in runs:
+        rate = r.get("rate_hz", SIM.rate_hz)
+        assert rate is not None
+        groups.setdefault((rate, r.get("duration_s")), []).append(r)
+    tasks = []
+    for (rate, dur), group in groups.items():
+        steps = round((base_duration_s if dur is None else dur) * rate)
+        size = spec.batch or batch_size(len(group), steps)
+        for i in range(0, len(group), size):
+            chunk = tuple(group[i:i + size])
+            tasks.append(Task(task_key(spec.base, digest, rate, dur, chunk), spec.base,
+                              spec.robot, rate, dur, chunk))
+    return tasks
+
+
+def run_config(r: RunParams, rate_hz: float) -> SimConfig:
+    """The :class:`SimConfig` of one run (the spec's values, else the defaults)."""
+    def value(name: str, default: float) -> float:
+        v = r.get(name, default)
+        return default if v is None else v
+
+    return SimConfig(horizon_s=value("horizon_s", SIM.horizon_s), rate_hz=rate_hz,
+                     noise_q_rad=value("noise_std_rad", SIM.noise_q_rad), seed=r.noise_seed,
+                     mass_scale=value("mass_scale", SIM.mass_scale))
+
+
+def result_row(res: SimResult, scenario: str) -> dict[str, Any]:
+    """The numbers ``spraybench simulate --json`` prints for a run (without the timings).
+
+    The metrics of :meth:`ocp.control.simulate.SimResult.metrics` and the settings that
+    reproduce the run: ``scenario``, ``horizon_s``, ``horizon_mode``, ``policy``,
+    ``rate_hz``, ``duration_s``, ``integrator``, ``mass_scale``, ``noise_std_rad``.
+    """
+    cfg = res.config
+    m = {k: v for k, v in res.metrics().items() if k not in TIMINGS}
+    m.update({"scenario": scenario, "horizon_s": cfg.horizon_s,
+              "horizon_mode": cfg.horizon_mode, "policy": cfg.policy, "rate_hz": cfg.rate_hz,
+              "duration_s": float(res.t[-1]), "integrator": cfg.integrator,
+              "mass_scale": cfg.mass_scale, "noise_std_rad": cfg.noise_q_rad})
+    return m
+
+
+@functools.lru_cache(maxsize=8)
+def _simulator(base: str, robot: str | None, rate_hz: float) -> tuple[Any, Any]:
+    """The reference and the built simulator of a group (cached per worker process)."""
+    from spraybench.models.paths.scenarios import reference_trajectory
+    from spraybench.models.robot.model import load_robot
+    from spraybench.ocp.control.simulate import Simulator
+
+    rob = load_robot(robot)
+    return reference_trajectory(base, rob), Simulator(rob, SimConfig(rate_hz=rate_hz))
+
+
+def base_duration(base: str, robot: str | None) -> float:
+    """The base's own duration [s] (builds its reference)."""
+    from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
+    from spraybench.models.robot.model import load_robot
+
+    if base.endswith(".toml"):
+        raise InputError(f"sweep base {base!r}", "job files are not supported as a base yet; "
+                         "give a built-in scenario: " + ", ".join(scenario_names()))
+    if base not in scenario_names():
+        raise InputError(f"sweep base {base!r}", "unknown scenario; choose one of "
+                         + ", ".join(scenario_names()))
+    return float(reference_trajectory(base, load_robot(robot)).duration)
+
+
+def _identity(r: RunParams) -> dict[str, Any]:
+    return {"run": r.run, "sample": r.sample, "noise_seed": r.noise_seed}
+
+
+def failed_rows(task: Task, reason: str) -> list[dict[str, Any]]:
+    """Every run of ``task`` as failed with ``reason``."""
+    return [{**_identity(r), **dict(r.values), "status": "failed", "reason": reason}
+            for r in task.runs]
+
+
+def evaluate(task: Task) -> list[dict[str, Any]]:
+    """Evaluate a task (on a worker): one row per run, in run order.
+
+    A diverged run is a failed row with its reason; an input error of the whole batch makes
+    every run failed. Nothing else is caught (the engine records it, and retries it on the
+    next invocation).
+    """
+    try:
+        traj, sim = _simulator(task.base, task.robot, task.rate_hz)
+        configs = [run_config(r, task.rate_hz) for r in task.runs]
+        results = sim.run_batch(traj, configs, duration_s=task.duration_s)
+    except SprayBenchError as e:
+        return failed_rows(task, str(e))
+    rows = []
+    for r, res in zip(task.runs, results, strict=True):
+        if isinstance(res, SimResult):
+            rows.append({**_identity(r), **result_row(res, task.base), "status": "ok",
+                         "reason": ""})
+        else:
+            rows.append({**_identity(r), **dict(r.values), "status": "failed",
+                         "reason": str(res)})
+    return rows
