@@ -143,3 +143,12 @@ DH_TWIST_TOL_DEG = 1e-9
 INERTIA_TRIANGLE_SLACK = 1e-9
 #: |cos pitch| below this is the gimbal lock of roll-pitch-yaw [-]: the roll is set to 0.
 GIMBAL_LOCK_TOL = 1e-12
+
+# ---- sweeps (studies/sweep)
+#: The painting tolerance of the nozzle's position [mm]: the ±0.125 in repeatability the seed
+#: calls common for painting robots (ch. II); the same bound as the report's "negligible"
+#: position error (studies/report/verdicts.py, POSITION_NEGLIGIBLE_MM).
+PAINT_POSITION_TOL_MM = 0.125 * 25.4
+#: A closed loop's error has decayed when its largest error in the run's last 10 % is below
+#: this share of its largest error overall [-] (an unstable loop's error grows instead).
+DECAYED_ERROR_RATIO = 0.5

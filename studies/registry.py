@@ -59,6 +59,9 @@ STUDIES: tuple[StudyEntry, ...] = (
     StudyEntry("sensitivity", "coating.sensitivity",
                "coating: film against standoff and speed errors"),
     StudyEntry("plate", "coating.plate", "coating: the seed's 3-pass plate", weight=3),
+    StudyEntry("robustness", "sweep.robustness",
+               "robustness: 10,000 runs of mass mismatch and sensor noise, T and rate against "
+               "h/T < 1/2 (on Dask)", weight=4),
 )
 
 

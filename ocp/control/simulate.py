@@ -135,6 +135,11 @@ class SimResult:
         """Controller period [s]."""
         return 1.0 / self.config.rate_hz
 
+    @property
+    def tail_samples(self) -> int:
+        """The samples of the run's last 10 % (the ``final_*`` metrics are their largest)."""
+        return max(1, math.ceil(0.1 * len(self.t)))
+
     def metrics(self) -> dict[str, Any]:
         """The summary numbers of ``spraybench simulate --json``.
 
@@ -145,7 +150,7 @@ class SimResult:
         |q̇ᵢ| / limitᵢ and |τᵢ| / limitᵢ of the run [-] (> 1: a limit exceeded).
         """
         e, ed = np.abs(self.position_error), np.abs(self.speed_error)
-        n_tail = max(1, math.ceil(0.1 * len(self.t)))
+        n_tail = self.tail_samples
         # torque is held over a period; use the mean rate over the period for the power
         qd_mid = 0.5 * (self.qd[:-1] + self.qd[1:])
         power = self.tau * qd_mid
@@ -285,12 +290,18 @@ class Simulator:
 
     def _evaluate(self, ref: np.ndarray, runs: list[RunInputs]
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Every run's accumulator (B, n, N_ACC), torque (B, n, 6), flags (B, n)."""
+        """Every run's accumulator (B, n, N_ACC), torque (B, n, 6), flags (B, n).
+
+        The accumulator keeps only the plant state (B, n, 12) when the model is updated at
+        every step (nothing held to analyse).
+        """
         B, n = len(runs), ref.shape[0]
         fn = self._mapped(B)
         acc = np.array([r.acc0 for r in runs])
         theta = np.array([r.theta for r in runs])
-        A, taus = np.empty((B, n, N_ACC)), np.empty((B, n, 6))
+        held = self.config.policy != "every-step" and self.config.sample_and_hold
+        width = N_ACC if held else ACC.span("q", "qd").stop
+        A, taus = np.empty((B, n, width)), np.empty((B, n, 6))
         upd, st = np.empty((B, n)), np.empty((B, n))
         Pc = np.empty((B, CHUNK_STEPS, N_P))
         for start in range(0, n, CHUNK_STEPS):
@@ -301,11 +312,12 @@ class Simulator:
                 Pc[b, :m, ref.shape[1]:] = r.per_step[start:stop]
             Pc[:, m:] = Pc[:, m - 1:m]  # padding steps are computed and discarded
             a, tau_c, u_c, s_c = call_columns(fn, [acc, Pc, theta])
-            A[:, start:stop] = a.reshape(B, CHUNK_STEPS, N_ACC)[:, :m]
+            a = a.reshape(B, CHUNK_STEPS, N_ACC)
+            A[:, start:stop] = a[:, :m, :width]
             taus[:, start:stop] = tau_c.reshape(B, CHUNK_STEPS, 6)[:, :m]
             upd[:, start:stop] = u_c.reshape(B, CHUNK_STEPS)[:, :m]
             st[:, start:stop] = s_c.reshape(B, CHUNK_STEPS)[:, :m]
-            acc = A[:, stop - 1].copy()
+            acc = a[:, m - 1].copy()
         return A, taus, upd, st
 
     def _result(self, reference: JointMotion, r: RunInputs, A: np.ndarray, tau: np.ndarray,

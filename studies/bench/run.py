@@ -16,6 +16,7 @@ from pathlib import Path
 
 from spraybench.studies.bench.ocp import bench_ocp
 from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
+from spraybench.studies.bench.sweep import bench_sweep, bench_sweep_10k
 from spraybench.studies.bench.timing import BenchRow
 from spraybench.studies.io import atomic_write_text, csv_text, format_number
 
@@ -24,7 +25,11 @@ GROUPS: dict[str, Callable[..., list[BenchRow]]] = {
     "dynamics": bench_dynamics,
     "simulation": bench_simulation,
     "ocp": bench_ocp,
+    "sweep": bench_sweep,
+    "sweep-10k": bench_sweep_10k,
 }
+#: Groups that run only when named (``--group``): too long for every report.
+ON_REQUEST = ("sweep-10k",)
 
 
 def machine_line() -> str:
@@ -71,7 +76,7 @@ def run_benchmarks(out_dir: str | Path = "reports", *, quick: bool = False,
     """Run the benchmark groups and write ``performance.md`` and ``performance.csv``."""
     from spraybench.studies.progress import progress
 
-    names = groups or list(GROUPS)
+    names = groups or [g for g in GROUPS if g not in ON_REQUEST]
     rows: list[BenchRow] = []
     for name in progress(names, desc="bench"):
         rows += GROUPS[name](quick=quick)

@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="reports", metavar="DIR", help="output directory")
     p.add_argument("--quick", action="store_true", help="fewer rounds (noisier)")
     p.add_argument("--group", action="append", choices=sorted(GROUPS),
-                   help="run only this group (repeatable)")
+                   help="run only this group (repeatable); sweep-10k (10,000 runs of 10 s, "
+                        "minutes) runs only when named")
     add_common(p, robot=False)
     p.set_defaults(func=cmd_bench)

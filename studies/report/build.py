@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import signal
 import sys
 import time
 from pathlib import Path
@@ -152,50 +151,41 @@ def _run_serial(mods: Mods, out: Path, quick: bool, prog: _Progress
     return by_name
 
 
-def _ignore_interrupt() -> None:
-    """Worker initializer: Ctrl-C is the main process's to handle (it stops the workers)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def _study_task(args: tuple[str, str, bool]) -> StudyResult:
+    """One study as a task of the report's cluster (quiet: the parent shows the progress)."""
+    mod_name, out_dir, quick = args
+    return _run_study(mod_name, out_dir, quick, True)
 
 
-def _stop_pool(pool: Any) -> None:
-    """Cancel the queued studies and end the worker processes now."""
-    processes = list((pool._processes or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for proc in processes:
-        proc.terminate()
-    for proc in processes:
-        proc.join(timeout=5.0)
-        if proc.is_alive():
-            proc.kill()
-            proc.join()
+def _raise(_: int, err: BaseException) -> None:
+    raise err
 
 
 def _run_parallel(mods: Mods, out: Path, quick: bool, jobs: int, prog: _Progress
                   ) -> dict[str, StudyResult]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    """The studies as tasks on a Dask local cluster of ``jobs`` worker processes.
+
+    The sweep engine's cluster (:mod:`studies.sweep.engine`): a study that sweeps submits its
+    batches to the same workers. An interrupt or a failed study cancels the others and stops
+    the cluster at once.
+    """
+    from spraybench.studies.sweep.engine import cluster, run_tasks
 
     weight = {s.import_name: s.weight for s in STUDIES}
     # the longest studies first, so that two workers finish together
     order = sorted(mods, key=lambda md: -weight[md[0]])
-    ctx = multiprocessing.get_context("spawn")
     descs = dict(mods)
     prog.parallel(jobs)
     by_name: dict[str, StudyResult] = {}
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_ignore_interrupt)
-    try:
-        futures = {pool.submit(_run_study, mod_name, str(out), quick, True): mod_name
-                   for mod_name, _ in order}
-        for k, fut in enumerate(as_completed(futures), start=1):
-            mod_name = futures[fut]
-            by_name[mod_name] = fut.result()
-            prog.done(k, mod_name, descs[mod_name])
-    except BaseException:
-        # an interrupt or a failed study: do not wait for the queued studies (the
-        # executor's own exit would run them all)
-        _stop_pool(pool)
-        raise
-    pool.shutdown()
+
+    def done(i: int, result: StudyResult) -> None:
+        mod_name = order[i][0]
+        by_name[mod_name] = result
+        prog.done(len(by_name), mod_name, descs[mod_name])
+
+    with cluster(workers=jobs, memory_limit=0) as conn:
+        run_tasks(conn, _study_task, [(m, str(out), quick) for m, _ in order],
+                  [f"study-{m}" for m, _ in order], done, _raise, retries=0)
     return by_name
 
 

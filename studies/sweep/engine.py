@@ -54,12 +54,14 @@ class Connection:
 
 
 @contextmanager
-def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterator[Connection]:
+def cluster(scheduler: str | None = None, workers: int | None = None,
+            **options: Any) -> Iterator[Connection]:
     """Connect to a cluster for the duration of the block (see the module docstring).
 
     Args:
         scheduler: a scheduler address (``tcp://host:8786``), or ``None``.
         workers: worker processes of a local cluster (default: one per core).
+        **options: more options of a local cluster (``memory_limit=0``: no limit).
 
     Raises:
         InputError: the scheduler cannot be reached, or has no worker.
@@ -87,12 +89,18 @@ def cluster(scheduler: str | None = None, workers: int | None = None) -> Iterato
         return
     n = workers or default_workers()
     local = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                         dashboard_address=None, silence_logs=logging.ERROR)
+                         dashboard_address=None, silence_logs=logging.ERROR, **options)
     client = Client(local)
     try:
+        client.run(_preload)
         yield Connection(client, n, True)
     finally:
         _close(client, local)
+
+
+def _preload() -> None:
+    """Import the simulator on a new worker (part of the cluster's start, not of a task)."""
+    import spraybench.studies.sweep.tasks  # noqa: F401
 
 
 def _close(client: Any, local: Any) -> None:
@@ -105,7 +113,7 @@ def _close(client: Any, local: Any) -> None:
 
 def run_tasks(conn: Connection, func: Callable[[Any], Any], tasks: Sequence[Any],
               keys: Sequence[str], on_result: Callable[[int, Any], None],
-              on_error: Callable[[int, BaseException], None]) -> None:
+              on_error: Callable[[int, BaseException], None], *, retries: int = 1) -> None:
     """Evaluate ``func(task)`` for every task on the cluster.
 
     Args:
@@ -114,7 +122,10 @@ def run_tasks(conn: Connection, func: Callable[[Any], Any], tasks: Sequence[Any]
         tasks: the tasks.
         keys: a unique Dask key per task (a hash of its inputs).
         on_result: called with (index, result) as each task finishes, in finishing order.
-        on_error: called with (index, exception) for a task that raised.
+        on_error: called with (index, exception) for a task that raised (after
+            ``retries`` more attempts); if it raises, the other tasks are cancelled.
+        retries: attempts after a task raised (a killed worker's tasks are rescheduled
+            anyway).
     """
     from distributed import as_completed
 
@@ -122,7 +133,7 @@ def run_tasks(conn: Connection, func: Callable[[Any], Any], tasks: Sequence[Any]
     index = {}
     futures = []
     for i, (task, key) in enumerate(zip(tasks, keys, strict=True)):
-        fut = client.submit(func, task, key=key, retries=1)
+        fut = client.submit(func, task, key=key, retries=retries)
         index[fut.key] = i
         futures.append(fut)
     try:

@@ -113,15 +113,17 @@ def _figure_map(table: Any, path: Path) -> None:
     ii, jj = np.nonzero(bad > 0)
     ax.scatter(Ts[jj], Rs[ii], marker="x", color="r", label="runs failed (diverged)")
     tt = np.linspace(Ts.min(), Ts.max(), 200)
-    ax.plot(tt, 1.0 / (STABILITY_H_OVER_T * tt), "w--", label="h/T = 1/2 (DISCR3 bound)")
+    ax.plot(tt, 1.0 / (STABILITY_H_OVER_T * tt), "k--", label="h/T = 1/2 (DISCR3 bound)")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_ylim(Rs.min() / 1.2, Rs.max() * 1.2)
     ax.set_xlabel("horizon T [s]")
     ax.set_ylabel("controller rate [Hz]")
     ax.set_title("robustness map: median largest error over T and the rate")
-    if len(ii):
-        ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
     save_figure(fig, path)
     plt.close(fig)

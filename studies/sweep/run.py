@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,16 @@ from spraybench.studies.sweep.outputs import RUNS_FILE, write_outputs
 from spraybench.studies.sweep.spec import SweepSpec, expand
 from spraybench.studies.sweep.store import ResultStore, rows_table
 from spraybench.studies.sweep.tasks import Task, base_duration, evaluate, failed_rows, make_tasks
+
+
+@contextmanager
+def _connected(connection: Connection | None, scheduler: str | None, workers: int | None
+               ) -> Iterator[Connection]:
+    if connection is not None:
+        yield connection
+        return
+    with cluster(scheduler, workers) as conn:
+        yield conn
 
 
 @dataclass
@@ -37,6 +48,8 @@ class SweepOutcome:
         runs_per_s: ``computed / wall_s`` [1/s].
         workers: workers of the cluster (0 if nothing was computed).
         results: the per-run table (Parquet).
+        startup_s: time to start or reach the cluster [s] (part of ``wall_s``).
+        compute_s: time from the cluster's start to the last task's result [s].
         files: every file written, relative to the folder.
         table: the per-run table (pyarrow).
     """
@@ -50,6 +63,8 @@ class SweepOutcome:
     runs_per_s: float
     workers: int
     results: str
+    startup_s: float = 0.0
+    compute_s: float = 0.0
     files: list[str] = field(default_factory=list)
     table: Any = None
 
@@ -88,7 +103,7 @@ class _Bar:
 def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = None,
               workers: int | None = None, progress: bool = True,
               on_stored: Callable[[Connection, int], None] | None = None,
-              figures: bool = True) -> SweepOutcome:
+              figures: bool = True, connection: Connection | None = None) -> SweepOutcome:
     """Run a sweep into ``out_dir`` (see the module docstring).
 
     Args:
@@ -100,6 +115,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
         on_stored: called after each task is stored with the connection and the number of
             tasks stored so far (tests use it to kill a worker).
         figures: draw the figures.
+        connection: an open connection to use (then ``scheduler`` and ``workers`` are
+            ignored), e.g. to run several sweeps on one local cluster.
 
     Returns:
         The :class:`SweepOutcome`.
@@ -111,12 +128,13 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
     store = ResultStore(out)
     missing = [t for t in tasks if not store.has(t.key)]
     unstored: dict[str, list[dict[str, Any]]] = {}
-    computed, n_workers = 0, 0
+    computed, n_workers, startup, compute = 0, 0, 0.0, 0.0
     bar = _Bar(len(runs), len(runs) - sum(len(t.runs) for t in missing), progress)
     try:
         if missing:
-            with cluster(scheduler, workers) as conn:
-                n_workers = conn.workers
+            t_connect = time.perf_counter()
+            with _connected(connection, scheduler, workers) as conn:
+                n_workers, startup = conn.workers, time.perf_counter() - t_connect
                 stored = 0
 
                 def stored_one(i: int, rows: list[dict[str, Any]]) -> None:
@@ -133,8 +151,10 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
                     unstored[task.key] = failed_rows(task, f"{type(err).__name__}: {err}")
                     bar.add(len(task.runs))
 
+                t_tasks = time.perf_counter()
                 run_tasks(conn, evaluate, missing, [f"sweep-{t.key}" for t in missing],
                           stored_one, failed_one)
+                compute = time.perf_counter() - t_tasks
     finally:
         bar.close()
     import pyarrow as pa
@@ -148,4 +168,6 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
     return SweepOutcome(tasks=len(tasks), runs=len(runs), completed=status.count("ok"),
                         failed=status.count("failed"), computed=computed, wall_s=wall,
                         runs_per_s=computed / wall if wall > 0 else 0.0, workers=n_workers,
-                        results=str(out / RUNS_FILE), files=files, table=table)
+                        results=str(out / RUNS_FILE), startup_s=startup, compute_s=compute,
+                        files=files,
+                        table=table)

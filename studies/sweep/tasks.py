@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from spraybench.models.exceptions import InputError, SprayBenchError
+from spraybench.models.robot.model import Robot
 from spraybench.models.validate import DEFAULT_MAX_SAMPLES
 from spraybench.ocp.control.simulate import SimConfig, SimResult
 from spraybench.studies.sweep.spec import RunParams, SweepSpec
@@ -125,15 +126,31 @@ def run_config(r: RunParams, rate_hz: float) -> SimConfig:
                      mass_scale=value("mass_scale", SIM.mass_scale))
 
 
-def result_row(res: SimResult, scenario: str) -> dict[str, Any]:
+def nozzle_metrics(robot: Robot, res: SimResult) -> dict[str, float]:
+    """The nozzle's distance from its reference [mm]: largest, and largest in the last 10 %.
+
+    Evaluated with generated C code (``robot`` is compiled if it is not), so that a sweep
+    and ``simulate`` print the same digits.
+    """
+    from spraybench.studies.control.scenarios import nozzle_error_mm
+
+    fast = robot if robot.codegen else Robot(robot.params, codegen=True)
+    e = nozzle_error_mm(fast, res)
+    return {"max_nozzle_error_mm": float(e.max()),
+            "final_nozzle_error_mm": float(e[-res.tail_samples:].max())}
+
+
+def result_row(res: SimResult, scenario: str, robot: Robot) -> dict[str, Any]:
     """The numbers ``spraybench simulate --json`` prints for a run (without the timings).
 
-    The metrics of :meth:`ocp.control.simulate.SimResult.metrics` and the settings that
-    reproduce the run: ``scenario``, ``horizon_s``, ``horizon_mode``, ``policy``,
-    ``rate_hz``, ``duration_s``, ``integrator``, ``mass_scale``, ``noise_std_rad``.
+    The metrics of :meth:`ocp.control.simulate.SimResult.metrics`, the nozzle errors
+    (:func:`nozzle_metrics`, ``robot`` the controller's) and the settings that reproduce
+    the run: ``scenario``, ``horizon_s``, ``horizon_mode``, ``policy``, ``rate_hz``,
+    ``duration_s``, ``integrator``, ``mass_scale``, ``noise_std_rad``.
     """
     cfg = res.config
     m = {k: v for k, v in res.metrics().items() if k not in TIMINGS}
+    m.update(nozzle_metrics(robot, res))
     m.update({"scenario": scenario, "horizon_s": cfg.horizon_s,
               "horizon_mode": cfg.horizon_mode, "policy": cfg.policy, "rate_hz": cfg.rate_hz,
               "duration_s": float(res.t[-1]), "integrator": cfg.integrator,
@@ -142,14 +159,18 @@ def result_row(res: SimResult, scenario: str) -> dict[str, Any]:
 
 
 @functools.lru_cache(maxsize=8)
-def _simulator(base: str, robot: str | None, rate_hz: float) -> tuple[Any, Any]:
-    """The reference and the built simulator of a group (cached per worker process)."""
+def _simulator(base: str, robot: str | None, rate_hz: float) -> tuple[Robot, Any, Any]:
+    """The robot (compiled, for the nozzle), the reference and the built simulator of a group.
+
+    Cached per worker process.
+    """
     from spraybench.models.paths.scenarios import reference_trajectory
     from spraybench.models.robot.model import load_robot
     from spraybench.ocp.control.simulate import Simulator
 
-    rob = load_robot(robot)
-    return reference_trajectory(base, rob), Simulator(rob, SimConfig(rate_hz=rate_hz))
+    rob = load_robot(robot)  # the reference as simulate builds it, digit for digit
+    return (Robot(rob.params, codegen=True), reference_trajectory(base, rob),
+            Simulator(rob, SimConfig(rate_hz=rate_hz)))
 
 
 def base_duration(base: str, robot: str | None) -> float:
@@ -184,7 +205,7 @@ def evaluate(task: Task) -> list[dict[str, Any]]:
     next invocation).
     """
     try:
-        traj, sim = _simulator(task.base, task.robot, task.rate_hz)
+        rob, traj, sim = _simulator(task.base, task.robot, task.rate_hz)
         configs = [run_config(r, task.rate_hz) for r in task.runs]
         results = sim.run_batch(traj, configs, duration_s=task.duration_s)
     except SprayBenchError as e:
@@ -192,7 +213,7 @@ def evaluate(task: Task) -> list[dict[str, Any]]:
     rows = []
     for r, res in zip(task.runs, results, strict=True):
         if isinstance(res, SimResult):
-            rows.append({**_identity(r), **result_row(res, task.base), "status": "ok",
+            rows.append({**_identity(r), **result_row(res, task.base, rob), "status": "ok",
                          "reason": ""})
         else:
             rows.append({**_identity(r), **dict(r.values), "status": "failed",

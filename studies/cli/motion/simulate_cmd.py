@@ -121,7 +121,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         res = Simulator(robot, cfg, plant if plant is not robot else None).run(
             traj, duration_s=args.duration)
     m = res.metrics()
-    m.update({k: v for k, v in result_row(res, args.scenario).items() if k not in m})
+    m.update({k: v for k, v in result_row(res, args.scenario, robot).items() if k not in m})
     m["build_s"] = float(res.build_s)
     if args.out:
         from spraybench.studies.plots import simulation_figures
