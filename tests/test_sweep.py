@@ -258,3 +258,25 @@ def test_ctrl_c_stops_the_cluster_and_keeps_finished_tasks(tmp_path: Path) -> No
     for f in stored:
         assert pq.read_table(f).num_rows >= 1  # whole tasks only
     assert not (out / "runs.parquet").exists()
+
+
+@pytest.mark.parametrize(("extra", "spec_text", "match"), [
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], SPEC, "no effect"),
+    ([], SPEC.replace('base = "helix"', 'base = "job.toml"'), "job files are not supported"),
+    ([], SPEC.replace('base = "helix"', 'base = "spiral"'), "unknown scenario"),
+    ([], SPEC.replace("samples = 4", "samples = -1"), "samples"),
+])
+def test_sweep_cli_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                       extra: list[str], spec_text: str, match: str) -> None:
+    rc = main(["sweep", str(_spec(tmp_path, spec_text)), "--out", str(tmp_path / "o"), *extra])
+    err = capsys.readouterr().err
+    assert rc == 2 and match in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_unreachable_scheduler_is_one_line(tmp_path: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    rc = main(["sweep", str(_spec(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler",
+               "tcp://127.0.0.1:9"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "cannot connect" in err and err.count("\n") == 1, err

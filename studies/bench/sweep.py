@@ -5,8 +5,9 @@ scale and sensor noise drawn per run, the seed's T = 0.05 s at 1 kHz) evaluated 
 side by side: every task in this process one after the other (no Dask: the pure compute),
 then on a local cluster of 1 and of 2 worker processes. The rates exclude the cluster's start
 (reported on its own row); the scheduling overhead is the share of the workers' time that
-is not the pure compute: 1 − serial / (workers × wall), so it includes each worker's first
-build of the simulator.
+is not the pure compute: 1 − (the tasks' compute time) / (workers × wall), from Dask's task
+stream; the tasks' compute time against the same tasks in-process shows the rest (each
+worker's first build of the simulator, a busy machine).
 
 Group ``sweep-10k`` (on request: ``spraybench bench --group sweep-10k``, a few minutes):
 10,000 runs of 10 s at 1 kHz on a local cluster of 2 workers; the goal is at most 3 minutes.
@@ -19,6 +20,7 @@ import time
 from pathlib import Path
 
 from spraybench.studies.bench.timing import BenchRow
+from spraybench.studies.sweep.engine import cluster
 from spraybench.studies.sweep.run import SweepOutcome, run_sweep
 from spraybench.studies.sweep.spec import SweepSpec, expand, parse_spec
 from spraybench.studies.sweep.tasks import base_duration, evaluate, make_tasks
@@ -48,9 +50,16 @@ def _serial_s(spec: SweepSpec) -> float:
     return time.perf_counter() - t0
 
 
-def _on_cluster(spec: SweepSpec, workers: int) -> SweepOutcome:
-    with tempfile.TemporaryDirectory(prefix="spraybench-bench-sweep-") as tmp:
-        return run_sweep(spec, Path(tmp), workers=workers, progress=False, figures=False)
+def _on_cluster(spec: SweepSpec, workers: int) -> tuple[SweepOutcome, float]:
+    """The sweep on a new local cluster, and the workers' summed task compute time [s]."""
+    from distributed import get_task_stream
+
+    with (tempfile.TemporaryDirectory(prefix="spraybench-bench-sweep-") as tmp,
+          cluster(workers=workers) as conn, get_task_stream(conn.client) as stream):
+        out = run_sweep(spec, Path(tmp), progress=False, figures=False, connection=conn)
+    busy = sum(ss["stop"] - ss["start"] for task in stream.data
+               for ss in task["startstops"] if ss["action"] == "compute")
+    return out, busy
 
 
 def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
@@ -62,16 +71,20 @@ def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
                      n / serial, "runs/s", None, "pure compute: the tasks one after another")]
     rates = {}
     for w in (1, 2):
-        out = _on_cluster(spec, w)
-        busy = out.compute_s
-        rates[w] = n / busy
+        out, busy = _on_cluster(spec, w)
+        rates[w] = n / out.compute_s
         rows.append(BenchRow(GROUP, f"{n} helix runs (2.7 s at 1 kHz)", f"Dask, {w} worker(s)",
                              rates[w], "runs/s", rates[w] * serial / n,
-                             f"cluster start {out.startup_s:.1f} s not counted"))
+                             f"{out.tasks} tasks; cluster start {out.startup_s:.1f} s not "
+                             "counted; ratio: against in-process"))
         rows.append(BenchRow(GROUP, f"scheduling overhead, {w} worker(s)", "Dask",
-                             100.0 * max(0.0, 1.0 - serial / (w * busy)), "%", None,
-                             "1 − serial / (workers × wall); includes each worker's first "
-                             "simulator build"))
+                             100.0 * max(0.0, 1.0 - busy / (w * out.compute_s)), "%", None,
+                             "1 − (tasks' compute time) / (workers × wall): idle workers, "
+                             "transfers, storing"))
+        rows.append(BenchRow(GROUP, f"worker compute against in-process, {w} worker(s)",
+                             "Dask", busy / serial, "x", None,
+                             "the tasks' summed compute time / the same tasks in-process "
+                             "(> 1: each worker's first simulator build, a busy machine)"))
     rows.append(BenchRow(GROUP, "speedup 2 workers / 1 worker", "Dask", rates[2] / rates[1],
                          "x", None, "goal >= 1.7 (2 cores, shared)"))
     return rows
@@ -80,7 +93,7 @@ def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
 def bench_sweep_10k(*, quick: bool = False) -> list[BenchRow]:
     """10,000 runs of 10 s at 1 kHz on 2 workers (``quick``: 500 runs, extrapolated)."""
     n = 500 if quick else 10_000
-    out = _on_cluster(bench_spec(n, duration_s=10.0), 2)
+    out, _ = _on_cluster(bench_spec(n, duration_s=10.0), 2)
     wall_10k = out.wall_s * 10_000 / n
     return [BenchRow("sweep-10k", f"{n} runs of 10 s at 1 kHz", "Dask, 2 workers", out.wall_s,
                      "s", None, f"{out.runs_per_s:.1f} runs/s, {out.failed} failed"),

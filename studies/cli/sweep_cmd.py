@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from spraybench.studies.cli.common import add_common, positive_int, print_json
+from spraybench.studies.cli.common import add_common, no_effect, positive_int, print_json
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -12,6 +12,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from spraybench.studies.sweep.run import run_sweep
     from spraybench.studies.sweep.spec import load_spec
 
+    if args.scheduler is not None and args.workers is not None:
+        raise no_effect("sweep --workers", "with --scheduler (the cluster has its workers)",
+                        "drop --workers or --scheduler")
     spec = load_spec(args.spec)
     outcome = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers)
     if args.json:

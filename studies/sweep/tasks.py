@@ -25,7 +25,7 @@ from spraybench.ocp.control.simulate import SimConfig, SimResult
 from spraybench.studies.sweep.spec import RunParams, SweepSpec
 
 #: Bumped when a row's meaning changes: stored results of older code are not reused.
-STORE_VERSION = 1
+STORE_VERSION = 2
 #: The wall time a task aims at [s]: long against Dask's per-task cost (a few ms).
 TASK_TARGET_S = 1.0
 #: A rough cost of one controller step of one run [s] (RK4 with the seed robot, generated C).
