@@ -64,7 +64,7 @@ def _on_cluster(spec: SweepSpec, workers: int) -> tuple[SweepOutcome, float]:
 
 def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
     """Runs per second in one process and on 1 and 2 workers; overhead; cluster start."""
-    spec = bench_spec(100 if quick else 400)
+    spec = bench_spec(100 if quick else 300)
     serial = _serial_s(spec)
     n = spec.samples
     rows = [BenchRow(GROUP, f"{n} helix runs (2.7 s at 1 kHz)", "in-process, no Dask",
