@@ -12,14 +12,19 @@ arrives, and records a task that raised as failed without stopping the others.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
+import signal
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
 from spraybench.models.exceptions import InputError
+
+#: How long stopping a local cluster may take before its workers are killed [s].
+CLOSE_TIMEOUT_S = 5.0
 
 
 def default_workers() -> int:
@@ -104,11 +109,24 @@ def _preload() -> None:
 
 
 def _close(client: Any, local: Any) -> None:
-    """Stop a local cluster within a few seconds (an interrupt must not wait for tasks)."""
+    """Stop a local cluster within a few seconds (an interrupt must not wait for tasks).
+
+    A close that times out (a busy machine, a worker being restarted) ends the worker
+    processes directly: stopping never fails the sweep whose results are stored.
+    """
     try:
         client.close(timeout=2)
-    finally:
-        local.close(timeout=5)
+    except (TimeoutError, OSError):
+        pass
+    try:
+        local.close(timeout=CLOSE_TIMEOUT_S)
+    except (TimeoutError, OSError, RuntimeError):
+        for nanny in list(getattr(local, "workers", {}).values()):
+            proc = getattr(getattr(nanny, "process", None), "process", None)
+            pid = getattr(proc, "pid", None)
+            if pid:
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGKILL)
 
 
 def run_tasks(conn: Connection, func: Callable[[Any], Any], tasks: Sequence[Any],
