@@ -50,16 +50,23 @@ def _serial_s(spec: SweepSpec) -> float:
     return time.perf_counter() - t0
 
 
-def _on_cluster(spec: SweepSpec, workers: int) -> tuple[SweepOutcome, float]:
-    """The sweep on a new local cluster, and the workers' summed task compute time [s]."""
+def _on_cluster(spec: SweepSpec, workers: int) -> tuple[SweepOutcome, float, float]:
+    """The sweep on a new local cluster.
+
+    Returns:
+        The outcome, the workers' summed task compute time [s] and the cluster's start [s].
+    """
     from distributed import get_task_stream
 
+    t0 = time.perf_counter()
     with (tempfile.TemporaryDirectory(prefix="spraybench-bench-sweep-") as tmp,
-          cluster(workers=workers) as conn, get_task_stream(conn.client) as stream):
-        out = run_sweep(spec, Path(tmp), progress=False, figures=False, connection=conn)
+          cluster(workers=workers) as conn):
+        start = time.perf_counter() - t0
+        with get_task_stream(conn.client) as stream:
+            out = run_sweep(spec, Path(tmp), progress=False, figures=False, connection=conn)
     busy = sum(ss["stop"] - ss["start"] for task in stream.data
                for ss in task["startstops"] if ss["action"] == "compute")
-    return out, busy
+    return out, busy, start
 
 
 def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
@@ -71,11 +78,11 @@ def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
                      n / serial, "runs/s", None, "pure compute: the tasks one after another")]
     rates = {}
     for w in (1, 2):
-        out, busy = _on_cluster(spec, w)
+        out, busy, start = _on_cluster(spec, w)
         rates[w] = n / out.compute_s
         rows.append(BenchRow(GROUP, f"{n} helix runs (2.7 s at 1 kHz)", f"Dask, {w} worker(s)",
                              rates[w], "runs/s", rates[w] * serial / n,
-                             f"{out.tasks} tasks; cluster start {out.startup_s:.1f} s not "
+                             f"{out.tasks} tasks; cluster start {start:.1f} s not "
                              "counted; ratio: against in-process"))
         rows.append(BenchRow(GROUP, f"scheduling overhead, {w} worker(s)", "Dask",
                              100.0 * max(0.0, 1.0 - busy / (w * out.compute_s)), "%", None,
@@ -93,9 +100,10 @@ def bench_sweep(*, quick: bool = False) -> list[BenchRow]:
 def bench_sweep_10k(*, quick: bool = False) -> list[BenchRow]:
     """10,000 runs of 10 s at 1 kHz on 2 workers (``quick``: 500 runs, extrapolated)."""
     n = 500 if quick else 10_000
-    out, _ = _on_cluster(bench_spec(n, duration_s=10.0), 2)
-    wall_10k = out.wall_s * 10_000 / n
-    return [BenchRow("sweep-10k", f"{n} runs of 10 s at 1 kHz", "Dask, 2 workers", out.wall_s,
+    out, _, start = _on_cluster(bench_spec(n, duration_s=10.0), 2)
+    wall = out.wall_s + start
+    wall_10k = wall * 10_000 / n
+    return [BenchRow("sweep-10k", f"{n} runs of 10 s at 1 kHz", "Dask, 2 workers", wall,
                      "s", None, f"{out.runs_per_s:.1f} runs/s, {out.failed} failed"),
             BenchRow("sweep-10k", "10,000 runs of 10 s at 1 kHz", "Dask, 2 workers", wall_10k,
                      "s", wall_10k / GOAL_10K_S,
