@@ -196,3 +196,12 @@ FATROP_LU_PIVOT_TOL = 1e-12
 #: the painting OCP refuses them as one smooth pass (a constant-speed pass through a corner
 #: needs an infinite acceleration).
 KNOT_CORNER_DEG = 30.0
+
+# ---- sweeps (studies/sweep)
+#: The painting tolerance of the nozzle's position [mm]: the ±0.125 in repeatability the seed
+#: calls common for painting robots (ch. II); the same bound as the report's "negligible"
+#: position error (studies/report/verdicts.py, POSITION_NEGLIGIBLE_MM).
+PAINT_POSITION_TOL_MM = 0.125 * 25.4
+#: A closed loop's error has decayed when its largest error in the run's last 10 % is below
+#: this share of its largest error overall [-] (an unstable loop's error grows instead).
+DECAYED_ERROR_RATIO = 0.5

@@ -68,6 +68,9 @@ STUDIES: tuple[StudyEntry, ...] = (
     StudyEntry("coatopt", "coating.coatopt",
                "coating: coat-optimal motion against the 50 % rule, the optimum overlap and "
                "a kinematic speed optimum", weight=4),
+    StudyEntry("robustness", "sweep.robustness",
+               "robustness: 10,000 runs of mass mismatch and sensor noise, T and rate against "
+               "h/T < 1/2 (on Dask)", weight=4),
 )
 
 
