@@ -141,9 +141,10 @@ def test_mass_scale_keeps_the_drives_unscaled(name: str) -> None:
     """With drives (PUMA 560: armature and friction), the plant's mass-scale input scales the
     links only: it equals the forward dynamics of a robot file with scaled links."""
     from spraybench.models.robot.model import load_robot
+    from spraybench.models.robot.robot_file import data_file
     from spraybench.ocp.control.computed_torque import plant_ode
 
-    robot = load_robot(name)
+    robot = load_robot(data_file(f"{name}.toml"))
     scaled = Robot(with_mass_scale(robot.params, 1.15))
     rng = np.random.default_rng(7)
     ode, ref = plant_ode(robot), plant_ode(scaled)
