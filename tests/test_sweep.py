@@ -100,9 +100,36 @@ def test_tasks_do_not_depend_on_the_cluster(tmp_path: Path) -> None:
         t.key for t in tasks]
 
 
-def test_job_file_base_is_one_line_error() -> None:
-    with pytest.raises(InputError, match="job files are not supported"):
-        base_duration("job.toml", None)
+def test_a_missing_job_file_base_is_one_line_error(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="job.toml"):
+        base_duration(str(tmp_path / "job.toml"), None)
+
+
+def test_a_job_file_base_runs_as_simulate_runs_it(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """A job file as the base (relative to the sweep file): its robot and its taught path; a
+    row equals what ``simulate JOB --mass-scale F --duration S --json`` prints."""
+    import shutil
+
+    from spraybench.models.robot.robot_file import data_file
+
+    shutil.copy(data_file("teach-helix.csv"), tmp_path / "knots.csv")
+    (tmp_path / "job.toml").write_text('[path]\nkind = "knots"\nknots = "knots.csv"\n')
+    (tmp_path / "spec.toml").write_text(
+        'base = "job.toml"\nsamples = 2\nseed = 3\n[params]\n'
+        'mass_scale = { values = [0.9, 1.1] }\nduration_s = { values = [0.3] }\n')
+    spec = load_spec(tmp_path / "spec.toml")
+    assert spec.base == str((tmp_path / "job.toml").resolve())
+    run_sweep(spec, tmp_path / "out", workers=1, progress=False, figures=False)
+    rows = pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist()
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert main(["simulate", str(tmp_path / "job.toml"), "--mass-scale",
+                 repr(rows[0]["mass_scale"]), "--duration", "0.3", "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    for key in ("wall_s", "real_time_factor", "build_s"):
+        printed.pop(key)
+    printed.pop("scenario")  # the path as typed
+    assert {k: rows[0][k] for k in printed} == printed
 
 
 # ------------------------------------------------------------------ the batched closed loop

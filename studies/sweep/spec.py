@@ -2,7 +2,7 @@
 
 A sweep file names a base, the number of samples, a seed and the parameters::
 
-    base = "helix"                       # a built-in scenario
+    base = "helix"                       # a built-in scenario, or a job file
     samples = 200
     seed = 1
     [params]
@@ -201,6 +201,9 @@ def load_spec(path: str | Path) -> SweepSpec:
     spec = parse_spec(data, source=str(p))
     if spec.robot is not None and not Path(spec.robot).is_absolute():
         spec = SweepSpec(**{**spec.__dict__, "robot": str((p.parent / spec.robot).resolve())})
+    if Path(spec.base).suffix.lower() in (".toml", ".csv") and not Path(spec.base).is_absolute():
+        # a job, knot or trajectory file, relative to the sweep file
+        spec = SweepSpec(**{**spec.__dict__, "base": str((p.parent / spec.base).resolve())})
     return spec
 
 

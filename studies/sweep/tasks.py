@@ -65,7 +65,7 @@ def _file_digest(path: str | None) -> str | None:
     try:
         return hashlib.sha256(Path(path).read_bytes()).hexdigest()
     except OSError as e:
-        raise InputError(f"robot {path}", f"cannot read the robot file: {e.strerror or e}") from e
+        raise InputError(str(path), f"cannot read the file: {e.strerror or e}") from e
 
 
 def task_key(base: str, robot_digest: str | None, rate_hz: float, duration_s: float | None,
@@ -98,7 +98,11 @@ def make_tasks(spec: SweepSpec, runs: list[RunParams], base_duration_s: float) -
         runs: :func:`studies.sweep.spec.expand` of it.
         base_duration_s: the base's own duration [s] (for the step count).
     """
+    from spraybench.studies.jobs.inputs import is_file_input
+
     digest = _file_digest(spec.robot)
+    if is_file_input(spec.base):  # a job, knot or trajectory file: its content is an input
+        digest = f"{digest}+{_file_digest(spec.base)}"
     groups: dict[tuple[float, float | None], list[RunParams]] = {}
     for r in runs:
         rate = r.get("rate_hz", SIM.rate_hz)
@@ -164,27 +168,40 @@ def _simulator(base: str, robot: str | None, rate_hz: float) -> tuple[Robot, Any
 
     Cached per worker process.
     """
-    from spraybench.models.paths.scenarios import reference_trajectory
-    from spraybench.models.robot.model import load_robot
     from spraybench.ocp.control.simulate import Simulator
 
-    rob = load_robot(robot)  # the reference as simulate builds it, digit for digit
-    return (Robot(rob.params, codegen=True), reference_trajectory(base, rob),
-            Simulator(rob, SimConfig(rate_hz=rate_hz)))
+    rob, ref = base_reference(base, robot)  # as simulate builds them, digit for digit
+    return (Robot(rob.params, codegen=True), ref, Simulator(rob, SimConfig(rate_hz=rate_hz)))
+
+
+@functools.lru_cache(maxsize=8)
+def base_reference(base: str, robot: str | None) -> tuple[Robot, Any]:
+    """The robot and the joint reference of a base, as ``simulate BASE`` builds them.
+
+    A built-in scenario, or a job file (its robot and its taught path), a knot CSV (taught) or
+    a trajectory.csv (replayed), read by :func:`studies.jobs.inputs.motion_input`.
+
+    Raises:
+        InputError: an unknown scenario, an unreadable file, or a robot with a job file.
+    """
+    from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
+    from spraybench.models.robot.model import load_robot
+    from spraybench.studies.jobs.inputs import is_file_input, motion_input
+
+    if is_file_input(base):
+        given = motion_input(base, robot)
+        return given.robot, given.reference
+    if base not in scenario_names():
+        raise InputError(f"sweep base {base!r}", "unknown scenario; choose one of "
+                         + ", ".join(scenario_names()) + ", or give a job, knot or trajectory "
+                         "file")
+    rob = load_robot(robot)
+    return rob, reference_trajectory(base, rob)
 
 
 def base_duration(base: str, robot: str | None) -> float:
     """The base's own duration [s] (builds its reference)."""
-    from spraybench.models.paths.scenarios import reference_trajectory, scenario_names
-    from spraybench.models.robot.model import load_robot
-
-    if base.endswith(".toml"):
-        raise InputError(f"sweep base {base!r}", "job files are not supported as a base yet; "
-                         "give a built-in scenario: " + ", ".join(scenario_names()))
-    if base not in scenario_names():
-        raise InputError(f"sweep base {base!r}", "unknown scenario; choose one of "
-                         + ", ".join(scenario_names()))
-    return float(reference_trajectory(base, load_robot(robot)).duration)
+    return float(base_reference(base, robot)[1].duration)
 
 
 def _identity(r: RunParams) -> dict[str, Any]:
