@@ -101,7 +101,7 @@ def test_tasks_do_not_depend_on_the_cluster(tmp_path: Path) -> None:
 
 
 def test_a_missing_job_file_base_is_one_line_error(tmp_path: Path) -> None:
-    with pytest.raises(InputError, match="job.toml"):
+    with pytest.raises(InputError, match=r"job\.toml"):
         base_duration(str(tmp_path / "job.toml"), None)
 
 
