@@ -200,7 +200,8 @@ def test_imposing_the_roll_or_fixing_the_ramp_up_never_costs_less(line: PaintRes
 
 def test_fatrop_is_refused_with_a_reason(robot) -> None:
     """fatrop stalls on this NLP (measured); asking for it is a clear error, not a hang."""
-    with pytest.raises(InputError, match=r"fatrop .*stalls on the painting NLP.*; use ipopt$"):
+    with pytest.raises(InputError, match=r"fatrop .*stalls on the painting NLP.*; use ipopt, "
+                                         r"or entry .speed.$"):
         solve_paint("line", robot, PaintConfig(phases=COARSE), solver="fatrop")
 
 

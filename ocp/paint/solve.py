@@ -55,11 +55,23 @@ from spraybench.ocp.paint.phases import phase_starts
 from spraybench.ocp.paint.problem import PaintProblem
 from spraybench.ocp.paint.scenario import PaintConfig, paint_problem
 
-#: Solvers refused for the painting NLP, with the reason (measured, CasADi 3.8.0).
+#: Solvers refused for the painting NLP with ``entry="state"``, with the reason (measured,
+#: CasADi 3.8.0; the minimal reproducer: tests/test_paint_fatrop.py, docs/ocp.md).
 UNSUPPORTED_SOLVERS: dict[str, str] = {
-    "fatrop": "(1.1.8, CasADi 3.8) stalls on the painting NLP: it detects the stage structure "
-              "(one stage per interval) but does not return from its first iteration, with "
-              "finite constraints and Jacobian, on every scenario tried (docs/ocp.md)"}
+    "fatrop": "(1.1.8, CasADi 3.8) stalls on the painting NLP with entry='state': the six "
+              "state-only equalities at the segment entry (spot velocity and acceleration) "
+              "together never let it return from its first iteration, although each alone "
+              "returns (docs/ocp.md)"}
+
+
+def refused(solver: str, entry: str) -> str | None:
+    """Why ``solver`` is refused for a painting NLP with this ``entry`` mode (None: it is not).
+
+    fatrop returns on the painting NLP with ``entry="speed"`` (the entry's spot speed only).
+    """
+    if entry == "state" and solver in UNSUPPORTED_SOLVERS:
+        return UNSUPPORTED_SOLVERS[solver]
+    return None
 
 
 @dataclass(frozen=True)
@@ -230,8 +242,9 @@ def solve_paint(name: str, robot: Robot, config: PaintConfig | None = None, *,
         InputError: bad settings, before any solve.
     """
     cfg = config or PaintConfig()
-    if solver in UNSUPPORTED_SOLVERS:
-        raise InputError("solver", f"{solver} {UNSUPPORTED_SOLVERS[solver]}; use ipopt")
+    reason = refused(solver, cfg.entry)
+    if reason is not None:
+        raise InputError("solver", f"{solver} {reason}; use ipopt, or entry 'speed'")
     problem, ref = paint_problem(name, robot, cfg, reference, path)
     windows = reference_windows(problem.path, ref, problem.speed)
     start = guess if guess is not None else reference_guess(problem, ref, windows)
@@ -297,5 +310,6 @@ __all__ = [
     "paint_joint_history",
     "paint_windows",
     "reconstruct_paint",
+    "refused",
     "solve_paint",
 ]

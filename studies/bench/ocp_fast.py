@@ -10,6 +10,9 @@
   iteration divided by N (constant if the cost per iteration grows linearly).
 - **NMPC at 100 Hz** (:func:`ocp.robot.mpc.realtime_config`): fatrop with the NLP compiled
   (CasADi's JIT) against the same NLP in the virtual machine, every solve of the run.
+- **The painting OCPs** (:mod:`ocp.paint.solve`, line and helix): IPOPT from its own initial
+  barrier against :data:`PAINT_FAST_MU_INIT`, and fatrop against IPOPT on the line's
+  ``entry="speed"`` formulation (fatrop stalls with ``entry="state"``, docs/ocp.md).
 """
 
 from __future__ import annotations
@@ -44,6 +47,17 @@ from spraybench.studies.bench.timing import BenchRow, interleaved
 #: The goals of issue 17 [s]: the cold ∫τᵀτ transfer at N = 100 and every real-time solve.
 GOAL_TAU_COLD_S = 0.2
 GOAL_REALTIME_SOLVE_S = 0.01
+#: The painting goal of issue 17 [s CPU per solve].
+GOAL_PAINT_S = 0.5
+#: IPOPT's own initial barrier parameter, and the smaller one of the painting rows (docs/ocp.md:
+#: fewer iterations, but another local optimum on the helix).
+IPOPT_MU_INIT = 0.1
+PAINT_FAST_MU_INIT = 1e-3
+#: The painting scenarios of the benchmark.
+PAINT_SCENARIOS_BENCHED: tuple[str, ...] = ("line", "helix")
+#: A real-time loop's tolerance for the NMPC rows (docs/ocp.md: fewer iterations, the closed
+#: loop's ∫τᵀτ within 2e-4).
+REALTIME_LOOSE_TOL = 1e-6
 #: Intervals of the growth rows (quick mode: the first two).
 SCALING_N: tuple[int, ...] = (50, 100, 200)
 #: Iteration limit of the growth rows (fatrop needed 414 at N = 200 before the fix).
@@ -146,16 +160,22 @@ def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: b
     lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
     rows: list[BenchRow] = []
     group, ref_max = "ocp receding horizon, 100 Hz", None
-    for jit in ((False,) if quick else (False, True)):
+    variants = [("fatrop, SX VM", False, None), (f"fatrop, SX VM, tol {REALTIME_LOOSE_TOL:g}",
+                                                 False, REALTIME_LOOSE_TOL)]
+    if not quick:
+        variants.append(("fatrop, compiled NLP (JIT -O1)", True, None))
+    for name, jit, tol in variants:
+        opts = {} if tol is None else {"solver_options": SolverOptions(
+            tol=tol, extra={"mu_init": REALTIME_MU_INIT})}
         s = run_mpc(robot, ref, realtime_config(duration_s=duration, torque_limits=lim,
-                                                jit=jit)).summary()
-        name = "fatrop, compiled NLP (JIT -O1)" if jit else "fatrop, SX VM"
+                                                jit=jit, **opts)).summary()
         worst = s["cpu_per_solve_max_s"]
         ref_max = worst if ref_max is None else ref_max
         met = "met" if worst < GOAL_REALTIME_SOLVE_S else "NOT met"
         rows += [
             BenchRow(group, case, name, s["cpu_per_solve_mean_s"], "s CPU mean/solve", None,
-                     f"{s['solves']} solves, {s['iterations_mean']:.1f} it on average"),
+                     f"{s['solves']} solves, {s['iterations_mean']:.1f} it on average, closed "
+                     f"loop ∫τᵀτ {s['energy_tau']:.6g}"),
             BenchRow(group, case, name, worst, "s CPU max/solve", worst / ref_max,
                      f"goal every solve < {GOAL_REALTIME_SOLVE_S} s: {met}; max "
                      f"{s['iterations_max']} it"),
@@ -167,5 +187,58 @@ def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: b
     return rows
 
 
-__all__ = ["GOAL_REALTIME_SOLVE_S", "GOAL_TAU_COLD_S", "SCALING_N", "bench_growth",
-           "bench_realtime", "bench_tau_cold", "mpc_case", "tau_nlp"]
+def _paint_variants() -> dict[tuple[str, str], tuple[str, str, float | None]]:
+    """(scenario, name) -> (entry, solver, mu_init or None for the solver's default)."""
+    v: dict[tuple[str, str], tuple[str, str, float | None]] = {}
+    for scenario in PAINT_SCENARIOS_BENCHED:
+        v[(scenario, f"ipopt, mu_init {IPOPT_MU_INIT:g} (default)")] = ("state", "ipopt", None)
+        v[(scenario, f"ipopt, mu_init {PAINT_FAST_MU_INIT:g}")] = ("state", "ipopt",
+                                                                   PAINT_FAST_MU_INIT)
+    for solver in ("ipopt", "fatrop"):
+        v[("line", f"{solver}, entry speed, mu_init {PAINT_FAST_MU_INIT:g}")] = (
+            "speed", solver, PAINT_FAST_MU_INIT)
+    return v
+
+
+def bench_paint(robot: Robot, rounds: int) -> list[BenchRow]:
+    """The painting OCPs: IPOPT's initial barrier, and fatrop on the ``speed`` entry."""
+    from spraybench.ocp.paint.scenario import PaintConfig
+    from spraybench.ocp.paint.solve import PaintResult, solve_paint
+
+    variants = _paint_variants()
+    built: dict[tuple[str, str], PaintResult] = {}
+    cpu: dict[tuple[str, str], list[float]] = {key: [] for key in variants}
+
+    def timed(key: tuple[str, str]) -> Callable[[], None]:
+        def call() -> None:
+            entry, solver, mu = variants[key]
+            opts = SolverOptions(extra={} if mu is None else {"mu_init": mu})
+            prev = built.get(key)
+            res = solve_paint(key[0], robot, PaintConfig(entry=entry, solver_options=opts),
+                              solver=solver, nlp=None if prev is None else prev.nlp)
+            built.setdefault(key, res)
+            cpu[key].append(_cpu(res.solution))
+        return call
+
+    interleaved({f"{k[0]}: {k[1]}": timed(k) for k in variants}, rounds=rounds, min_time=0.0)
+    rows: list[BenchRow] = []
+    ref_cpu: dict[str, float] = {}
+    for key in variants:
+        sol, c = built[key].solution, median(cpu[key])
+        ref_cpu.setdefault(key[0], c)
+        case = f"{key[0]}, ∫(τᵀτ + q̈ᵀq̈), free ramp-up, from the reference"
+        rows += [
+            BenchRow("ocp paint", case, key[1], c, "s CPU", c / ref_cpu[key[0]],
+                     f"{sol.iterations} it; goal <= {GOAL_PAINT_S} s: "
+                     f"{'met' if c <= GOAL_PAINT_S else 'NOT met'}"),
+            BenchRow("ocp paint", case, key[1], float(sol.iterations), "iterations", None,
+                     f"objective {sol.objective:.10g}, duration "
+                     f"{built[key].duration_s:.4g} s"),
+        ]
+    return rows
+
+
+__all__ = ["GOAL_PAINT_S", "GOAL_REALTIME_SOLVE_S", "GOAL_TAU_COLD_S", "IPOPT_MU_INIT",
+           "PAINT_FAST_MU_INIT", "PAINT_SCENARIOS_BENCHED", "REALTIME_LOOSE_TOL",
+           "SCALING_N", "bench_growth", "bench_paint", "bench_realtime", "bench_tau_cold",
+           "mpc_case", "tau_nlp"]

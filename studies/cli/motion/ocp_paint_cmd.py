@@ -18,7 +18,7 @@ from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.nlp.solvers import SolverOptions
 from spraybench.ocp.paint.compare import compare_paint
 from spraybench.ocp.paint.evaluate import DenseMotion
-from spraybench.ocp.paint.problem import ROLL_MODES, describe_objective
+from spraybench.ocp.paint.problem import ENTRY_MODES, ROLL_MODES, describe_objective
 from spraybench.ocp.paint.scenario import PAINT_SCENARIOS, PaintConfig
 from spraybench.ocp.paint.solve import PaintResult, solve_paint
 from spraybench.studies.cli.common import (
@@ -139,7 +139,7 @@ def cmd_paint(args: argparse.Namespace) -> int:
     ramp = None if text == "free" else float(text)
     phases = PhaseOptions(step_s=args.step, ramp_up_s=ramp)
     cfg = PaintConfig(speed=args.speed, phases=phases, from_rest=not args.on_path,
-                      roll=args.roll, axis_tol_deg=args.axis_tol,
+                      roll=args.roll, entry=args.entry, axis_tol_deg=args.axis_tol,
                       torque_limits=args.torque_limits,
                       solver_options=SolverOptions(max_iter=args.max_iter))
     try:
@@ -203,6 +203,10 @@ def register_paint(ocp_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--roll", choices=ROLL_MODES, default=cfg.roll,
                    help="free: the roll about the gun axis is the optimiser's (default); path: "
                         "the path frame's roll, as the reference")
+    p.add_argument("--entry", choices=ENTRY_MODES, default=cfg.entry,
+                   help="state: the segment entry's spot velocity and acceleration are the "
+                        "constant-speed motion's (default); speed: only its spot speed (the "
+                        "form fatrop solves, docs/ocp.md)")
     p.add_argument("--ramp-up", default=None, metavar="SECONDS", type=_ramp_arg,
                    help=f"ramp-up duration [s], or 'free' (default "
                         f"{_ramp_text(cfg.phases.ramp_up_s)}, bounds {low:g}-{high:g} s)")
