@@ -190,3 +190,10 @@ IK_NUMERIC_DUPLICATE_TOL_RAD = 1e-6
 #: deficient and needs 414 iterations instead of 14. 1e-12 sits far above round-off and
 #: below every structural pivot of the benchmarked problems.
 FATROP_LU_PIVOT_TOL = 1e-12
+
+# ---- the real-time NMPC's iteration cap (issue 17, ocp/robot/mpc.py)
+#: A capped real-time solve that stops unconverged is applied if its last iterate violates no
+#: row by more than this relative to the row's scale [-]: the inverse form's dynamics are
+#: linear (every iterate satisfies them to round-off) and the interior point keeps the
+#: torque limits strictly, so a larger violation means something else went wrong.
+MPC_ITERATE_VIOLATION_REL = 1e-6

@@ -83,3 +83,27 @@ def test_realtime_nmpc_agrees_between_fatrop_and_ipopt_and_respects_the_limits(s
     np.testing.assert_allclose(a.q, b.q, atol=1e-6)
     assert np.all(np.abs(a.tau) <= lim * (1 + 1e-6))
     assert np.all(a.solve_cpu_s > 0)
+
+
+def test_capped_nmpc_applies_the_last_iterate_only_within_the_tolerance(seed_robot):
+    """With max_iter 1 no start-up solve converges: without ``accept_iterate_rel`` the run
+    fails; with it the capped iterates are applied (feasible: linear dynamics, limits kept
+    strictly), and the motion stays near the converged run's."""
+    from spraybench.models.exceptions import SolveFailed
+    from spraybench.models.tolerances import MPC_ITERATE_VIOLATION_REL
+    from spraybench.ocp.nlp.solvers import SolverOptions
+
+    ref = default_reference()
+    cfg = realtime_config(duration_s=0.1, jit=False)
+    lim = binding_limits_for_run(seed_robot, ref, cfg.horizon_s, 0.1)
+    capped = SolverOptions(max_iter=1, extra={"mu_init": 1e-3})
+    with pytest.raises(SolveFailed, match="MPC step 0"):
+        run_mpc(seed_robot, ref, replace(cfg, torque_limits=lim, solver_options=capped))
+    a = run_mpc(seed_robot, ref, replace(cfg, torque_limits=lim, solver_options=capped,
+                                         accept_iterate_rel=MPC_ITERATE_VIOLATION_REL))
+    full = run_mpc(seed_robot, ref, replace(cfg, torque_limits=lim))
+    s = a.summary()
+    assert s["unconverged_solves"] > 0 and full.summary()["unconverged_solves"] == 0
+    assert s["iterations_max"] <= 2  # fatrop counts iteration 0
+    assert np.all(np.abs(a.tau) <= lim * (1 + 1e-6))
+    assert np.abs(a.q - full.q).max() < 1e-2

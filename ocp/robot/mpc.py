@@ -34,9 +34,10 @@ from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.layout import HELD, POSITION, RATE, robot_state_layout
 from spraybench.ocp.nlp.problem import N_JOINTS, JointState, OCPProblem
 from spraybench.ocp.nlp.scaling import Scaling
+from spraybench.ocp.nlp.solution import OCPSolution
 from spraybench.ocp.nlp.solvers import SolverOptions, solve
 from spraybench.ocp.nlp.trajectory_eval import error_interval
-from spraybench.ocp.nlp.transcription import TranscriptionOptions, transcribe
+from spraybench.ocp.nlp.transcription import TranscribedOCP, TranscriptionOptions, transcribe
 from spraybench.ocp.robot.forms import build_stage_model
 from spraybench.ocp.robot.law_transfer import (
     binding_torque_limits,
@@ -74,6 +75,11 @@ class MPCConfig:
         samples_per_interval: points per applied interval for the reported trajectory.
         jit: compile the NLP's functions when the solver is built
             (:attr:`ocp.nlp.transcription.TranscriptionOptions.jit`).
+        accept_iterate_rel: with a ``max_iter`` cap in ``solver_options``: a solve that stops
+            unconverged is applied if its last iterate violates no row by more than this
+            relative to the row's scale (a real-time loop's choice; the interior-point
+            iterates keep the inequalities strictly, the linear dynamics hold at every
+            iterate); ``None`` (default): every solve must converge.
     """
 
     horizon_s: float = 0.3
@@ -85,6 +91,7 @@ class MPCConfig:
     solver_options: SolverOptions = field(default_factory=SolverOptions)
     samples_per_interval: int = 8
     jit: bool = False
+    accept_iterate_rel: float | None = None
 
     @property
     def period_s(self) -> float:
@@ -105,6 +112,7 @@ class MPCResult(HoldsMotion):
             machine closer to the unloaded wall time than the wall time is).
         iterations: iterations of every solve.
         build_s: time to build the NLP and the solver (first solve) [s].
+        unconverged: solves applied unconverged (:attr:`MPCConfig.accept_iterate_rel`).
     """
 
     config: MPCConfig
@@ -114,6 +122,7 @@ class MPCResult(HoldsMotion):
     solve_cpu_s: np.ndarray = field(repr=False)
     iterations: np.ndarray = field(repr=False)
     build_s: float
+    unconverged: int = 0
 
     def energy(self, objective: str = "u") -> float:
         """∫uᵀu [rad²/s³] or ∫τᵀτ [N²m²s] of the applied motion (trapezoid on the samples)."""
@@ -135,7 +144,8 @@ class MPCResult(HoldsMotion):
                 "final_tracking_error_rad": float(np.abs(self.e[-1]).max()),
                 "energy_u": self.energy("u"), "energy_tau": self.energy("tau"),
                 "peak_torque_Nm": self.motion.peak_torque(),
-                "max_torque_limit_excess_Nm": excess, "build_s": self.build_s}
+                "max_torque_limit_excess_Nm": excess, "build_s": self.build_s,
+                "unconverged_solves": self.unconverged}
 
 
 #: The real-time NMPC (100 Hz): its horizon [s] and intervals, so that the period T/N is 10 ms
@@ -227,15 +237,14 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
     guess = first
     ts, qs, qds, qdds, taus, us, es = [], [], [], [], [], [], []
     timing: list[tuple[float, float, float, int]] = []  # build, wall, CPU, iterations
+    unconverged = 0
     s_local = np.linspace(0.0, h, cfg.samples_per_interval, endpoint=False)
     for k in range(steps):
         t0 = k * h
         nlp.set_time_offset(t0)
         nlp.set_boundary("initial", x_err)
-        try:
-            sol = solve(nlp, guess, cfg.solver, cfg.solver_options)
-        except SolveFailed as err:
-            raise SolveFailed(f"MPC step {k} (t = {t0:.4g} s): {err}", result=err.result) from err
+        sol = _solve_step(nlp, guess, cfg, k, t0)
+        unconverged += not sol.success
         timing.append((sol.build_s, sol.wall_s, float(sol.stats.get("t_proc_total", sol.wall_s)),
                        sol.iterations))
         # apply the first interval to the plant (exact computed torque: exact closed form)
@@ -260,7 +269,28 @@ def run_mpc(robot: Robot, reference: JointTrajectory | None = None,
                          np.vstack(qdds), tau=np.vstack(taus), u=np.vstack(us))
     build, wall, cpu, iters = np.asarray(timing, dtype=float).reshape(-1, 4).T
     return MPCResult(config=cfg, motion=motion, e=np.vstack(es), solve_s=wall, solve_cpu_s=cpu,
-                     iterations=iters.astype(int), build_s=float(build.sum()))
+                     iterations=iters.astype(int), build_s=float(build.sum()),
+                     unconverged=unconverged)
+
+
+def _solve_step(nlp: TranscribedOCP, guess: Guess, cfg: MPCConfig, k: int, t0: float
+                ) -> OCPSolution:
+    """One solve of the run: converged, or unconverged within ``accept_iterate_rel``.
+
+    Raises:
+        SolveFailed: naming the step and its time.
+    """
+    tol = cfg.accept_iterate_rel
+    try:
+        sol = solve(nlp, guess, cfg.solver, cfg.solver_options, raise_on_failure=tol is None)
+    except SolveFailed as err:
+        raise SolveFailed(f"MPC step {k} (t = {t0:.4g} s): {err}", result=err.result) from err
+    if tol is not None and not sol.success and sol.max_violation.relative > tol:
+        raise SolveFailed(f"MPC step {k} (t = {t0:.4g} s): {sol.solver} stopped with status "
+                          f"'{sol.status}' after {sol.iterations} iterations; its last iterate "
+                          f"violates {sol.max_violation.describe()} (relative "
+                          f"{sol.max_violation.relative:.3g} > {tol:g})", result=sol)
+    return sol
 
 
 def receding_law(robot: Robot, reference: JointTrajectory | None = None, *,

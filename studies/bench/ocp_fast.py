@@ -19,8 +19,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from statistics import median
+from typing import Any
 
 from spraybench.models.robot.model import Robot
+from spraybench.models.tolerances import MPC_ITERATE_VIOLATION_REL
 from spraybench.models.trajectory import JointTrajectory
 from spraybench.ocp.nlp.guess import Guess
 from spraybench.ocp.nlp.solution import OCPSolution
@@ -58,6 +60,8 @@ PAINT_SCENARIOS_BENCHED: tuple[str, ...] = ("line", "helix")
 #: A real-time loop's tolerance for the NMPC rows (docs/ocp.md: fewer iterations, the closed
 #: loop's ∫τᵀτ within 2e-4).
 REALTIME_LOOSE_TOL = 1e-6
+#: The iteration cap of the capped NMPC row (fatrop counts iteration 0: 5 means 6 reported).
+REALTIME_MAX_ITER = 5
 #: Intervals of the growth rows (quick mode: the first two).
 SCALING_N: tuple[int, ...] = (50, 100, 200)
 #: Iteration limit of the growth rows (fatrop needed 414 at N = 200 before the fix).
@@ -160,13 +164,18 @@ def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: b
     lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
     rows: list[BenchRow] = []
     group, ref_max = "ocp receding horizon, 100 Hz", None
-    variants = [("fatrop, SX VM", False, None), (f"fatrop, SX VM, tol {REALTIME_LOOSE_TOL:g}",
-                                                 False, REALTIME_LOOSE_TOL)]
+    loose = SolverOptions(tol=REALTIME_LOOSE_TOL, extra={"mu_init": REALTIME_MU_INIT})
+    capped = SolverOptions(tol=REALTIME_LOOSE_TOL, max_iter=REALTIME_MAX_ITER,
+                           extra={"mu_init": REALTIME_MU_INIT})
+    variants: list[tuple[str, bool, dict[str, Any]]] = [
+        ("fatrop, SX VM", False, {}),
+        (f"fatrop, SX VM, tol {REALTIME_LOOSE_TOL:g}", False, {"solver_options": loose}),
+        (f"fatrop, SX VM, tol {REALTIME_LOOSE_TOL:g}, max_iter {REALTIME_MAX_ITER} (last "
+         "iterate)", False, {"solver_options": capped,
+                             "accept_iterate_rel": MPC_ITERATE_VIOLATION_REL})]
     if not quick:
-        variants.append(("fatrop, compiled NLP (JIT -O1)", True, None))
-    for name, jit, tol in variants:
-        opts = {} if tol is None else {"solver_options": SolverOptions(
-            tol=tol, extra={"mu_init": REALTIME_MU_INIT})}
+        variants.append(("fatrop, compiled NLP (JIT -O1)", True, {}))
+    for name, jit, opts in variants:
         s = run_mpc(robot, ref, realtime_config(duration_s=duration, torque_limits=lim,
                                                 jit=jit, **opts)).summary()
         worst = s["cpu_per_solve_max_s"]
@@ -175,7 +184,8 @@ def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: b
         rows += [
             BenchRow(group, case, name, s["cpu_per_solve_mean_s"], "s CPU mean/solve", None,
                      f"{s['solves']} solves, {s['iterations_mean']:.1f} it on average, closed "
-                     f"loop ∫τᵀτ {s['energy_tau']:.6g}"),
+                     f"loop ∫τᵀτ {s['energy_tau']:.6g}, {s['unconverged_solves']} applied "
+                     "unconverged"),
             BenchRow(group, case, name, worst, "s CPU max/solve", worst / ref_max,
                      f"goal every solve < {GOAL_REALTIME_SOLVE_S} s: {met}; max "
                      f"{s['iterations_max']} it"),
@@ -240,5 +250,6 @@ def bench_paint(robot: Robot, rounds: int) -> list[BenchRow]:
 
 __all__ = ["GOAL_PAINT_S", "GOAL_REALTIME_SOLVE_S", "GOAL_TAU_COLD_S", "IPOPT_MU_INIT",
            "PAINT_FAST_MU_INIT", "PAINT_SCENARIOS_BENCHED", "REALTIME_LOOSE_TOL",
+           "REALTIME_MAX_ITER",
            "SCALING_N", "bench_growth", "bench_paint", "bench_realtime", "bench_tau_cold",
            "mpc_case", "tau_nlp"]
