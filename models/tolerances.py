@@ -205,3 +205,10 @@ PAINT_POSITION_TOL_MM = 0.125 * 25.4
 #: A closed loop's error has decayed when its largest error in the run's last 10 % is below
 #: this share of its largest error overall [-] (an unstable loop's error grows instead).
 DECAYED_ERROR_RATIO = 0.5
+
+# ---- the real-time NMPC's iteration cap (issue 17, ocp/robot/mpc.py)
+#: A capped real-time solve that stops unconverged is applied if its last iterate violates no
+#: row by more than this relative to the row's scale [-]: the inverse form's dynamics are
+#: linear (every iterate satisfies them to round-off) and the interior point keeps the
+#: torque limits strictly, so a larger violation means something else went wrong.
+MPC_ITERATE_VIOLATION_REL = 1e-6
