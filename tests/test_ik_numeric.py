@@ -185,8 +185,8 @@ def test_method_switch_and_a_robot_without_closed_form(tmp_path, seed_robot, rng
 
 
 def test_bench_round_trip_counts(numeric_seed) -> None:
-    """The benchmark's round trip (studies/bench/ik.py) on a few poses: its counts are sane."""
-    from spraybench.studies.bench.ik import _closed_form_share, _round_trip
+    """The benchmark's round trip (studies/bench/robot/ik.py) on a few poses: sane counts."""
+    from spraybench.studies.bench.robot.ik import _closed_form_share, _round_trip
 
     r = _round_trip(numeric_seed, 24, np.random.default_rng(3))
     assert r["checked"] == 1.0 and r["success"] >= 0.9 and 1.0 <= r["per_pose"] <= 8.0

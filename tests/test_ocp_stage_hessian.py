@@ -109,7 +109,7 @@ def test_fatrop_needs_no_more_iterations_than_ipopt_at_n_200():
     """At N = 200 fatrop took 414 iterations with its default LU pivot tolerance 1e-5 (the
     terminal state reaches the last jerks with coefficients ~h³); with FATROP_LU_PIVOT_TOL
     it converges like IPOPT, to the same optimum."""
-    from spraybench.studies.bench.ocp_fast import tau_nlp
+    from spraybench.studies.bench.ocp.fast import tau_nlp
 
     nlp, start = tau_nlp(load_robot(), default_reference(), 200, "casadi")
     a = solve(nlp, start, "ipopt")

@@ -1,4 +1,4 @@
-"""The real-time benchmark (studies/bench/realtime.py) and the Pinocchio C++ harness's model."""
+"""The real-time benchmark (studies/bench/robot/realtime.py) and the C++ harness's model."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from spraybench.models.evaluation.codegen import CodegenError
 from spraybench.models.robot.model import Robot
-from spraybench.studies.bench import realtime
+from spraybench.studies.bench.robot import realtime
 from tests.tolerances import DYN_ATOL
 
 needs_cc = pytest.mark.skipif(shutil.which("gcc") is None or shutil.which("make") is None,
@@ -38,7 +38,7 @@ def _model_from_description(pin, text: str):
 
 def test_harness_model_description_reproduces_our_dynamics(pin, any_robot: Robot, rng) -> None:
     """The description the C++ harness reads gives our N–E dynamics (no tool force)."""
-    from spraybench.studies.bench.pinocchio_cpp import model_description
+    from spraybench.studies.bench.robot.pinocchio_cpp import model_description
 
     model = _model_from_description(pin, model_description(any_robot))
     data = model.createData()
@@ -75,7 +75,7 @@ def test_tick_rows_from_the_harness(seed_robot, seed_export) -> None:
 @needs_cc
 def test_a_failed_cpp_build_keeps_the_python_comparison(seed_robot, seed_export, pin,
                                                         monkeypatch) -> None:
-    from spraybench.studies.bench import pinocchio_cpp
+    from spraybench.studies.bench.robot import pinocchio_cpp
 
     def fail(*_a, **_k):
         raise CodegenError("no C++ compiler (g++) on PATH")

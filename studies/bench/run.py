@@ -16,11 +16,11 @@ from pathlib import Path
 
 from spraybench.studies.bench.coat import bench_coat
 from spraybench.studies.bench.film import bench_film
-from spraybench.studies.bench.ik import bench_ik
-from spraybench.studies.bench.ocp import bench_ocp
-from spraybench.studies.bench.realtime import bench_realtime
-from spraybench.studies.bench.robot import bench_dynamics, bench_simulation
-from spraybench.studies.bench.robots import bench_urdf_robots
+from spraybench.studies.bench.ocp.groups import bench_ocp
+from spraybench.studies.bench.robot.dynamics import bench_dynamics, bench_simulation
+from spraybench.studies.bench.robot.ik import bench_ik
+from spraybench.studies.bench.robot.realtime import bench_realtime
+from spraybench.studies.bench.robot.urdf import bench_urdf_robots
 from spraybench.studies.bench.sweep import bench_sweep, bench_sweep_10k
 from spraybench.studies.bench.timing import BenchRow
 from spraybench.studies.io import atomic_write_text, csv_text, format_number

@@ -8,7 +8,7 @@ discretisation, against N), ``torque_limited`` (limits that bind: where OCP and 
 ``tau_multistart`` (∫τᵀτ from several starts: spread), ``solvers`` (IPOPT against fatrop),
 ``mpc`` (problem 3: the law's fixed time-to-go against a nonlinear MPC) and, in full mode,
 ``tau_levers`` (what formulation, scaling and start do to ∫τᵀτ). No timings: they go to the
-benchmark (:mod:`studies.bench.ocp`).
+benchmark (:mod:`studies.bench.ocp.groups`).
 
 Key numbers are computed with the same settings in quick and full mode; values at solver- or
 round-off level enter them as decade bounds, so they do not differ across machines.

@@ -90,7 +90,8 @@ def build_harness() -> Path:
     if cxx is None:
         raise CodegenError("no C++ compiler (g++) on PATH")
     prefix, eigen = wheel_paths()
-    source = resources.files("spraybench.studies.bench").joinpath("pin_harness.cpp").read_text()
+    here = resources.files("spraybench.studies.bench.robot")
+    source = here.joinpath("pin_harness.cpp").read_text()
     flags = ["-std=c++17", *OPT_FLAGS, "-DNDEBUG", *DEFINES, f"-I{prefix / 'include'}",
              f"-I{eigen}"]  # NDEBUG: a release build, as Pinocchio's own
     libs = [f"-L{prefix / 'lib'}", "-lpinocchio_default", f"-Wl,-rpath,{prefix / 'lib'}"]

@@ -15,7 +15,7 @@ Measured side by side in one run:
   (each solved once — a start is a different problem for the solver, so it is not repeated).
 - **receding horizon**: the NMPC's time per solve (mean and max over the run), IPOPT against
   fatrop.
-- **the faster OCPs** (issue 17, :mod:`studies.bench.ocp_fast`): the cold ∫τᵀτ transfer
+- **the faster OCPs** (issue 17, :mod:`studies.bench.ocp.fast`): the cold ∫τᵀτ transfer
   with CasADi's and the compiled stage Hessian and fatrop, warm starts, the growth in N,
   the 100 Hz NMPC compiled and in the VM.
 """
@@ -44,7 +44,7 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
     transfer_problem,
 )
-from spraybench.studies.bench.ocp_fast import (
+from spraybench.studies.bench.ocp.fast import (
     bench_growth,
     bench_paint,
     bench_realtime,

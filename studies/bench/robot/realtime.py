@@ -5,7 +5,7 @@
   robot's 10 s reaching motion at 1 kHz: median, p99 and max against the 1 ms budget of a
   1 kHz loop, and the same law called from Python as a CasADi function.
 - RNEA, mass matrix and forward dynamics per state: the CasADi-generated C of the export
-  against Pinocchio called from C++ (:mod:`studies.bench.pinocchio_cpp`, both ``-O3
+  against Pinocchio called from C++ (:mod:`studies.bench.robot.pinocchio_cpp`, both ``-O3
   -march=native``) and Pinocchio's Python loop. If the C++ harness cannot be built, a row says
   why and the Python comparison stays.
 """
@@ -35,7 +35,7 @@ GROUP = "realtime"
 def loop_states(robot: Robot, duration_s: float) -> np.ndarray:
     """The ticks of the simulated closed loop: rows (q, qd, q_ref, qd_ref, qdd_ref) at 1 kHz."""
     from spraybench.ocp.control.simulate import SimConfig, simulate
-    from spraybench.studies.bench.robot import _reaching_motion
+    from spraybench.studies.bench.robot.dynamics import _reaching_motion
 
     res = simulate(robot, _reaching_motion(duration_s), SimConfig(horizon_s=HORIZON_S))
     n = len(res.tau)
@@ -135,7 +135,7 @@ def dynamics_rows(robot: Robot, directory: Path, rounds: int, n_states: int
                   ) -> list[BenchRow]:
     """RNEA, mass matrix and forward dynamics per state: generated C, Pinocchio C++, Python."""
     from spraybench.ocp.control.export.native import make, run_bench
-    from spraybench.studies.bench.pinocchio_cpp import OPT_FLAGS, run_harness
+    from spraybench.studies.bench.robot.pinocchio_cpp import OPT_FLAGS, run_harness
 
     make(directory, f"OPT={' '.join(OPT_FLAGS)}", "sb_bench")
     impls: dict[str, list[dict[str, Any]]] = {"CasADi generated C (export)": [],

@@ -1,0 +1,1 @@
+"""Benchmarks of the robot model: dynamics, URDF arms, IK, the exported controller."""
