@@ -208,6 +208,14 @@ def stage_data(problem: PaintProblem) -> tuple[StageData, DataLayout]:
     starts = phase_starts(phases)
     rows = np.zeros((N, lay.size))
     nodes = np.zeros((N + 1, lay.size))
+    painting = [p for p in phases if p.painting]
+    if isinstance(problem.path, CurvedRaster) and painting:
+        # Off the painting phases the geometry rows are not imposed (zero multipliers), but
+        # they are still evaluated, also in the stage Hessian: zeros there would be a piece
+        # with a zero gun axis, whose normalisation is 0/0. Any real piece keeps them finite.
+        first = painting[0]
+        neutral = problem.path.piece_data(np.array([first.u_start]), first.segment)[0]
+        rows[:, lay.g], nodes[:, lay.g] = neutral, neutral
     for i, p in enumerate(phases):
         a, b = int(starts[i]), int(starts[i + 1])
         if p.free:
