@@ -132,13 +132,13 @@ def test_unknown_part() -> None:
         coat_part("teapot")
 
 
-def test_cli_refuses_a_job_file_in_one_line(capsys, tmp_path) -> None:
+def test_cli_a_missing_job_file_is_one_line(capsys, tmp_path) -> None:
     from spraybench.studies.cli import main
 
     rc = main(["coat", "optimize", str(tmp_path / "job.toml"), "--out", str(tmp_path)])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert len(err) == 1 and "plate" in err[0] and "cylinder" in err[0]
+    assert len(err) == 1 and "job.toml" in err[0]
     assert not (tmp_path / "trajectory.csv").exists()
 
 

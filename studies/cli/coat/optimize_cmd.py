@@ -33,40 +33,59 @@ from spraybench.studies.cli.common import (
 ACCEPT_VIOLATION = 1e-3
 
 
-def _part(name: str) -> Any:
-    """The part of a scenario name, or the one-line refusal of a job file."""
-    from spraybench.ocp.coat.part import PARTS, coat_part
+def _inputs(name: str, robot_file: str | None) -> tuple[Any, Any, SprayGun, str]:
+    """``(part, robot, gun, label)`` of a scenario name or a job file (``.toml``).
 
-    if name in PARTS:
-        return coat_part(name)
-    if importlib.util.find_spec("spraybench.studies.jobs") is None:
-        raise InputError("coat optimize SCENARIO_OR_JOB",
-                         f"{name!r} is not a part ({', '.join(PARTS)}) and job files need "
-                         "spraybench.studies.jobs, which this installation lacks; give plate "
-                         "or cylinder")
-    raise InputError("coat optimize SCENARIO_OR_JOB", f"{name!r}: job files are not wired into "
-                     f"coat optimize yet; give one of {', '.join(PARTS)}")
+    A job gives its robot, its gun at its process standoff, and its part if that is the
+    seed plate (placed where the job puts it); a mesh part gets one line: the coat-optimal
+    OCP paints a plate or a cylinder panel by its part coordinates.
+    """
+    from spraybench.models.robot.model import load_robot
+    from spraybench.ocp.coat.part import PARTS, CoatPart, coat_part
+
+    if Path(name).suffix.lower() != ".toml":
+        if name not in PARTS:
+            raise InputError("coat optimize SCENARIO_OR_JOB",
+                             f"unknown part {name!r}; give one of {', '.join(PARTS)} or a "
+                             "job file (.toml)")
+        return coat_part(name), load_robot(robot_file), SprayGun(), name
+    if importlib.util.find_spec("spraybench.studies.jobs") is None:  # pragma: no cover
+        raise InputError("coat optimize SCENARIO_OR_JOB", f"{name!r}: job files need "
+                         "spraybench.studies.jobs, which this installation lacks")
+    from spraybench.studies.jobs.geometry import job_plate
+    from spraybench.studies.jobs.load import load_job
+    from spraybench.studies.jobs.run import robot_for
+    from spraybench.studies.jobs.spec import SEED_PLATE
+
+    if robot_file is not None:
+        raise InputError("--robot", "a job file names its robot; drop --robot or edit the "
+                                    "job's robot")
+    job = load_job(Path(name))
+    if job.part.mesh != SEED_PLATE:
+        raise InputError(f"{name}: [part] mesh", (
+            f"the coat-optimal OCP paints the seed plate or a cylinder panel by their part "
+            f"coordinates, not the mesh {job.part.mesh!r}; use mesh = \"{SEED_PLATE}\" or "
+            f"the scenario cylinder"))
+    gun = job.gun.gun(job.process.standoff_m)
+    return CoatPart(job_plate(job)), robot_for(job), gun, job.name
 
 
 def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: float | None,
              overspray_weight: float, max_iter: int) -> dict[str, Any]:
     """Solve, write ``out/trajectory.csv`` and measure (the JSON of the command)."""
-    from spraybench.models.robot.model import load_robot
     from spraybench.ocp.coat.measure import FILM_RESOLUTION_M, film_agreement, motion_film, replay
     from spraybench.ocp.coat.problem import CoatConfig
     from spraybench.ocp.coat.solve import solve_coat
     from spraybench.studies.motion_csv import read_motion_csv, write_motion_csv
 
-    part = _part(scenario)
-    robot = load_robot(robot_file)
-    gun = SprayGun()
+    part, robot, gun, label = _inputs(scenario, robot_file)
     with options_for({"coat optimize: overspray_weight": "coat optimize --overspray-weight"}):
         cfg = CoatConfig(target_um=target_um, overspray_weight=overspray_weight,
                          max_iter=max_iter)
     with options_for({"coat optimize: target_um": "coat optimize --target-um"}):
         sol = solve_coat(part, robot, gun, cfg)
     if sol.max_violation > ACCEPT_VIOLATION:
-        raise SolveFailed(f"coat optimize {scenario}: no feasible motion ({sol.status}); the "
+        raise SolveFailed(f"coat optimize {label}: no feasible motion ({sol.status}); the "
                           f"binding limit is '{sol.binding}' (violated by "
                           f"{sol.max_violation:.3g}); relax it or the target")
     motion, on = sol.motion(robot)
@@ -81,7 +100,7 @@ def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: flo
     summary = sol.summary()
     return {
         **summary,
-        "scenario": scenario,
+        "scenario": label,
         "cv_start": start.metrics.part.cv,
         "cv_best_constant_speed": best.metrics.part.cv,
         "best_constant_speed_passes": sol.baseline.n_passes,
@@ -139,8 +158,10 @@ def register(coat_sub: argparse._SubParsersAction) -> None:
                     "along each pass, pass offsets, run-out and gun-on times are free; the "
                     "robot's dynamics, joint/rate/torque limits, the standoff and gun-axis "
                     "bands and a cycle-time bound are constraints. Starts from the best "
-                    "constant-speed raster. SCENARIO_OR_JOB: plate or cylinder.")
-    p.add_argument("scenario", metavar="SCENARIO_OR_JOB", help="plate, cylinder (or a job file)")
+                    "constant-speed raster. SCENARIO_OR_JOB: plate, cylinder or a job file "
+                    "(.toml: its robot, gun, process standoff and seed plate).")
+    p.add_argument("scenario", metavar="SCENARIO_OR_JOB",
+                   help="plate, cylinder or a job file (.toml)")
     p.add_argument("--target-um", type=positive_float("--target-um"), default=None,
                    help="target film thickness [µm] (default: the start raster's mean film)")
     w = field_default(CoatConfig, "overspray_weight")
