@@ -57,6 +57,28 @@ def test_film_gradient_matches_finite_differences(setup) -> None:
         assert abs(ad_dev[0] - fd_dev[0]) <= 1e-4 * abs(fd_dev[0]) + 1e-12
 
 
+def test_film_jacobian_of_the_rows_matches_finite_differences(robot) -> None:
+    """The lifted film rows' Jacobian (the chain rule through the samples, given to IPOPT)
+    times random directions against central differences of the rows."""
+    setup = setup_coat("plate", robot, GUN, replace(SMALL, hessian="gauss-newton"),
+                       baseline=PLAN)
+    nlp = setup.nlp
+    z = nlp.nlp["x"]
+    P = nlp.n_film
+    jac = ca.Function("j", [z], [nlp.jac_g[-P:, :]])
+    rows = ca.Function("g", [z], [nlp.nlp["g"][-P:]])
+    rng = np.random.default_rng(11)
+    z0 = setup.z0
+    J = np.asarray(jac(z0))
+    scale = np.maximum(np.abs(z0), 1e-2)
+    for _ in range(3):
+        d = rng.standard_normal(z0.size) * scale
+        eps = 1e-6
+        gp, gm = np.asarray(rows(z0 + eps * d)), np.asarray(rows(z0 - eps * d))
+        fd = (gp - gm).ravel() / (2 * eps)
+        np.testing.assert_allclose(J @ d, fd, rtol=1e-4, atol=1e-5 * np.abs(fd).max())
+
+
 def test_start_film_agrees_with_the_ordinary_path(setup, robot) -> None:
     """At the start the OCP's film is, within 5 % of the target, the ordinary film of the
     start's joint motion (its cubics between the nodes) at the same sample points."""

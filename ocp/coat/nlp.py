@@ -37,7 +37,7 @@ from spraybench.models.parts.surface import SurfaceSamples
 from spraybench.models.robot.limits import Limits
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.coat.part import CoatPart
-from spraybench.ocp.coat.problem import PAINT, CoatConfig, CoatPhase, interval_phase
+from spraybench.ocp.coat.problem import GAUSS_NEWTON, PAINT, CoatConfig, CoatPhase, interval_phase
 from spraybench.ocp.robot.limits import limit_rows
 
 NX = 18
@@ -57,6 +57,11 @@ class CoatNLP:
         terms: ``z -> (deviation, overspray fraction, effort, film (P,))``.
         row_names: one name per row group, with its slice.
         n_passes: number of passes.
+        target: target thickness H [m] (the lifted film's unit).
+        jac_g: the rows' Jacobian (MX of ``z``): CasADi's for the robot's rows, the film's
+            by the chain rule through the samples (:func:`_film_jacobian`).
+        n_film: number of film sample points P (the last P variables and rows).
+        robot_rows: the rows other than the film's (MX of ``z``).
     """
 
     nlp: dict[str, ca.MX]
@@ -68,10 +73,41 @@ class CoatNLP:
     terms: ca.Function
     row_names: tuple[tuple[str, slice], ...]
     n_passes: int
+    target: float
+    jac_g: ca.MX
+    n_film: int
+    robot_rows: ca.MX
 
     def pack(self, x: np.ndarray, w: np.ndarray, D: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The variable vector of node states (N+1, 18), jerks (N, 6), durations, offsets."""
-        return np.concatenate([np.asarray(x).ravel(), np.asarray(w).ravel(), D, v])
+        """The variable vector of node states (N+1, 18), jerks (N, 6), durations, offsets,
+        and the lifted film (the film of that motion over the target)."""
+        z = np.concatenate([np.asarray(x).ravel(), np.asarray(w).ravel(), D, v,
+                            np.zeros(self.n_film)])
+        if self.n_film:
+            z[-self.n_film:] = np.asarray(self.terms(z)[3]).ravel() / self.target
+        return z
+
+    def derivatives(self, scale: float) -> dict[str, ca.Function]:
+        """IPOPT's ``jac_g`` and ``hess_lag`` for the objective divided by ``scale`` (the
+        lifted film, :data:`GAUSS_NEWTON`; else none: a limited-memory Hessian).
+
+        The Hessian of the Lagrangian is exact in the objective (quadratic in the lifted
+        film) and in the robot's rows; the film rows' own curvature is left out (a
+        Gauss-Newton Hessian: their multipliers are the film's residuals, small near a good
+        fit).
+        """
+        if not self.n_film:
+            return {}
+        z, p = self.nlp["x"], ca.MX.sym("p", 0)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", self.lbg.size)
+        n = self.robot_rows.numel()
+        lag = lam_f * self.nlp["f"] / scale + ca.dot(lam_g[:n], self.robot_rows)
+        hess = ca.triu(ca.hessian(lag, z)[0])
+        return {"jac_g": ca.Function("nlp_jac_g", [z, p], [self.nlp["g"], self.jac_g],
+                                     ["x", "p"], ["g", "jac_g_x"]),
+                "hess_lag": ca.Function("nlp_hess_l", [z, p, lam_f, lam_g], [hess],
+                                        ["x", "p", "lam_f", "lam_g"],
+                                        ["triu_hess_gamma_x_x"])}
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(x (N+1, 18), w (N, 6), D, v)`` of a variable vector."""
@@ -188,16 +224,28 @@ def _painting_rows(rows: _Rows, out: ca.MX, V: ca.MX, part: CoatPart, gun: Spray
 
 
 def _film(robot: Robot, gun: SprayGun, film: SurfaceSamples, X: ca.MX, W: ca.MX, h: ca.MX,
-          phases: tuple[CoatPhase, ...], config: CoatConfig) -> ca.MX:
-    """The film at the sample points (P×1) [m]: FK of the samples, the smooth rate, Σ w."""
+          z: ca.MX, phases: tuple[CoatPhase, ...], config: CoatConfig, *, jacobian: bool
+          ) -> tuple[ca.MX, ca.MX]:
+    """The film at the sample points (P×1) [m] and (if ``jacobian``) its Jacobian in ``z``.
+
+    The film is Σ_m wt_m r(q_m): the smooth rate r (P,) of the nozzle pose at joint sample
+    m, wt the trapezoid weights. Its Jacobian by the chain rule, sample by sample:
+    Σ_m wt_m (∂r/∂q)(q_m) ∂q_m/∂z + R ∂wt/∂z, with ∂r/∂q (P×6) by six forward sweeps per
+    sample and the sparse ∂q_m/∂z, ∂wt/∂z (CasADi's own Jacobian of the dense P-row film
+    would take P reverse sweeps of the whole film).
+    """
     Qs, wt = _film_samples(X, W, h, phases, config.substeps)
     M = Qs.shape[1]
-    qn = ca.SX.sym("q", 6)
+    qn = ca.MX.sym("q", 6)
     Tn = robot.functions["fk_nozzle"](qn)
-    pose = ca.Function("nozzle_pose", [qn], [Tn[0:3, 3], Tn[0:3, 2]])
-    P, A = pose.map(M)(Qs)
-    rate = film_rate(gun, film, config.softness)
-    return ca.mtimes(rate.map(M)(P, A), wt)
+    r = film_rate(gun, film, config.softness)(Tn[0:3, 3], Tn[0:3, 2])
+    R = ca.Function("film_q", [qn], [r]).map(M)(Qs)
+    if not jacobian:
+        return ca.mtimes(R, wt), ca.MX()
+    JR = ca.Function("film_dq", [qn], [ca.jacobian(r, qn)]).map(M)(Qs)
+    weights = ca.repmat(ca.kron(wt.T, ca.DM.ones(1, 6)), film.n_samples, 1)
+    J = ca.mtimes(JR * weights, ca.jacobian(ca.vec(Qs), z)) + ca.mtimes(R, ca.jacobian(wt, z))
+    return ca.mtimes(R, wt), J
 
 
 def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
@@ -223,7 +271,9 @@ def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
     nph, npass = len(phases), sum(p.kind == PAINT for p in phases)
     X, W = ca.MX.sym("X", NX, N + 1), ca.MX.sym("W", 6, N)
     D, V = ca.MX.sym("D", nph), ca.MX.sym("V", npass)
-    z = ca.vertcat(ca.vec(X), ca.vec(W), D, V)
+    lifted = config.hessian == GAUSS_NEWTON
+    L = ca.MX.sym("T", film.n_samples if lifted else 0)  # the lifted film over the target
+    z = ca.vertcat(ca.vec(X), ca.vec(W), D, V, L)
     ph = interval_phase(phases)
     S = np.zeros((N, nph))
     S[np.arange(N), ph] = [1.0 / phases[i].intervals for i in ph]
@@ -245,14 +295,24 @@ def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
         off += n
     _painting_rows(rows, out, V, part, gun, phases, config)
     rows.add("cycle time", ca.sum1(D), 0.0, cycle_max_s)
-    T = _film(robot, gun, film, X, W, h, phases, config)
+    T, JT = _film(robot, gun, film, X, W, h, z, phases, config, jacobian=lifted)
+    robot_rows = ca.vertcat(*rows.g)
+    jac_g = ca.MX()
+    if lifted:
+        jac_g = ca.vertcat(ca.jacobian(robot_rows, z), ca.jacobian(L, z) - JT / target)
+        rows.add("film (lifted)", L - T / target, 0.0, 0.0)
     area = ca.DM(film.weights)
-    dev = ca.dot(area, (T - target) ** 2) / (float(film.weights.sum()) * target ** 2)
     t_on = ca.sum1(ca.vertcat(*[D[i] for i, p in enumerate(phases) if p.kind == PAINT]))
-    over = 1.0 - ca.dot(area, T) / (gun.flow_rate * t_on)
+
+    def fit(Th: ca.MX) -> tuple[ca.MX, ca.MX]:  # deviation and overspray of a film / H
+        return (ca.dot(area, (Th - 1.0) ** 2) / float(film.weights.sum()),
+                1.0 - target * ca.dot(area, Th) / (gun.flow_rate * t_on))
+
+    dev, over = fit(L if lifted else T / target)
     hn = ca.vertcat(h[0] / 2, (h[:-1] + h[1:]) / 2, h[-1] / 2)
     effort = ca.mtimes(ca.sum1(out[0:6, :] ** 2 + X[12:18, :] ** 2), hn)
     f = dev + config.overspray_weight * over + config.effort_weight * effort / effort_ref
+    dev_T, over_T = fit(T / target)
     lbz, ubz = np.full(z.numel(), -np.inf), np.full(z.numel(), np.inf)
     d0 = NX * (N + 1) + 6 * N
     lbz[d0:d0 + nph] = [p.bounds_s[0] for p in phases]
@@ -261,8 +321,9 @@ def build_nlp(robot: Robot, part: CoatPart, gun: SprayGun, film: SurfaceSamples,
         nlp={"x": z, "f": f, "g": ca.vertcat(*rows.g)}, lbg=np.concatenate(rows.lb),
         ubg=np.concatenate(rows.ub), lbz=lbz, ubz=ubz,
         parts=ca.Function("coat_parts", [z], [X, W, D, V]),
-        terms=ca.Function("coat_terms", [z], [dev, over, effort, T]),
-        row_names=rows.slices(), n_passes=npass)
+        terms=ca.Function("coat_terms", [z], [dev_T, over_T, effort, T]),
+        row_names=rows.slices(), n_passes=npass, target=float(target), jac_g=jac_g,
+        n_film=L.numel(), robot_rows=robot_rows)
 
 
 __all__ = ["NX", "CoatNLP", "build_nlp", "film_rate"]

@@ -16,6 +16,9 @@ from spraybench.models.exceptions import InputError
 from spraybench.models.paint.smooth import DEFAULT_SOFTNESS
 from spraybench.models.validate import open_interval, positive
 
+#: The Hessians of :attr:`CoatConfig.hessian`: IPOPT's limited-memory quasi-Newton, or the
+#: lifted film with an exact Hessian but for the film rows' own curvature.
+LIMITED_MEMORY, GAUSS_NEWTON = "limited-memory", "gauss-newton"
 #: Phase kinds, in the order they occur.
 RAMP, PAINT, TURN = "ramp", "paint", "turn"
 
@@ -55,6 +58,10 @@ class CoatConfig:
             extra passes can even out the edges).
         max_iter: IPOPT iteration limit.
         tol: IPOPT tolerance.
+        hessian: :data:`LIMITED_MEMORY` (the film in the objective, IPOPT's L-BFGS) or
+            :data:`GAUSS_NEWTON` (the film lifted into P variables with P rows, their
+            Jacobian by the chain rule, the Hessian exact but for the film rows' curvature;
+            ``docs/coat-optimal.md`` compares them).
     """
 
     target_um: float | None = None
@@ -78,9 +85,13 @@ class CoatConfig:
     n_passes: int | None = None
     max_iter: int = 100
     tol: float = 1e-6
+    hessian: str = LIMITED_MEMORY
 
     def __post_init__(self) -> None:
         w = "coat optimize"
+        if self.hessian not in (LIMITED_MEMORY, GAUSS_NEWTON):
+            raise InputError(f"{w}: hessian", f"must be {LIMITED_MEMORY!r} or "
+                             f"{GAUSS_NEWTON!r}, got {self.hessian!r}")
         if self.target_um is not None:
             positive(self.target_um, f"{w}: target_um", unit="µm")
         positive(self.overspray_weight, f"{w}: overspray_weight", allow_zero=True)
@@ -150,4 +161,4 @@ def interval_phase(phases: tuple[CoatPhase, ...]) -> np.ndarray:
     return np.concatenate([np.full(p.intervals, i) for i, p in enumerate(phases)]).astype(int)
 
 
-__all__ = ["PAINT", "RAMP", "TURN", "CoatConfig", "CoatPhase", "coat_phases", "interval_phase"]
+__all__ = ["GAUSS_NEWTON", "LIMITED_MEMORY", "PAINT", "RAMP", "TURN", "CoatConfig", "CoatPhase", "coat_phases", "interval_phase"]

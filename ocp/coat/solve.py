@@ -29,7 +29,7 @@ from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.nlp import CoatNLP, build_nlp
 from spraybench.ocp.coat.part import CoatPart, coat_part
-from spraybench.ocp.coat.problem import PAINT, CoatConfig, CoatPhase, coat_phases
+from spraybench.ocp.coat.problem import GAUSS_NEWTON, PAINT, CoatConfig, CoatPhase, coat_phases
 from spraybench.ocp.coat.start import (
     RAMP_S,
     TURN_S,
@@ -311,12 +311,13 @@ def solve_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     nlp, z0, cfg = st.nlp, st.z0, st.config
     J0 = float(ca.Function("f", [nlp.nlp["x"]], [nlp.nlp["f"]])(z0))
     scaled = {**nlp.nlp, "f": nlp.nlp["f"] / J0}  # the start's objective is 1
+    hess = {"ipopt.hessian_approximation": "limited-memory",
+            "ipopt.limited_memory_max_history": LBFGS_HISTORY,
+            "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10}
     solver = ca.nlpsol("coat", "ipopt", scaled, {
-        "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": cfg.max_iter,
-        "ipopt.tol": cfg.tol, "ipopt.print_level": 0, "ipopt.sb": "yes",
-        "print_time": False,
-        "ipopt.acceptable_tol": 1e-4, "ipopt.acceptable_iter": 10,
-        "ipopt.limited_memory_max_history": LBFGS_HISTORY})
+        "ipopt.max_iter": cfg.max_iter, "ipopt.tol": cfg.tol, "ipopt.print_level": 0,
+        "ipopt.sb": "yes", "print_time": False,
+        **(nlp.derivatives(J0) if cfg.hessian == GAUSS_NEWTON else hess)})
     t1, c1 = time.perf_counter(), time.process_time()
     first = z0 if warm is None else nlp.pack(warm.x, warm.w, warm.durations, warm.offsets)
     res = solver(x0=first, lbx=nlp.lbz, ubx=nlp.ubz, lbg=nlp.lbg, ubg=nlp.ubg)
