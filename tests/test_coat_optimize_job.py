@@ -39,7 +39,7 @@ def test_a_job_gives_its_robot_gun_and_plate(tmp_path: Path) -> None:
     assert gun.standoff == pytest.approx(0.22)
     assert gun.flow_rate == pytest.approx(150.0 * 1e-6 / 60.0)
     assert robot.params is not None
-    plate, seed, _, _ = _inputs("plate", None)
+    plate, *_ = _inputs("plate", None)
     assert part.size == pytest.approx(plate.size)
     assert np.allclose(part.point(np.array([0.1]), np.array([0.2])),
                        plate.point(np.array([0.1]), np.array([0.2])))

@@ -20,6 +20,11 @@ D_i, and the pass offsets v_j. Interval k of phase i lasts h_k = D_i/N_i.
   ``w_eff``·(effort over the start's effort). The film T_p is the time integral of the smooth
   rate (:func:`models.paint.smooth.smooth_rate`) over ``substeps`` samples per painting
   interval of the cubic motion (trapezoid rule), the gun on exactly over the passes.
+
+With ``hessian = "gauss-newton"`` the film is lifted: P more variables T̃ (the film over the
+target) and P rows T̃ − T(z)/H = 0, the objective in T̃; IPOPT gets the rows' Jacobian (the
+film's by the chain rule, :func:`_film`) and a Hessian exact but for the film rows' own
+curvature (:meth:`CoatNLP.derivatives`).
 """
 
 from __future__ import annotations
@@ -79,8 +84,10 @@ class CoatNLP:
     robot_rows: ca.MX
 
     def pack(self, x: np.ndarray, w: np.ndarray, D: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The variable vector of node states (N+1, 18), jerks (N, 6), durations, offsets,
-        and the lifted film (the film of that motion over the target)."""
+        """The variable vector of states (N+1, 18), jerks (N, 6), durations and offsets.
+
+        With the lifted film, its P variables follow: the film of that motion over H.
+        """
         z = np.concatenate([np.asarray(x).ravel(), np.asarray(w).ravel(), D, v,
                             np.zeros(self.n_film)])
         if self.n_film:
@@ -88,8 +95,10 @@ class CoatNLP:
         return z
 
     def derivatives(self, scale: float) -> dict[str, ca.Function]:
-        """IPOPT's ``jac_g`` and ``hess_lag`` for the objective divided by ``scale`` (the
-        lifted film, :data:`GAUSS_NEWTON`; else none: a limited-memory Hessian).
+        """IPOPT's ``jac_g`` and ``hess_lag`` for the objective divided by ``scale``.
+
+        Only with the lifted film (:data:`ocp.coat.problem.GAUSS_NEWTON`); else none (IPOPT's
+        limited-memory Hessian).
 
         The Hessian of the Lagrangian is exact in the objective (quadratic in the lifted
         film) and in the robot's rows; the film rows' own curvature is left out (a

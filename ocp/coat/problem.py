@@ -161,4 +161,5 @@ def interval_phase(phases: tuple[CoatPhase, ...]) -> np.ndarray:
     return np.concatenate([np.full(p.intervals, i) for i, p in enumerate(phases)]).astype(int)
 
 
-__all__ = ["GAUSS_NEWTON", "LIMITED_MEMORY", "PAINT", "RAMP", "TURN", "CoatConfig", "CoatPhase", "coat_phases", "interval_phase"]
+__all__ = ["GAUSS_NEWTON", "LIMITED_MEMORY", "PAINT", "RAMP", "TURN", "CoatConfig", "CoatPhase",
+           "coat_phases", "interval_phase"]

@@ -207,6 +207,21 @@ def start_plan(part: CoatPart, gun: SprayGun, n_passes: int | None = None) -> Ra
     return best_raster(part, gun, passes=(3, 4, 5) if n_passes is None else (n_passes,))
 
 
+@lru_cache(maxsize=16)
+def _mean_film(part: CoatPart, gun: SprayGun, plan: RasterPlan) -> float:
+    """The mean film of a constant-speed raster over the part (the default target) [m].
+
+    Cached: the Pareto front's solves share it.
+    """
+    return float(part.coat(plan.history(part), gun, TARGET_RESOLUTION_M).metrics.part.mean)
+
+
+@lru_cache(maxsize=16)
+def _at_target(part: CoatPart, gun: SprayGun, plan: RasterPlan, target: float) -> RasterPlan:
+    """:func:`ocp.coat.start.at_mean_film` on the target grid (cached likewise)."""
+    return at_mean_film(part, gun, plan, target, TARGET_RESOLUTION_M)
+
+
 def _limits(robot: Robot, x: np.ndarray, config: CoatConfig) -> Limits:
     """The robot file's limits; a missing torque limit is ``torque_margin`` × the start's."""
     own = Limits.from_robot(robot)
@@ -264,7 +279,7 @@ def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     t0 = time.perf_counter()
     baseline = start_plan(part, gun) if baseline is None else baseline
     if cfg.target_um is None:
-        target = part.coat(baseline.history(part), gun, TARGET_RESOLUTION_M).metrics.part.mean
+        target = _mean_film(part, gun, baseline)
     else:
         target = cfg.target_um * 1e-6
     if cfg.n_passes is None:  # the best raster, or twice its passes if that is better
@@ -272,7 +287,7 @@ def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     else:
         plan = start_plan(part, gun, cfg.n_passes)
     n = plan.n_passes
-    plan = at_mean_film(part, gun, plan, target, TARGET_RESOLUTION_M)
+    plan = _at_target(part, gun, plan, target)
     lo, hi = target * plan.speed / cfg.speed_max, target * plan.speed / cfg.speed_min
     if not cfg.speed_min <= plan.speed <= cfg.speed_max:
         raise InputError("coat optimize: target_um", (

@@ -48,17 +48,18 @@ from spraybench.studies.coating.plots import pyplot
 from spraybench.studies.io import save_figure
 
 NAME = "coating_coatopt"
-#: Grid of the ordinary coat path [m], full and quick.
-RESOLUTION_M, QUICK_RESOLUTION_M = 0.005, 0.01
+#: Grid of the ordinary coat path [m], full and quick (1 cm: the study's films are about
+#: 70 % of its time; ``coat optimize`` measures on 5 mm).
+RESOLUTION_M, QUICK_RESOLUTION_M = 0.01, 0.02
 #: The OCP's options in the study, full (the CLI's) and quick (fewer iterations; a coarser
 #: film grid or time step lets the model alias the ripple between the passes).
 FULL = CoatConfig()
-QUICK = CoatConfig(max_iter=60)
+QUICK = CoatConfig(max_iter=40)
 #: Overspray weights of the Pareto front (the first is the table's OCP), full and quick.
-PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.003, 0.01, 0.03), (0.0, 0.01)
-#: Iterations of the Pareto front's extra solves (each warm-started from the first), full
-#: and quick.
-PARETO_ITER, QUICK_PARETO_ITER = 30, 30
+PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.01, 0.03), (0.0, 0.01)
+#: Iterations of the Pareto front's extra solves (each warm-started from the previous
+#: point), full and quick.
+PARETO_ITER, QUICK_PARETO_ITER = 30, 15
 #: Film sample grid (along, across the passes) of the kinematic speed optimum.
 KINEMATIC_GRID = (30, 36)
 COLUMNS = ["strategy", "CV", "min [µm]", "max [µm]", "transfer efficiency", "cycle [s]",
@@ -152,12 +153,17 @@ def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
 
 def pareto(robot: Robot, sol: CoatSolution, gun: SprayGun, weights: tuple[float, ...],
            res: float, iters: int) -> list[tuple[float, float, float]]:
-    """``(weight, overspray fraction, CV)`` of the OCP as the overspray weight grows."""
+    """``(weight, overspray fraction, CV)`` of the OCP as the overspray weight grows.
+
+    Each point starts from the previous one.
+    """
     out = []
+    prev = sol
     for w in weights:
         s = sol if w == sol.config.overspray_weight else solve_coat(
             sol.part, robot, gun, replace(sol.config, overspray_weight=w, max_iter=iters),
-            baseline=sol.baseline, warm=sol)
+            baseline=sol.baseline, warm=prev)
+        prev = s
         motion, on = s.motion(robot)
         film = motion_film(robot, s.part, gun, motion, on, res)
         out.append((w, film.metrics.overspray_fraction, film.metrics.part.cv))

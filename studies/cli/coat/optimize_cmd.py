@@ -71,7 +71,8 @@ def _inputs(name: str, robot_file: str | None) -> tuple[Any, Any, SprayGun, str]
 
 
 def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: float | None,
-             overspray_weight: float, max_iter: int) -> dict[str, Any]:
+             overspray_weight: float, max_iter: int, hessian: str | None = None
+             ) -> dict[str, Any]:
     """Solve, write ``out/trajectory.csv`` and measure (the JSON of the command)."""
     from spraybench.ocp.coat.measure import FILM_RESOLUTION_M, film_agreement, motion_film, replay
     from spraybench.ocp.coat.problem import CoatConfig
@@ -81,7 +82,7 @@ def optimize(scenario: str, out: Path, *, robot_file: str | None, target_um: flo
     part, robot, gun, label = _inputs(scenario, robot_file)
     with options_for({"coat optimize: overspray_weight": "coat optimize --overspray-weight"}):
         cfg = CoatConfig(target_um=target_um, overspray_weight=overspray_weight,
-                         max_iter=max_iter)
+                         max_iter=max_iter, **({} if hessian is None else {"hessian": hessian}))
     with options_for({"coat optimize: target_um": "coat optimize --target-um"}):
         sol = solve_coat(part, robot, gun, cfg)
     if sol.max_violation > ACCEPT_VIOLATION:
@@ -131,7 +132,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     """Run ``coat optimize``."""
     out = optimize(args.scenario, Path(args.out), robot_file=args.robot,
                    target_um=args.target_um, overspray_weight=args.overspray_weight,
-                   max_iter=args.max_iter)
+                   max_iter=args.max_iter, hessian=args.hessian)
     if args.json:
         print_json(out)
         return 0
@@ -170,6 +171,11 @@ def register(coat_sub: argparse._SubParsersAction) -> None:
     it = field_default(CoatConfig, "max_iter")
     p.add_argument("--max-iter", type=positive_int("--max-iter"), default=it,
                    help=f"IPOPT iteration limit (default {it})")
+    from spraybench.ocp.coat.problem import GAUSS_NEWTON, LIMITED_MEMORY
+
+    hs = field_default(CoatConfig, "hessian")
+    p.add_argument("--hessian", choices=(LIMITED_MEMORY, GAUSS_NEWTON), default=hs,
+                   help=f"IPOPT's Hessian: quasi-Newton or the lifted film's (default {hs})")
     p.add_argument("--out", metavar="DIR", required=True,
                    help="directory for trajectory.csv")
     add_common(p)
