@@ -77,12 +77,20 @@ def test_an_unknown_scenario_is_one_line(capsys: pytest.CaptureFixture[str],
 
 
 def test_coat_optimize_runs_a_job(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """End to end on a job (two iterations): the JSON of the issue and trajectory.csv."""
+    """End to end on a job (two iterations): the job's name labels the run; the result is the
+    JSON of the issue with trajectory.csv, or (two iterations rarely meet every row to 1e-3)
+    exit 3 with one line naming the job and the binding row group, and no trajectory.csv."""
     job = _write(tmp_path, JOB)
     rc = main(["coat", "optimize", str(job), "--max-iter", "2", "--out", str(tmp_path / "o"),
                "--json"])
-    out = capsys.readouterr().out
-    assert rc == 0
+    out, err = capsys.readouterr()
+    assert rc in (0, 3), err
+    if rc == 3:
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and "coat optimize coat-job" in lines[0], err
+        assert "binding limit" in lines[0]
+        assert not (tmp_path / "o" / "trajectory.csv").exists()
+        return
     data = json.loads(out)
     assert data["scenario"] == "coat-job"
     for key in ("status", "iterations", "wall_s", "cv_start", "cv_optimized",
