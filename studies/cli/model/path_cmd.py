@@ -193,6 +193,19 @@ def cmd_teach(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_ik_tail(p: argparse.ArgumentParser, branch_default: str, func: Any) -> None:
+    """The options ``path`` and ``teach`` share: branch, standoff, output, limits, IK method."""
+    p.add_argument("--branch", type=branch_arg, default=None,
+                   help=f"{BRANCH_HELP} (default: {branch_default})")
+    p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
+                   metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
+    p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
+    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
+    add_ik_method(p)
+    add_common(p)
+    p.set_defaults(func=func)
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Register the ``path`` and ``teach`` subcommands."""
     p = sub.add_parser(
@@ -205,16 +218,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    metavar="S", help=f"spot speed [m/s] (default {SCENARIO_SPEED:g})")
     p.add_argument("--dt", type=positive_float("--dt"), default=DEFAULT_DT, metavar="DT",
                    help=f"sample interval [s] (default {DEFAULT_DT:g})")
-    p.add_argument("--branch", type=branch_arg, default=None,
-                   help=f"{BRANCH_HELP} (default: the scenario's own branch, the one the "
-                        "report uses)")
-    p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
-                   metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
-    p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
-    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
-    add_ik_method(p)
-    add_common(p)
-    p.set_defaults(func=cmd_path)
+    _add_ik_tail(p, "the scenario's own branch, the one the report uses", cmd_path)
 
     p = sub.add_parser(
         "teach", help="teach-in trajectory through knots (overlapped cubics)",
@@ -233,13 +237,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"sample interval of trajectory.csv [s] (default {DEFAULT_DT:g})")
     p.add_argument("--scheme", choices=SCHEMES, default=SCHEMES[0],
                    help="joint-space interpolation (default: overlapped)")
-    p.add_argument("--branch", type=branch_arg, default=None,
-                   help=f"{BRANCH_HELP} (default {DEFAULT_BRANCH_CHOICE} for a knot file; a "
-                        "built-in set keeps its own branch, the one the report uses)")
-    p.add_argument("--standoff", type=nonnegative_float("--standoff"), default=None,
-                   metavar="M", help="nozzle-to-surface distance [m] (default: the robot's)")
-    p.add_argument("--out", metavar="DIR", default=None, help="write DIR/trajectory.csv")
-    p.add_argument("--strict-limits", action="store_true", help=STRICT_LIMITS_HELP)
-    add_ik_method(p)
-    add_common(p)
-    p.set_defaults(func=cmd_teach)
+    _add_ik_tail(p, f"{DEFAULT_BRANCH_CHOICE} for a knot file; a built-in set keeps its own "
+                    "branch, the one the report uses", cmd_teach)
