@@ -15,10 +15,10 @@ export OMP_NUM_THREADS := 1
 .PHONY: install report report-quick test lint bench clean help
 
 help:
-	@echo "make report   create .venv, install, regenerate reports/ (the main job)"
+	@echo "make report   create .venv, install, regenerate reports/ (the main job; not the benchmarks)"
 	@echo "make test     create .venv if missing, install, lint, run pytest"
 	@echo "make lint     ruff + mypy"
-	@echo "make bench    benchmarks -> reports/performance.md"
+	@echo "make bench    benchmarks -> reports/performance.md (many minutes: the C++ harness, the film at scale, IK round trips)"
 	@echo "make clean    remove caches (keeps .venv)"
 
 $(BIN)/python:
@@ -31,8 +31,10 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 install: $(STAMP)
 
+# The studies only: the benchmarks (performance.*, machine-dependent, many minutes with the C++
+# harness, the film at scale and the IK round trips) are `make bench`; the report keeps them.
 report: install
-	$(BIN)/spraybench report
+	$(BIN)/spraybench report --no-bench
 
 report-quick: install
 	$(BIN)/spraybench report --quick --out $(or $(OUT),/tmp/spraybench-quick)
