@@ -158,7 +158,7 @@ def mpc_case(cfg: MPCConfig, what: str) -> str:
 
 def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: bool
                    ) -> list[BenchRow]:
-    """Every solve of the 100 Hz NMPC: compiled NLP (unless quick) against the VM."""
+    """Every solve of the 100 Hz NMPC: the default, a looser tolerance, and an iteration cap."""
     cfg = realtime_config()
     case = mpc_case(cfg, f"fatrop, binding limits, {duration:g} s")
     lim = binding_limits_for_run(robot, ref, cfg.horizon_s, duration)
@@ -173,8 +173,8 @@ def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: b
         (f"fatrop, SX VM, tol {REALTIME_LOOSE_TOL:g}, max_iter {REALTIME_MAX_ITER} (last "
          "iterate)", False, {"solver_options": capped,
                              "accept_iterate_rel": MPC_ITERATE_VIOLATION_REL})]
-    if not quick:
-        variants.append(("fatrop, compiled NLP (JIT -O1)", True, {}))
+    # The JIT-compiled NLP is not a row: its gcc build took 400 s (uncached) and its solves
+    # were not faster in two of three runs (docs/ocp.md); TranscriptionOptions(jit=True).
     for name, jit, opts in variants:
         s = run_mpc(robot, ref, realtime_config(duration_s=duration, torque_limits=lim,
                                                 jit=jit, **opts)).summary()
