@@ -93,8 +93,10 @@ def cluster(scheduler: str | None = None, workers: int | None = None,
             client.close()
         return
     n = workers or default_workers()
+    # ":0": the scheduler's HTTP server on a free port (8787 may be taken by another cluster,
+    # which Dask warns about); None does not turn it off
     local = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                         dashboard_address=None, silence_logs=logging.ERROR, **options)
+                         dashboard_address=":0", silence_logs=logging.ERROR, **options)
     client = Client(local)
     try:
         client.run(_preload)
