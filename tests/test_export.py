@@ -58,7 +58,7 @@ def _python_torques(robot: Robot, acc: np.ndarray, refs: np.ndarray, T: np.ndarr
     P[:, 3 * N_REF + 12] = law.kp / T**2
     P[:, 3 * N_REF + 13] = law.kd / T
     P[:, 3 * N_REF + 14] = forced
-    out = step.map(n)(acc.T, P.T)
+    out = step.map(n)(acc.T, P.T, np.ones((1, n)))  # theta = 1: the nominal plant
     return tuple(np.asarray(o).T for o in out)
 
 
@@ -122,7 +122,7 @@ def test_updating_variant_equals_the_python_strata_policy(exported) -> None:
     for k in range(n):
         acc[:6], acc[6:12] = q[k], qd[k]
         p[:N_REF] = refs[k]
-        acc_next, tau_py, upd, _ = (np.asarray(v).ravel() for v in step(acc, p))
+        acc_next, tau_py, upd, _ = (np.asarray(v).ravel() for v in step(acc, p, [1.0]))
         rc, tau_c = native.controller_updating(state, q[k], qd[k], refs[k, :6], refs[k, 6:12],
                                                refs[k, 12:], T)
         assert rc == SB_OK
