@@ -108,8 +108,9 @@ def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
                ) -> tuple[Table, dict[str, float], CoatSolution]:
     """The five strategies on one part."""
     part = coat_part(name)
-    res = QUICK_RESOLUTION_M if quick else RESOLUTION_M
-    cfg = QUICK if quick else FULL
+    # the key numbers come from this table: the same in quick mode (key numbers are
+    # quick-invariant); quick mode trims the Pareto front only
+    res, cfg = RESOLUTION_M, FULL
     sol = solve_coat(part, robot, gun, cfg)
     lim = sol.limits
     rows = [_planned(robot, part, gun, RasterPlan(3, 0.5 * gun.width, 0.5, gun.radius,

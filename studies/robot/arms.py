@@ -40,15 +40,16 @@ HORIZON_S = 0.05
 TRANSIENT_S = 0.5
 
 
-def _transfer(robot: Robot, quick: bool) -> TransferResult:
-    cfg = TransferConfig(objective="tau", intervals=12 if quick else 20)
+def _transfer(robot: Robot) -> TransferResult:
+    """The ∫τᵀτ transfer; the same in quick mode (the key numbers come from it)."""
+    cfg = TransferConfig(objective="tau", intervals=20)
     return solve_transfer(robot, default_reference(), cfg, starts=("law",))
 
 
-def _closed_loop(model: Robot, plant: Robot, quick: bool) -> SimResult:
-    cfg = SimConfig(horizon_s=HORIZON_S, rate_hz=500.0 if quick else 1000.0, codegen=False)
-    return Simulator(model, cfg, plant).run(default_reference(), duration_s=1.0 if quick
-                                            else 2.0)
+def _closed_loop(model: Robot, plant: Robot) -> SimResult:
+    """The closed loop; the same in quick mode (the key numbers come from it)."""
+    cfg = SimConfig(horizon_s=HORIZON_S, rate_hz=1000.0, codegen=False)
+    return Simulator(model, cfg, plant).run(default_reference(), duration_s=2.0)
 
 
 def _tail_error(res: SimResult) -> float:
@@ -95,8 +96,8 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LimitWarning)
         for name, robot in robots.items():
-            tr = transfers[name] = _transfer(robot, quick)
-            cl = loops[name] = _closed_loop(robot, robot, quick)
+            tr = transfers[name] = _transfer(robot)
+            cl = loops[name] = _closed_loop(robot, robot)
             s, m = tr.summary(), cl.metrics()
             rows.append([name, sum(jt.mass for jt in robot.params.joints),
                          "yes" if robot.params.drive_list else "no", s["energy_law"],
@@ -107,7 +108,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
             key[f"arms_tracking_error_rad_{name}"] = _tail_error(cl)
         puma = robots["puma560"]
         rigid = Robot(without_drives(puma.params))
-        cl = loops["puma560, drives unmodelled"] = _closed_loop(rigid, puma, quick)
+        cl = loops["puma560, drives unmodelled"] = _closed_loop(rigid, puma)
         m = cl.metrics()
         rows.append(["puma560, drives unmodelled", sum(jt.mass for jt in puma.params.joints),
                      "plant only", "", "", "", "", "", _tail_error(cl),
