@@ -310,7 +310,7 @@ def test_ctrl_c_stops_the_cluster_and_keeps_finished_tasks(tmp_path: Path) -> No
 
 @pytest.mark.parametrize(("extra", "spec_text", "match"), [
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], SPEC, "no effect"),
-    ([], SPEC.replace('base = "helix"', 'base = "job.toml"'), "job files are not supported"),
+    ([], SPEC.replace('base = "helix"', 'base = "job.toml"'), "job.toml"),  # a missing job file
     ([], SPEC.replace('base = "helix"', 'base = "spiral"'), "unknown scenario"),
     ([], SPEC.replace("samples = 4", "samples = -1"), "samples"),
 ])
