@@ -214,6 +214,14 @@ def film_on_mesh(part: MeshPart, gun: SprayGun, history: GunHistory,
                     time.perf_counter() - t0)
 
 
+def metrics_text(m: dict[str, Any], um_digits: int = 2, cv_digits: int = 4) -> str:
+    """One line of the film metrics of :meth:`MeshFilm.metrics` (for commands and figures)."""
+    um, cv = f".{um_digits}f", f".{cv_digits}f"
+    return (f"mean {m['thickness_mean_um']:{um}} µm, CV {m['thickness_cv']:{cv}}, min "
+            f"{m['thickness_min_um']:{um}} / max {m['thickness_max_um']:{um}} µm, coverage "
+            f"{m['coverage']:.1%}, overspray {m['overspray_fraction']:.1%}")
+
+
 def write_thickness_ply(path: str | Path, part: MeshPart, film: MeshFilm) -> Path:
     """Write the part with a per-vertex ``thickness_um`` property as binary PLY, atomically.
 
@@ -242,6 +250,7 @@ __all__ = [
     "FilmOptions",
     "MeshFilm",
     "film_on_mesh",
+    "metrics_text",
     "ray_engine",
     "vertex_average",
     "write_thickness_ply",

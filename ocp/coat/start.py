@@ -27,6 +27,7 @@ from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.part import CoatPart, raster
 from spraybench.ocp.coat.problem import PAINT, RAMP, TURN, CoatPhase
+from spraybench.ocp.paint.guess import quintic
 
 #: The scenario's gun speed [m/s] (the seed's 0.5 m/s).
 START_SPEED = 0.5
@@ -162,17 +163,9 @@ def _stroke(part: CoatPart) -> np.ndarray:
 
 def _quintic(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...], T: float,
              t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-joint quintic from (q, q̇, q̈) ``a`` at 0 to ``b`` at T, and two derivatives."""
-    x0, v0, a0 = a
-    x1, v1, a1 = b
-    M = np.array([[T ** 3, T ** 4, T ** 5], [3 * T ** 2, 4 * T ** 3, 5 * T ** 4],
-                  [6 * T, 12 * T ** 2, 20 * T ** 3]])
-    c3, c4, c5 = np.linalg.solve(M, np.vstack([x1 - x0 - v0 * T - a0 * T ** 2 / 2,
-                                               v1 - v0 - a0 * T, a1 - a0]))
-    s = t[:, None]
-    return (x0 + v0 * s + a0 * s ** 2 / 2 + c3 * s ** 3 + c4 * s ** 4 + c5 * s ** 5,
-            v0 + a0 * s + 3 * c3 * s ** 2 + 4 * c4 * s ** 3 + 5 * c5 * s ** 4,
-            a0 + 6 * c3 * s + 12 * c4 * s ** 2 + 20 * c5 * s ** 3)
+    """Per-joint quintic from (q, q̇, q̈) ``a`` at 0 to ``b`` at T (paint.guess.quintic)."""
+    q, qd, qdd = quintic(a[0], a[1], a[2], b[0], b[1], b[2], T, t)
+    return q, qd, qdd
 
 
 State = tuple[np.ndarray, np.ndarray, np.ndarray]

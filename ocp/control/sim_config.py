@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -107,8 +108,11 @@ class SimConfig:
             raise InputError("SimConfig.torque_limits", "must be six limits > 0 [N m]")
 
 
-def gains(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The law's gains kp = 6/T², kd = 4/T at the horizons ``T`` [s]."""
+def gains(T: Any) -> tuple[Any, Any]:
+    """The law's gains kp = 6/T², kd = 4/T at the horizons ``T`` [s].
+
+    ``T`` may be a number, an array or a CasADi symbol (the exported C controller's gains).
+    """
     from spraybench.ocp.control.law import MinEnergyLaw
 
     law = MinEnergyLaw(horizon=1.0)

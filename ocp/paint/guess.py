@@ -65,7 +65,7 @@ def _phase_reference_windows(problem: PaintProblem, windows: tuple[PaintWindow, 
     return out
 
 
-def _quintic(x0: np.ndarray, v0: np.ndarray, a0: np.ndarray, x1: np.ndarray, v1: np.ndarray,
+def quintic(x0: np.ndarray, v0: np.ndarray, a0: np.ndarray, x1: np.ndarray, v1: np.ndarray,
              a1: np.ndarray, T: float, t: np.ndarray) -> tuple[np.ndarray, ...]:
     """Per-joint quintic from (x0, v0, a0) at 0 to (x1, v1, a1) at T, with two derivatives."""
     A = np.array([[T ** 3, T ** 4, T ** 5], [3 * T ** 2, 4 * T ** 3, 5 * T ** 4],
@@ -100,7 +100,7 @@ def reference_guess(problem: PaintProblem, reference: SampledTrajectory,
             qr, qdr, qddr = reference.sample(np.array([ref_w[i][0]]))
             q0 = problem.initial.q
             z = np.zeros(N_JOINTS)
-            q, qd, qdd = _quintic(q0, problem.initial.qd, z, qr[0], qdr[0], qddr[0],
+            q, qd, qdd = quintic(q0, problem.initial.qd, z, qr[0], qdr[0], qddr[0],
                                   durations[i], tl)
             u = np.full(tl.size, p.u_start)
         else:
@@ -151,4 +151,5 @@ def clamped_spline_guess(problem: PaintProblem, reference: SampledTrajectory,
     return Guess("reference spline", x, w)
 
 
-__all__ = ["clamped_spline_guess", "reference_guess", "reference_windows"]
+__all__ = [
+    "clamped_spline_guess", "quintic", "reference_guess", "reference_windows"]

@@ -15,6 +15,7 @@ from spraybench.studies.cli.common import add_common, positive_float, print_json
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Run one job file."""
+    from spraybench.models.paint.mesh_film import metrics_text
     from spraybench.studies.jobs import load_job, run_job
 
     job = load_job(args.job)
@@ -29,10 +30,7 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"stages {', '.join(res.stages)}")
     for stage, m in res.stages.items():
         if stage == "coat":
-            print(f"  coat ({m['motion']}): mean {m['thickness_mean_um']:.2f} µm, CV "
-                  f"{m['thickness_cv']:.4f}, min {m['thickness_min_um']:.2f}, max "
-                  f"{m['thickness_max_um']:.2f} µm, coverage {m['coverage']:.1%}, overspray "
-                  f"{m['overspray_fraction']:.1%}")
+            print(f"  coat ({m['motion']}): {metrics_text(m)}")
             continue
         extra = ""
         if stage == "teach":

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spraybench.models.paint.mesh_film import MeshFilm
+from spraybench.models.paint.mesh_film import MeshFilm, metrics_text
 from spraybench.models.parts.mesh import MeshPart
 from spraybench.studies.coating.plots import pyplot
 from spraybench.studies.io import save_figure
@@ -35,10 +35,7 @@ def _mean_normal(part: MeshPart) -> np.ndarray:
 
 
 def _stats(film: MeshFilm) -> str:
-    m = film.metrics()
-    return (f"mean {m['thickness_mean_um']:.1f} µm, CV {m['thickness_cv']:.3f}, "
-            f"min {m['thickness_min_um']:.1f} / max {m['thickness_max_um']:.1f} µm, "
-            f"coverage {m['coverage']:.1%}, overspray {m['overspray_fraction']:.1%}")
+    return metrics_text(film.metrics(), um_digits=1, cv_digits=3)
 
 
 def plot_mesh_thickness(part: MeshPart, film: MeshFilm, path: str | Path, *, title: str = "",

@@ -16,7 +16,7 @@ import casadi as ca
 
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.computed_torque import stratum_expr, torque_expr
-from spraybench.ocp.control.law import MinEnergyLaw
+from spraybench.ocp.control.sim_config import gains
 from spraybench.ocp.control.strata import Strata
 
 #: Prefix of every generated CasADi function (the C symbols ``sb_cg_<name>``).
@@ -24,7 +24,7 @@ PREFIX = "sb_cg_"
 
 
 @dataclass(frozen=True)
-class GainConstants:
+class LawGains:
     """The T-free gain constants of the law: kp = kp_T2/T², kd = kd_T/T.
 
     Attributes:
@@ -36,15 +36,10 @@ class GainConstants:
     kd_T: float
 
 
-def gain_constants() -> GainConstants:
-    """The constants the closed-loop simulator uses (the law evaluated at T = 1 s)."""
-    law = MinEnergyLaw(horizon=1.0)
-    return GainConstants(kp_T2=law.kp, kd_T=law.kd)
-
-
-def _gains(T: ca.SX) -> tuple[ca.SX, ca.SX]:
-    c = gain_constants()
-    return c.kp_T2 / T**2, c.kd_T / T
+def gain_constants() -> LawGains:
+    """The constants the closed-loop simulator uses (its gains at T = 1 s)."""
+    kp, kd = gains(1.0)
+    return LawGains(kp_T2=float(kp), kd_T=float(kd))
 
 
 def controller_functions(robot: Robot, strata: Strata) -> dict[str, ca.Function]:
@@ -66,7 +61,7 @@ def controller_functions(robot: Robot, strata: Strata) -> dict[str, ca.Function]
     q_ref, qd_ref, qdd_ref = ca.SX.sym("q_ref", 6), ca.SX.sym("qd_ref", 6), ca.SX.sym("qdd_ref", 6)
     T, tau = ca.SX.sym("T"), ca.SX.sym("tau", 6)
     M_in, k_in = ca.SX.sym("M", 6, 6), ca.SX.sym("k", 6)
-    kp, kd = _gains(T)
+    kp, kd = gains(T)  # the simulator's gains, symbolic in T
     M, k = f["mass_matrix"](q), f["bias"](q, qd)
     refs = [q_ref, qd_ref, qdd_ref]
     ref_names = ["q_ref", "qd_ref", "qdd_ref"]

@@ -24,7 +24,7 @@ import casadi as ca
 from spraybench.models.fileio import atomic_write_text
 from spraybench.models.robot.model import Robot
 from spraybench.ocp.control.export.functions import (
-    GainConstants,
+    LawGains,
     controller_functions,
     gain_constants,
 )
@@ -57,7 +57,7 @@ class ExportedLibrary:
     directory: Path
     files: tuple[str, ...]
     strata: Strata
-    gains: GainConstants
+    gains: LawGains
     work_sizes: dict[str, int]
 
     @property
@@ -117,7 +117,7 @@ def _template(name: str) -> str:
     return resources.files("spraybench.ocp.control.export").joinpath(name).read_text()
 
 
-def _substitutions(robot: Robot, strata: Strata, gains: GainConstants,
+def _substitutions(robot: Robot, strata: Strata, gains: LawGains,
                    sizes: dict[str, int], stack_bytes: int) -> dict[str, str]:
     bounds = ", ".join(f"{b:.6g}" for b in strata.boundaries_m) or "none"
     return {

@@ -184,7 +184,7 @@ def cmd_plate(args: argparse.Namespace) -> int:
 
 def cmd_job(args: argparse.Namespace) -> int:
     """Coat a job's part with its teach-in, or with a trajectory file's motion."""
-    from spraybench.models.paint.mesh_film import write_thickness_ply
+    from spraybench.models.paint.mesh_film import metrics_text, write_thickness_ply
     from spraybench.studies.coating.mesh_plots import plot_mesh_thickness_map
     from spraybench.studies.jobs import load_job
     from spraybench.studies.jobs.coat import coat_motion, film_metrics, occlusion_for
@@ -218,10 +218,7 @@ def cmd_job(args: argparse.Namespace) -> int:
     if args.json:
         print_json(out)
         return 0
-    print(f"job '{job.name}', motion {out['motion']}: mean {out['thickness_mean_um']:.2f} µm, "
-          f"CV {out['thickness_cv']:.4f}, min {out['thickness_min_um']:.2f}, max "
-          f"{out['thickness_max_um']:.2f} µm, coverage {out['coverage']:.1%}, overspray "
-          f"{out['overspray_fraction']:.1%}")
+    print(f"job '{job.name}', motion {out['motion']}: {metrics_text(out)}")
     if out["files"]:
         print(f"  written to {args.out}: " + ", ".join(out["files"]))
     return 0
