@@ -115,10 +115,8 @@ def test_knots_make_one_smooth_pass_through_every_knot() -> None:
     knots = read_knots(ROOT / "models/data/teach-helix.csv")
     cr = CurvedRaster.from_knots(knots)
     assert len(cr.vertex_arc_lengths) == 2  # one pass
-    s = cr.vertex_arc_lengths[-1] * np.linspace(0, 1, 2001)
-    fr = cr.frame(s)
-    near = np.linalg.norm(fr.p[:, None] - knots.points[None], axis=2).min(axis=0)
-    assert near.max() < 1e-3  # the dense curve passes every knot
+    # the spline interpolates: its breaks are the knots (measured to 2e-16 m)
+    np.testing.assert_allclose(cr.frame(cr._breaks).p, knots.points, rtol=0, atol=1e-9)
     k = cr.frame(np.array([0.0, cr.length]))
     np.testing.assert_allclose(k.p, knots.points[[0, -1]], atol=1e-12)
     np.testing.assert_allclose(k.n, knots.normals[[0, -1]], atol=1e-9)

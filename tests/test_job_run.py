@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from spraybench.models.exceptions import InputError
-from spraybench.models.paint.gun import SprayGun
 from spraybench.studies.cli import main
 from spraybench.studies.jobs import load_job, run_job
 from spraybench.studies.jobs.geometry import job_plate, pass_spacing
@@ -79,7 +78,8 @@ def test_trajectory_csv_reads_back_and_sprays_on_the_part(full_run) -> None:
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert tuple(header) == REPLAY_COLUMNS
     assert motion.tau is not None and on is not None
-    assert np.allclose(np.diff(motion.t), 0.02, atol=1e-9) or np.diff(motion.t)[-1] <= 0.02
+    steps = np.diff(motion.t)  # every step --dt, the last one up to the motion's end
+    assert np.allclose(steps[:-1], 0.02, atol=1e-9) and 0 < steps[-1] <= 0.02 + 1e-12
     assert on.any() and not on.all()  # passes on, ramp-up and turnarounds off
     robot = robot_for(full_run.job)
     plate = job_plate(full_run.job)
@@ -192,9 +192,8 @@ def test_coat_job_with_a_trajectory(capsys, tmp_path: Path) -> None:
                "--out", str(tmp_path / "c"), "--json"])
     data = json.loads(capsys.readouterr()[0])
     assert rc == 0
-    gun = SprayGun()
     assert data["thickness_mean_um"] > 0 and 0 <= data["overspray_fraction"] < 1
-    assert data["files"] == ["thickness.ply", "thickness.png"] and gun.standoff > 0
+    assert data["files"] == ["thickness.ply", "thickness.png"]
 
 
 def test_simulate_job_takes_its_controller_section(capsys, tmp_path: Path) -> None:
@@ -218,3 +217,18 @@ def test_coat_job_takes_a_bare_knot_csv(capsys) -> None:
     data = json.loads(capsys.readouterr()[0])
     assert rc == 0 and data["job"] == "teach-plate"
     assert data["coverage"] > 0.9 and data["thickness_mean_um"] > 0
+
+
+def test_reach_names_a_branch_without_numerical_solution() -> None:
+    """A numerical-IK branch with no solution (outside_m = inf) is named as such, not as
+    "inf mm outside the workspace"; a finite excess is still given in mm."""
+    from spraybench.models.paths.branch_choice import BranchCheck
+    from spraybench.studies.jobs.reach import _reason
+
+    n = 4
+    chk = BranchCheck(np.zeros((n, 6)), np.ones(n), np.ones(n),
+                      np.array([np.inf, np.inf, 0.05, -1.0]), np.ones(n))
+    tols = (0.01, 0.01, 0.01)
+    assert _reason(chk, np.arange(2), tols) == "no numerical IK solution on this branch"
+    assert "50 mm outside" in _reason(chk, np.arange(4), tols)
+    assert "inf" not in _reason(chk, np.arange(4), tols)

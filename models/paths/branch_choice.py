@@ -108,7 +108,8 @@ class BranchCheck:
         q: wrapped joint angles (N, 6) [rad].
         sin_q5: signed ``sin q5``, (N,).
         sin_q3: ``|sin q3|``, (N,) (0 outside the workspace).
-        outside_m: distance outside the reachable annulus [m] (<= 0 inside), (N,).
+        outside_m: distance outside the reachable annulus [m] (<= 0 inside), (N,); ``inf``
+            where the numerical IK has no solution on this branch (:attr:`no_solution`).
         radius_m: wrist point distance from the base axis [m], (N,).
         inner: the wrist point lies in the annulus's inner void (too near), (N,) bool.
     """
@@ -119,6 +120,11 @@ class BranchCheck:
     outside_m: np.ndarray
     radius_m: np.ndarray
     inner: np.ndarray | None = None
+
+    @property
+    def no_solution(self) -> np.ndarray:
+        """Boolean (N,): the numerical IK finds no solution on this branch there."""
+        return np.isinf(self.outside_m)
 
     def failures(self, sin_q5_tol: float, sin_q3_tol: float, axis_tol: float) -> np.ndarray:
         """Boolean (N,): the sample violates a margin."""
@@ -141,7 +147,7 @@ def raise_margin_error(chk: BranchCheck, k: int, where: str, sin_q5_tol: float,
     Raises:
         UnreachablePose, WristSingularity, ShoulderSingularity: always.
     """
-    if np.isinf(chk.outside_m[k]):  # numerical IK: the branch has no solution at the start
+    if chk.no_solution[k]:  # numerical IK: the branch has no solution at the start
         raise InputError(where, "the numerical IK finds no solution on this branch at the start")
     if chk.outside_m[k] > REACH_TOL_M:
         far = float(chk.outside_m.max())
@@ -172,7 +178,7 @@ def knot_problem(robot: Robot, T: np.ndarray, branch: Branch, tols: tuple[float,
     """
     chk = check_branch(robot, T[None], branch)
     sin_q5_tol, sin_q3_tol, axis_tol = tols
-    if np.isinf(chk.outside_m[0]):
+    if chk.no_solution[0]:
         msg = f"the numerical IK finds no solution on branch {branch.label} at this knot"
     elif chk.outside_m[0] > REACH_TOL_M:
         msg = (f"knot out of reach on branch {branch.label}: its wrist point is "

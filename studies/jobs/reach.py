@@ -29,6 +29,9 @@ def _reason(chk: BranchCheck, idx: np.ndarray, tols: tuple[float, float, float])
     """Why the samples ``idx`` fail (the first failing margin)."""
     sin_q5_tol, sin_q3_tol, axis_tol = tols
     out = chk.outside_m[idx]
+    if chk.no_solution[idx].all():
+        return "no numerical IK solution on this branch"
+    out = out[~chk.no_solution[idx]]
     if (out > REACH_TOL_M).any():
         return f"out of reach (up to {out.max() * 1e3:.0f} mm outside the workspace)"
     if (chk.radius_m[idx] < axis_tol).any():
