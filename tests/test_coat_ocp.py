@@ -14,7 +14,7 @@ from spraybench.models.paint.gun import SprayGun
 from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.measure import film_agreement, motion_film, torque_ratio
 from spraybench.ocp.coat.part import coat_part
-from spraybench.ocp.coat.problem import CoatConfig
+from spraybench.ocp.coat.problem import CoatConfig, interval_lengths
 from spraybench.ocp.coat.solve import setup_coat, solve_coat
 from spraybench.ocp.coat.start import RasterPlan
 
@@ -87,9 +87,7 @@ def test_start_film_agrees_with_the_ordinary_path(setup, robot) -> None:
     from spraybench.ocp.paint.evaluate import cubic_motion
 
     x, w, D, _ = setup.nlp.unpack(setup.z0)
-    h = np.concatenate([np.full(p.intervals, d / p.intervals)
-                        for p, d in zip(setup.phases, D, strict=True)])
-    tn = np.concatenate([[0.0], np.cumsum(h)])
+    tn = np.concatenate([[0.0], np.cumsum(interval_lengths(setup.phases, D))])
     t = np.union1d(np.arange(0.0, tn[-1], 1e-3), [tn[-1]])
     q, qd, qdd = cubic_motion(tn, x, w, t)
     edges = np.concatenate([[0.0], np.cumsum(D)])

@@ -57,19 +57,21 @@ def replay(robot: Robot, motion: JointMotion, limits: Limits) -> dict[str, float
     from spraybench.ocp.control.simulate import SimConfig, simulate
 
     sim = simulate(robot, motion, SimConfig())
-    tau = np.abs(sim.tau)
-    lim = limits.torque if limits.torque is not None else np.full(6, np.inf)
     m = sim.metrics()
-    return {"max_torque_ratio": float(np.max(tau.max(axis=0) / lim)),
+    return {"max_torque_ratio": _torque_ratio(limits, sim.qd, sim.tau),
             "max_tracking_error_rad": float(m["max_position_error_rad"]),
             "peak_torque_Nm": m["peak_torque_Nm"], "energy_J": float(m["energy_J"])}
 
 
 def torque_ratio(motion: JointMotion, limits: Limits) -> float:
     """Largest |τ_i|/limit_i of a motion's own (RNEA) torques [-]."""
-    lim = limits.torque if limits.torque is not None else np.full(6, np.inf)
     assert motion.tau is not None
-    return float(np.max(np.abs(motion.tau).max(axis=0) / lim))
+    return _torque_ratio(limits, motion.qd, motion.tau)
+
+
+def _torque_ratio(limits: Limits, qd: np.ndarray, tau: np.ndarray) -> float:
+    """Limits.max_ratios' largest |τ_i|/limit_i, 0 without torque limits [-]."""
+    return limits.max_ratios(qd, tau).get("max_torque_ratio", 0.0)
 
 
 __all__ = ["FILM_RESOLUTION_M", "film_agreement", "gun_history", "motion_film", "replay",

@@ -140,8 +140,7 @@ def _node_function(robot: Robot, part: CoatPart, limits: Limits) -> tuple[ca.Fun
     return ca.Function("coat_node", [x], [out]), list(rows)
 
 
-def film_rate(gun: SprayGun, film: SurfaceSamples, softness: float, *,
-              compiled: bool = True) -> ca.Function:
+def film_rate(gun: SprayGun, film: SurfaceSamples, softness: float) -> ca.Function:
     """``(p, a) -> rates (P×1)`` at the film's points for one gun pose [m/s].
 
     One point's smooth rate (:func:`models.paint.smooth.smooth_rate_point`) mapped over the
@@ -154,7 +153,7 @@ def film_rate(gun: SprayGun, film: SurfaceSamples, softness: float, *,
     P = film.n_samples
     X, Nm, pm, am = ca.MX.sym("X", 3, P), ca.MX.sym("N", 3, P), ca.MX.sym("p", 3), ca.MX.sym("a", 3)
     block = ca.Function(f"coat_rate_{P}", [X, Nm, pm, am], [one.map(P)(X, Nm, pm, am).T])
-    if compiled and compiler() is not None:
+    if compiler() is not None:
         block = compile_function(block, derivatives=True)
     p, a = ca.MX.sym("p", 3), ca.MX.sym("a", 3)
     return ca.Function("coat_rate", [p, a], [block(ca.DM(film.points.T), ca.DM(film.normals.T),

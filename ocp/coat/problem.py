@@ -161,5 +161,11 @@ def interval_phase(phases: tuple[CoatPhase, ...]) -> np.ndarray:
     return np.concatenate([np.full(p.intervals, i) for i, p in enumerate(phases)]).astype(int)
 
 
+def interval_lengths(phases: tuple[CoatPhase, ...], D: np.ndarray) -> np.ndarray:
+    """Every interval's length (N,) [s]: each phase's duration ``D`` split evenly."""
+    return np.concatenate([np.full(p.intervals, d / p.intervals)
+                           for p, d in zip(phases, D, strict=True)])
+
+
 __all__ = ["GAUSS_NEWTON", "LIMITED_MEMORY", "PAINT", "RAMP", "TURN", "CoatConfig", "CoatPhase",
-           "coat_phases", "interval_phase"]
+           "coat_phases", "interval_lengths", "interval_phase"]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any
 
@@ -29,12 +29,18 @@ from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.nlp import CoatNLP, build_nlp
 from spraybench.ocp.coat.part import CoatPart, coat_part
-from spraybench.ocp.coat.problem import GAUSS_NEWTON, PAINT, CoatConfig, CoatPhase, coat_phases
+from spraybench.ocp.coat.problem import (
+    GAUSS_NEWTON,
+    PAINT,
+    CoatConfig,
+    CoatPhase,
+    coat_phases,
+    interval_lengths,
+)
 from spraybench.ocp.coat.start import (
     RAMP_S,
     TURN_S,
     RasterPlan,
-    at_mean_film,
     best_raster,
     robot_start,
 )
@@ -166,9 +172,7 @@ class CoatSolution:
 
     def node_times(self) -> np.ndarray:
         """Physical node times (N + 1,) [s]."""
-        h = np.concatenate([np.full(p.intervals, d / p.intervals)
-                            for p, d in zip(self.phases, self.durations, strict=True)])
-        return np.concatenate([[0.0], np.cumsum(h)])
+        return np.concatenate([[0.0], np.cumsum(interval_lengths(self.phases, self.durations))])
 
     def gun_windows(self) -> list[tuple[float, float]]:
         """The time windows where the gun is on (the passes) [s]."""
@@ -216,12 +220,6 @@ def _mean_film(part: CoatPart, gun: SprayGun, plan: RasterPlan) -> float:
     return float(part.coat(plan.history(part), gun, TARGET_RESOLUTION_M).metrics.part.mean)
 
 
-@lru_cache(maxsize=16)
-def _at_target(part: CoatPart, gun: SprayGun, plan: RasterPlan, target: float) -> RasterPlan:
-    """:func:`ocp.coat.start.at_mean_film` on the target grid (cached likewise)."""
-    return at_mean_film(part, gun, plan, target, TARGET_RESOLUTION_M)
-
-
 def _limits(robot: Robot, x: np.ndarray, config: CoatConfig) -> Limits:
     """The robot file's limits; a missing torque limit is ``torque_margin`` × the start's."""
     own = Limits.from_robot(robot)
@@ -249,8 +247,7 @@ def _effort(robot: Robot, phases: tuple[CoatPhase, ...], x: np.ndarray, D: np.nd
             ) -> float:
     """∫(τᵀτ + q̈ᵀq̈) dt of node states by the trapezoid rule [N²m²s]."""
     tau = robot.rnea(x[:, 0:6], x[:, 6:12], x[:, 12:18])
-    h = np.concatenate([np.full(p.intervals, d / p.intervals) for p, d in zip(phases, D,
-                                                                              strict=True)])
+    h = interval_lengths(phases, D)
     hn = np.concatenate([[h[0] / 2], (h[:-1] + h[1:]) / 2, [h[-1] / 2]])
     return float(hn @ np.sum(tau ** 2 + x[:, 12:18] ** 2, axis=1))
 
@@ -287,7 +284,7 @@ def setup_coat(part: CoatPart | str, robot: Robot, gun: SprayGun | None = None,
     else:
         plan = start_plan(part, gun, cfg.n_passes)
     n = plan.n_passes
-    plan = _at_target(part, gun, plan, target)
+    plan = replace(plan, speed=plan.speed * _mean_film(part, gun, plan) / target)  # at target
     lo, hi = target * plan.speed / cfg.speed_max, target * plan.speed / cfg.speed_min
     if not cfg.speed_min <= plan.speed <= cfg.speed_max:
         raise InputError("coat optimize: target_um", (

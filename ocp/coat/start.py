@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
@@ -26,7 +26,7 @@ from spraybench.models.paint.gun_history import GunHistory
 from spraybench.models.robot.model import Robot
 from spraybench.models.trajectory import JointMotion
 from spraybench.ocp.coat.part import CoatPart, raster
-from spraybench.ocp.coat.problem import PAINT, RAMP, TURN, CoatPhase
+from spraybench.ocp.coat.problem import PAINT, RAMP, TURN, CoatPhase, interval_lengths
 from spraybench.ocp.paint.guess import quintic
 
 #: The scenario's gun speed [m/s] (the seed's 0.5 m/s).
@@ -124,13 +124,6 @@ def best_raster(part: CoatPart, gun: SprayGun, *, passes: tuple[int, ...] = (3, 
 def max_spacing(part: CoatPart, gun: SprayGun, n_passes: int) -> float:
     """Largest spacing with the outer centre lines within R/2 of the edges [m]."""
     return (part.size[1] + gun.radius) / max(n_passes - 1, 1)
-
-
-def at_mean_film(part: CoatPart, gun: SprayGun, plan: RasterPlan, target: float,
-                 resolution: float) -> RasterPlan:
-    """The plan at the constant speed whose mean film over the part is ``target`` [m]."""
-    mean = part.coat(plan.history(part), gun, resolution).metrics.part.mean
-    return replace(plan, speed=plan.speed * mean / target)
 
 
 def _ik_path(robot: Robot, part: CoatPart, u: np.ndarray, v: np.ndarray,
@@ -243,8 +236,7 @@ def robot_start(robot: Robot, part: CoatPart, plan: RasterPlan,
         seg = np.hstack(state(np.linspace(0.0, dur, ph.intervals + 1)))
         xs.append(seg if not xs else seg[1:])
     q = np.vstack(xs)[:, 0:6]
-    h = np.concatenate([np.full(p.intervals, D[i] / p.intervals) for i, p in enumerate(phases)])
-    tn = np.concatenate([[0.0], np.cumsum(h)])
+    tn = np.concatenate([[0.0], np.cumsum(interval_lengths(phases, D))])
     # the C2 cubic spline through the nodes' IK positions, from rest: a jerk-hold motion, so
     # the start satisfies the NLP's dynamics rows exactly (and is a feasible fallback)
     cs = CubicSpline(tn, q, axis=0, bc_type=((1, np.zeros(6)), "natural"))
@@ -274,5 +266,5 @@ def pieces_motion(robot: Robot, pieces: list[Piece], dt: float = 0.001
         np.concatenate(on)
 
 
-__all__ = ["START_SPEED", "RasterPlan", "at_mean_film", "best_raster", "constant_timings",
+__all__ = ["START_SPEED", "RasterPlan", "best_raster", "constant_timings",
            "joint_pieces", "max_spacing", "pieces_motion", "raster_cv", "robot_start"]
