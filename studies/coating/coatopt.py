@@ -43,6 +43,7 @@ from spraybench.ocp.coat.start import (
     joint_pieces,
     pieces_motion,
 )
+from spraybench.ocp.control.simulate import SimConfig, Simulator
 from spraybench.studies.base import Figure, StudyResult, Table
 from spraybench.studies.coating.plots import pyplot
 from spraybench.studies.io import save_figure
@@ -51,10 +52,10 @@ NAME = "coating_coatopt"
 #: Grid of the ordinary coat path [m], full and quick (1 cm: the study's films are about
 #: 70 % of its time; ``coat optimize`` measures on 5 mm).
 RESOLUTION_M, QUICK_RESOLUTION_M = 0.01, 0.02
-#: The OCP's options in the study, full (the CLI's) and quick (fewer iterations; a coarser
-#: film grid or time step lets the model alias the ripple between the passes).
+#: The OCP's options in the study, full and quick alike (the CLI's: the key numbers come from
+#: its table and are quick-invariant; a coarser film grid or time step would let the model
+#: alias the ripple between the passes).
 FULL = CoatConfig()
-QUICK = CoatConfig(max_iter=40)
 #: Overspray weights of the Pareto front (the first is the table's OCP), full and quick.
 PARETO_WEIGHTS, QUICK_PARETO_WEIGHTS = (0.0, 0.01, 0.03), (0.0, 0.01)
 #: Iterations of the Pareto front's extra solves (each warm-started from the previous
@@ -80,17 +81,15 @@ def _row(label: str, film: CoatingResult, cycle: float, ratio: float, energy: fl
             ratio, energy]
 
 
-def _closed_loop(robot: Robot, motion: JointMotion, on: np.ndarray, limits: Any
+def _loop(robot: Robot, limits: Any) -> Simulator:
+    """The computed-torque closed loop, saturating at the torque limits (built once a part)."""
+    return Simulator(robot, SimConfig(torque_limits=tuple(float(x) for x in limits.torque)))
+
+
+def _closed_loop(loop: Simulator, robot: Robot, motion: JointMotion, on: np.ndarray
                  ) -> tuple[JointMotion, np.ndarray]:
-    """The computed-torque closed loop along a motion, saturating at the torque limits.
-
-    Returns the executed motion and the gun state.
-    """
-    from spraybench.ocp.control.simulate import SimConfig, simulate
-
-    sim = simulate(robot, motion, SimConfig(torque_limits=tuple(float(x) for x in
-                                                                limits.torque)))
-    executed = sim.applied_motion(robot)
+    """The closed loop along a motion: the executed motion and the gun state."""
+    executed = loop.run(motion).applied_motion(robot)
     gun_on = np.interp(executed.t, motion.t, on.astype(float)) > 0.5
     return executed, gun_on
 
@@ -104,15 +103,14 @@ def _planned(robot: Robot, part: CoatPart, gun: SprayGun, plan: RasterPlan, limi
     return _row(label, film, motion.duration, torque_ratio(motion, limits), _energy(motion))
 
 
-def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
+def part_table(robot: Robot, name: str, gun: SprayGun
                ) -> tuple[Table, dict[str, float], CoatSolution]:
-    """The five strategies on one part."""
+    """The five strategies on one part (the same in quick mode: it trims the Pareto front only)."""
     part = coat_part(name)
-    # the key numbers come from this table: the same in quick mode (key numbers are
-    # quick-invariant); quick mode trims the Pareto front only
-    res, cfg = RESOLUTION_M, FULL
-    sol = solve_coat(part, robot, gun, cfg)
+    res = RESOLUTION_M
+    sol = solve_coat(part, robot, gun, FULL)
     lim = sol.limits
+    loop = _loop(robot, lim)
     rows = [_planned(robot, part, gun, RasterPlan(3, 0.5 * gun.width, 0.5, gun.radius,
                                                   gun.standoff), lim, res, "50 % rule"),
             _planned(robot, part, gun, sol.baseline, lim, res,
@@ -125,12 +123,12 @@ def part_table(robot: Robot, name: str, gun: SprayGun, quick: bool
     motion, on = pieces_motion(robot, pieces)
     rows.append(_row(f"kinematic speed optimum, {sol.plan.n_passes} passes", kin_film,
                      motion.duration, torque_ratio(motion, lim), _energy(motion)))
-    executed, gun_on = _closed_loop(robot, motion, on, lim)
+    executed, gun_on = _closed_loop(loop, robot, motion, on)
     rows.append(_row("  tracked by computed torque", motion_film(robot, part, gun, executed,
                                                                   gun_on, res),
                      motion.duration, torque_ratio(executed, lim), _energy(executed)))
     ocp_motion, ocp_on = sol.motion(robot)
-    executed, gun_on = _closed_loop(robot, ocp_motion, ocp_on, lim)
+    executed, gun_on = _closed_loop(loop, robot, ocp_motion, ocp_on)
     rows.append(_row(f"coat-optimal OCP, {sol.plan.n_passes} passes", motion_film(
         robot, part, gun, executed, gun_on, res), sol.cycle_time_s,
         torque_ratio(executed, lim), _energy(executed)))
@@ -197,7 +195,7 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
     key: dict[str, float] = {}
     sols = {}
     for name in ("plate", "cylinder"):
-        t, k, sols[name] = part_table(robot, name, gun, quick)
+        t, k, sols[name] = part_table(robot, name, gun)
         tables.append(t)
         key |= k
     res = QUICK_RESOLUTION_M if quick else RESOLUTION_M
