@@ -97,14 +97,9 @@ def geometry_size(path: PaintPath) -> int:
 def segment_geometry(path: PaintPath, phase: Phase) -> np.ndarray:
     """The geometry data of a painting phase: for a polyline's segment p = c + u·d.
 
-    A curved raster's data varies along the phase (:func:`phase_geometry`).
-
-    Raises:
-        InputError: a curved raster.
+    Not for a curved raster, whose data varies along the phase (:func:`phase_geometry`
+    handles it before it calls this).
     """
-    if isinstance(path, CurvedRaster):
-        raise InputError(f"path {path.name!r}", "a curved raster's geometry varies along a "
-                         "phase: use phase_geometry")
     if not isinstance(path, PolylinePath):
         return np.zeros(0)
     v = path.vertices

@@ -135,7 +135,10 @@ class MultipleShooting(TranscribedOCP):
         m = self.model
         N, h, steps = m.intervals, m.step, self.options.rk4_steps
         quad = self.options.quadrature
-        F = rk4_interval(m.ode, m.lagrange, m.nx, m.nw, m.nr, h, steps, quad)
+        self._half: ca.Function | None = None  # the half-interval step, with path_inside
+        # the SX interval (stage_parts calls it symbolically) and the one the NLP maps
+        self._F = rk4_interval(m.ode, m.lagrange, m.nx, m.nw, m.nr, h, steps, quad)
+        F = self._F
         if self.options.codegen:
             F = ca.Function("rk4_interval_c", F.sx_in(), F.call(F.sx_in()),
                             F.name_in(), F.name_out(), self._jit("rk4_interval"))
@@ -147,8 +150,6 @@ class MultipleShooting(TranscribedOCP):
                     + signal_offsets(h, steps, quad)[None, :]).ravel()
         R = self._signal(t_stages, m.interval_data(signal_offsets(h, steps, quad).size))
         self.samples["intervals"] = R
-        self._F = F if not self.options.codegen else rk4_interval(
-            m.ode, m.lagrange, m.nx, m.nw, m.nr, h, steps, quad)
         Xm = ca.horzcat(*self.X)
         Wm = ca.horzcat(*self.W)
         x_end, cost = F.map(N)(Xm[:, :N], Wm, R)
@@ -156,7 +157,7 @@ class MultipleShooting(TranscribedOCP):
         path = self._node_path_values()
         inside: list[list[ca.MX]] = []
         if self.options.path_inside and m.path:
-            half = rk4_half(m.ode, m.nx, m.nw, m.nr, h)
+            half = self._half = rk4_half(m.ode, m.nx, m.nw, m.nr, h)
             t_half = (np.arange(N)[:, None] * h + np.array([0.0, 0.25, 0.5])[None, :] * h)
             R_half = self._signal(t_half.ravel(), m.interval_data(3))
             self.samples["half"] = R_half
@@ -195,7 +196,8 @@ class MultipleShooting(TranscribedOCP):
             rows.append(pc.function(x, w, parts["nodes"]))
             at += pc.size
         if inside:
-            x_mid = rk4_half(m.ode, nx, nw, nr, m.step)(x, w, ca.reshape(parts["half"], nr, 3))
+            assert self._half is not None
+            x_mid = self._half(x, w, ca.reshape(parts["half"], nr, 3))
             for pc in m.path:
                 offsets[f"{pc.name} (inside)"] = at
                 rows.append(pc.function(x_mid, w, parts["inside"]))
