@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 
@@ -77,24 +76,15 @@ def test_an_unknown_scenario_is_one_line(capsys: pytest.CaptureFixture[str],
 
 
 def test_coat_optimize_runs_a_job(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """End to end on a job (two iterations): the job's name labels the run; the result is the
-    JSON of the issue with trajectory.csv, or (two iterations rarely meet every row to 1e-3)
-    exit 3 with one line naming the job and the binding row group, and no trajectory.csv."""
+    """End to end on a job (two iterations, deterministic): two iterations do not meet every
+    row to 1e-3, so the run ends with exit 3 and one line naming the job (its name labels the
+    run) and the binding row group, and writes no trajectory.csv."""
     job = _write(tmp_path, JOB)
     rc = main(["coat", "optimize", str(job), "--max-iter", "2", "--out", str(tmp_path / "o"),
                "--json"])
-    out, err = capsys.readouterr()
-    assert rc in (0, 3), err
-    if rc == 3:
-        lines = err.strip().splitlines()
-        assert len(lines) == 1 and "coat optimize coat-job" in lines[0], err
-        assert "binding limit" in lines[0]
-        assert not (tmp_path / "o" / "trajectory.csv").exists()
-        return
-    data = json.loads(out)
-    assert data["scenario"] == "coat-job"
-    for key in ("status", "iterations", "wall_s", "cv_start", "cv_optimized",
-                "thickness_min_um", "thickness_max_um", "target_um", "transfer_efficiency",
-                "cycle_time_s", "max_torque_ratio"):
-        assert key in data, key
-    assert (tmp_path / "o" / "trajectory.csv").is_file()
+    _, err = capsys.readouterr()
+    assert rc == 3, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "coat optimize coat-job" in lines[0], err
+    assert "binding limit" in lines[0]
+    assert not (tmp_path / "o" / "trajectory.csv").exists()
