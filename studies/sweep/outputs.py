@@ -31,23 +31,37 @@ QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 STABILITY_H_OVER_T = 0.5
 
 
+def float_column(table: Any, name: str) -> np.ndarray:
+    """A numeric column over every run, a missing value as NaN."""
+    return np.array([np.nan if v is None else v for v in table.column(name).to_pylist()],
+                    dtype=float)
+
+
+def ok_mask(table: Any) -> np.ndarray:
+    """The finished runs (``status`` ``ok``)."""
+    return np.array([s == "ok" for s in table.column("status").to_pylist()], dtype=bool)
+
+
 def ok_column(table: Any, name: str) -> np.ndarray:
-    """A numeric column over the finished runs (``peak_torque_max_Nm``: the largest joint)."""
-    ok = np.array([s == "ok" for s in table.column("status").to_pylist()], dtype=bool)
-    if name == "peak_torque_max_Nm":
-        vals = [max(v) if v else np.nan for v in table.column("peak_torque_Nm").to_pylist()]
-    elif name in table.column_names:
-        vals = [np.nan if v is None else v for v in table.column(name).to_pylist()]
+    """A numeric column over the finished runs (``peak_torque_max_Nm``: the largest joint).
+
+    Empty if the table has no such column (no run finished: no metric columns).
+    """
+    if name == "peak_torque_max_Nm" and "peak_torque_Nm" in table.column_names:
+        vals = np.asarray([max(v) if v else np.nan
+                           for v in table.column("peak_torque_Nm").to_pylist()], dtype=float)
+    elif name != "peak_torque_max_Nm" and name in table.column_names:
+        vals = float_column(table, name)
     else:
         return np.array([])
-    return np.asarray(vals, dtype=float)[ok]
+    return vals[ok_mask(table)]
 
 
 def summary_rows(table: Any) -> list[list[Any]]:
     """The rows of ``summary.csv``."""
     rows: list[list[Any]] = []
     for name in METRICS:
-        x = ok_column(table, name) if "peak_torque_Nm" in table.column_names else np.array([])
+        x = ok_column(table, name)
         if x.size == 0:
             rows.append([name, 0, *([float("nan")] * (3 + len(QUANTILES)))])
             continue
@@ -85,11 +99,9 @@ def _figure_mass(table: Any, path: Path) -> None:
 
 def robustness_grid(table: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Horizons T (nT,), rates (nR,), the median max error (nR, nT) and the failed share."""
-    T = np.array(table.column("horizon_s").to_pylist(), dtype=float)
-    R = np.array(table.column("rate_hz").to_pylist(), dtype=float)
-    err = np.array([np.nan if v is None else v
-                    for v in table.column("max_position_error_rad").to_pylist()], dtype=float)
-    ok = np.array([s == "ok" for s in table.column("status").to_pylist()])
+    T, R = float_column(table, "horizon_s"), float_column(table, "rate_hz")
+    err = float_column(table, "max_position_error_rad")
+    ok = ok_mask(table)
     Ts, Rs = np.unique(T), np.unique(R)
     med = np.full((len(Rs), len(Ts)), np.nan)
     bad = np.zeros((len(Rs), len(Ts)))

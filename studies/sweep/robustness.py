@@ -33,6 +33,7 @@ from spraybench.studies.sweep.engine import Connection, cluster
 from spraybench.studies.sweep.outputs import (
     QUANTILES,
     STABILITY_H_OVER_T,
+    float_column,
     ok_column,
     robustness_grid,
 )
@@ -115,12 +116,9 @@ def _quantile_table(table: Any, n: int) -> tuple[Table, dict[str, float]]:
 def _map_table(table: Any) -> tuple[Table, dict[str, float]]:
     Ts, Rs, _, _ = robustness_grid(table)
     status = table.column("status").to_pylist()
-    T = np.array(table.column("horizon_s").to_pylist(), dtype=float)
-    R = np.array(table.column("rate_hz").to_pylist(), dtype=float)
-    e_max = np.array([np.nan if v is None else v
-                      for v in table.column("max_position_error_rad").to_pylist()])
-    e_fin = np.array([np.nan if v is None else v
-                      for v in table.column("final_position_error_rad").to_pylist()])
+    T, R = float_column(table, "horizon_s"), float_column(table, "rate_hz")
+    e_max = float_column(table, "max_position_error_rad")
+    e_fin = float_column(table, "final_position_error_rad")
     rows: list[list[Any]] = []
     decayed: list[float] = []
     grew: list[float] = []

@@ -9,7 +9,6 @@ command computes only what is missing.
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -17,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from spraybench.studies.progress import progress_callback
 from spraybench.studies.sweep.engine import Connection, cluster, run_tasks
 from spraybench.studies.sweep.outputs import RUNS_FILE, write_outputs
 from spraybench.studies.sweep.spec import SweepSpec, expand
@@ -48,7 +48,6 @@ class SweepOutcome:
         runs_per_s: ``computed / wall_s`` [1/s].
         workers: workers of the cluster (0 if nothing was computed).
         results: the per-run table (Parquet).
-        startup_s: time to start or reach the cluster [s] (part of ``wall_s``).
         compute_s: time from the cluster's start to the last task's result [s].
         files: every file written, relative to the folder.
         table: the per-run table (pyarrow).
@@ -63,7 +62,6 @@ class SweepOutcome:
     runs_per_s: float
     workers: int
     results: str
-    startup_s: float = 0.0
     compute_s: float = 0.0
     files: list[str] = field(default_factory=list)
     table: Any = None
@@ -75,29 +73,16 @@ class SweepOutcome:
         return {k: getattr(self, k) for k in keys}
 
 
-class _Bar:
-    """The progress of the runs on stderr: tqdm on a terminal, a line every 10 % otherwise."""
+def _progress(total: int, done: int, enabled: bool) -> Callable[[int], None]:
+    """``add(n)``: n more runs finished, on stderr by :func:`studies.progress.progress_callback`."""
+    report = progress_callback("sweep", enabled=enabled)
+    state = [done]
 
-    def __init__(self, total: int, done: int, enabled: bool) -> None:
-        self.total, self.done, self.enabled, self.bar = total, done, enabled, None
-        self.next_line = 0.1
-        if enabled and sys.stderr.isatty():
-            from tqdm import tqdm
+    def add(n: int) -> None:
+        state[0] += n
+        report(state[0], total)
 
-            self.bar = tqdm(total=total, initial=done, desc="sweep", unit="run",
-                            file=sys.stderr, smoothing=0.1)
-
-    def add(self, n: int) -> None:
-        self.done += n
-        if self.bar is not None:
-            self.bar.update(n)
-        elif self.enabled and self.done >= self.next_line * self.total:
-            print(f"sweep: {self.done}/{self.total} runs", file=sys.stderr, flush=True)
-            self.next_line = (int(10 * self.done / self.total) + 1) / 10
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+    return add
 
 
 def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = None,
@@ -128,35 +113,31 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
     store = ResultStore(out)
     missing = [t for t in tasks if not store.has(t.key)]
     unstored: dict[str, list[dict[str, Any]]] = {}
-    computed, n_workers, startup, compute = 0, 0, 0.0, 0.0
-    bar = _Bar(len(runs), len(runs) - sum(len(t.runs) for t in missing), progress)
-    try:
-        if missing:
-            t_connect = time.perf_counter()
-            with _connected(connection, scheduler, workers) as conn:
-                n_workers, startup = conn.workers, time.perf_counter() - t_connect
-                stored = 0
+    computed, n_workers, compute = 0, 0, 0.0
+    add = _progress(len(runs), len(runs) - sum(len(t.runs) for t in missing), progress)
+    if missing:
+        with _connected(connection, scheduler, workers) as conn:
+            n_workers = conn.workers
+            stored = 0
 
-                def stored_one(i: int, rows: list[dict[str, Any]]) -> None:
-                    nonlocal computed, stored
-                    store.write(missing[i].key, rows)
-                    computed += len(rows)
-                    stored += 1
-                    bar.add(len(rows))
-                    if on_stored is not None:
-                        on_stored(conn, stored)
+            def stored_one(i: int, rows: list[dict[str, Any]]) -> None:
+                nonlocal computed, stored
+                store.write(missing[i].key, rows)
+                computed += len(rows)
+                stored += 1
+                add(len(rows))
+                if on_stored is not None:
+                    on_stored(conn, stored)
 
-                def failed_one(i: int, err: BaseException) -> None:
-                    task: Task = missing[i]
-                    unstored[task.key] = failed_rows(task, f"{type(err).__name__}: {err}")
-                    bar.add(len(task.runs))
+            def failed_one(i: int, err: BaseException) -> None:
+                task: Task = missing[i]
+                unstored[task.key] = failed_rows(task, f"{type(err).__name__}: {err}")
+                add(len(task.runs))
 
-                t_tasks = time.perf_counter()
-                run_tasks(conn, evaluate, missing, [f"sweep-{t.key}" for t in missing],
-                          stored_one, failed_one)
-                compute = time.perf_counter() - t_tasks
-    finally:
-        bar.close()
+            t_tasks = time.perf_counter()
+            run_tasks(conn, evaluate, missing, [f"sweep-{t.key}" for t in missing],
+                      stored_one, failed_one)
+            compute = time.perf_counter() - t_tasks
     import pyarrow as pa
 
     parts = [rows_table(unstored[t.key]) if t.key in unstored else store.read(t.key)
@@ -168,6 +149,6 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
     return SweepOutcome(tasks=len(tasks), runs=len(runs), completed=status.count("ok"),
                         failed=status.count("failed"), computed=computed, wall_s=wall,
                         runs_per_s=computed / wall if wall > 0 else 0.0, workers=n_workers,
-                        results=str(out / RUNS_FILE), startup_s=startup, compute_s=compute,
+                        results=str(out / RUNS_FILE), compute_s=compute,
                         files=files,
                         table=table)

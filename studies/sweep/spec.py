@@ -26,7 +26,7 @@ import itertools
 import math
 import tomllib
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -198,12 +198,14 @@ def load_spec(path: str | Path) -> SweepSpec:
         raise InputError(str(p), f"cannot read the sweep file: {e.strerror or e}") from e
     except tomllib.TOMLDecodeError as e:
         raise InputError(str(p), f"not valid TOML: {e}") from e
+    from spraybench.studies.jobs.inputs import is_file_input
+
     spec = parse_spec(data, source=str(p))
     if spec.robot is not None and not Path(spec.robot).is_absolute():
-        spec = SweepSpec(**{**spec.__dict__, "robot": str((p.parent / spec.robot).resolve())})
-    if Path(spec.base).suffix.lower() in (".toml", ".csv") and not Path(spec.base).is_absolute():
+        spec = replace(spec, robot=str((p.parent / spec.robot).resolve()))
+    if is_file_input(spec.base) and not Path(spec.base).is_absolute():
         # a job, knot or trajectory file, relative to the sweep file
-        spec = SweepSpec(**{**spec.__dict__, "base": str((p.parent / spec.base).resolve())})
+        spec = replace(spec, base=str((p.parent / spec.base).resolve()))
     return spec
 
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from spraybench.models.exceptions import InputError, SprayBenchError
 from spraybench.models.robot.model import Robot
 from spraybench.models.validate import DEFAULT_MAX_SAMPLES
@@ -130,21 +132,32 @@ def run_config(r: RunParams, rate_hz: float) -> SimConfig:
                      mass_scale=value("mass_scale", SIM.mass_scale))
 
 
-def nozzle_metrics(robot: Robot, res: SimResult) -> dict[str, float]:
+def nozzle_metrics(robot: Robot, res: SimResult, reference: np.ndarray | None = None
+                   ) -> dict[str, float]:
     """The nozzle's distance from its reference [mm]: largest, and largest in the last 10 %.
 
     Evaluated with generated C code (``robot`` is compiled if it is not), so that a sweep
-    and ``simulate`` print the same digits.
+    and ``simulate`` print the same digits. ``reference``: the reference nozzle positions
+    (:func:`reference_nozzle`, shared by the runs of a batch; default: this run's).
     """
-    from spraybench.studies.control.scenarios import nozzle_error_mm
-
-    fast = robot if robot.codegen else Robot(robot.params, codegen=True)
-    e = nozzle_error_mm(fast, res)
+    fast = _compiled(robot)
+    ref = reference_nozzle(fast, res) if reference is None else reference
+    e = 1e3 * np.linalg.norm(fast.fk_nozzle(res.q)[:, :3, 3] - ref, axis=1)
     return {"max_nozzle_error_mm": float(e.max()),
             "final_nozzle_error_mm": float(e[-res.tail_samples:].max())}
 
 
-def result_row(res: SimResult, scenario: str, robot: Robot) -> dict[str, Any]:
+def reference_nozzle(robot: Robot, res: SimResult) -> np.ndarray:
+    """The nozzle positions along a run's reference (N+1, 3) [m], with generated C code."""
+    return _compiled(robot).fk_nozzle(res.q_ref)[:, :3, 3]
+
+
+def _compiled(robot: Robot) -> Robot:
+    return robot if robot.codegen else Robot(robot.params, codegen=True)
+
+
+def result_row(res: SimResult, scenario: str, robot: Robot,
+               reference: np.ndarray | None = None) -> dict[str, Any]:
     """The numbers ``spraybench simulate --json`` prints for a run (without the timings).
 
     The metrics of :meth:`ocp.control.simulate.SimResult.metrics`, the nozzle errors
@@ -154,7 +167,7 @@ def result_row(res: SimResult, scenario: str, robot: Robot) -> dict[str, Any]:
     """
     cfg = res.config
     m = {k: v for k, v in res.metrics().items() if k not in TIMINGS}
-    m.update(nozzle_metrics(robot, res))
+    m.update(nozzle_metrics(robot, res, reference))
     m.update({"scenario": scenario, "horizon_s": cfg.horizon_s,
               "horizon_mode": cfg.horizon_mode, "policy": cfg.policy, "rate_hz": cfg.rate_hz,
               "duration_s": float(res.t[-1]), "integrator": cfg.integrator,
@@ -228,10 +241,12 @@ def evaluate(task: Task) -> list[dict[str, Any]]:
     except SprayBenchError as e:
         return failed_rows(task, str(e))
     rows = []
+    ref = None  # the runs share the reference: its nozzle positions once
     for r, res in zip(task.runs, results, strict=True):
         if isinstance(res, SimResult):
-            rows.append({**_identity(r), **result_row(res, task.base, rob), "status": "ok",
-                         "reason": ""})
+            ref = reference_nozzle(rob, res) if ref is None else ref
+            rows.append({**_identity(r), **result_row(res, task.base, rob, ref),
+                         "status": "ok", "reason": ""})
         else:
             rows.append({**_identity(r), **dict(r.values), "status": "failed",
                          "reason": str(res)})
