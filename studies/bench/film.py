@@ -21,7 +21,6 @@ as a robot controller would report it. Rows:
 
 from __future__ import annotations
 
-import math
 import multiprocessing
 import resource
 import sys
@@ -157,10 +156,3 @@ def bench_film(quick: bool = False) -> list[BenchRow]:
                  f"every face for every pose (extrapolated from {BRUTE_POSES} poses)", brute,
                  "s", brute / ref, "what the cone culling saves"),
     ]
-
-
-def meets_goal(rows: list[BenchRow]) -> bool:
-    """Whether the occluded film met the time and memory goals (full mode only)."""
-    wall = next(r.value for r in rows if r.implementation.startswith("cone culling + "))
-    mem = next(r.value for r in rows if r.unit == "GB")
-    return bool(wall <= GOAL_WALL_S and mem <= GOAL_MEMORY_GB and math.isfinite(wall))

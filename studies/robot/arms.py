@@ -31,13 +31,11 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
 )
 from spraybench.studies.base import Figure, StudyResult, Table
+from spraybench.studies.control.scenarios import TRANSIENT_S
 from spraybench.studies.io import save_figure
 from spraybench.studies.plots import label_axes
 
 ARMS = ("paint6r", "ur5", "puma560")
-HORIZON_S = 0.05
-#: After this time the start-up transient of the closed loop is over [s].
-TRANSIENT_S = 0.5
 
 
 def _transfer(robot: Robot) -> TransferResult:
@@ -48,7 +46,7 @@ def _transfer(robot: Robot) -> TransferResult:
 
 def _closed_loop(model: Robot, plant: Robot) -> SimResult:
     """The closed loop; the same in quick mode (the key numbers come from it)."""
-    cfg = SimConfig(horizon_s=HORIZON_S, rate_hz=1000.0, codegen=False)
+    cfg = SimConfig(rate_hz=1000.0, codegen=False)  # the default horizon T = 0.05 s
     return Simulator(model, cfg, plant).run(default_reference(), duration_s=2.0)
 
 
@@ -98,22 +96,21 @@ def run(out_dir: Path, *, quick: bool = False) -> StudyResult:
         for name, robot in robots.items():
             tr = transfers[name] = _transfer(robot)
             cl = loops[name] = _closed_loop(robot, robot)
-            s, m = tr.summary(), cl.metrics()
+            s, m, tail = tr.summary(), cl.metrics(), _tail_error(cl)
             rows.append([name, sum(jt.mass for jt in robot.params.joints),
                          "yes" if robot.params.drive_list else "no", s["energy_law"],
                          s["energy_ocp"], s["energy_ratio_ocp_over_law"],
                          max(s["peak_torque_law_Nm"]), max(s["peak_torque_ocp_Nm"]),
-                         _tail_error(cl), max(m["peak_torque_Nm"])])
+                         tail, max(m["peak_torque_Nm"])])
             key[f"arms_ocp_over_law_{name}"] = float(s["energy_ratio_ocp_over_law"])
-            key[f"arms_tracking_error_rad_{name}"] = _tail_error(cl)
+            key[f"arms_tracking_error_rad_{name}"] = tail
         puma = robots["puma560"]
         rigid = Robot(without_drives(puma.params))
         cl = loops["puma560, drives unmodelled"] = _closed_loop(rigid, puma)
-        m = cl.metrics()
+        m, tail = cl.metrics(), _tail_error(cl)
         rows.append(["puma560, drives unmodelled", sum(jt.mass for jt in puma.params.joints),
-                     "plant only", "", "", "", "", "", _tail_error(cl),
-                     max(m["peak_torque_Nm"])])
-        key["arms_tracking_error_rad_puma560_unmodelled"] = _tail_error(cl)
+                     "plant only", "", "", "", "", "", tail, max(m["peak_torque_Nm"])])
+        key["arms_tracking_error_rad_puma560_unmodelled"] = tail
     table = Table(
         "arms", "The same joint-space work on three robots",
         ["robot", "mass [kg]", "drives", "law ∫τᵀτ [N²m²s]", "OCP ∫τᵀτ [N²m²s]",

@@ -156,8 +156,8 @@ def mpc_case(cfg: MPCConfig, what: str) -> str:
             f"{cfg.period_s * 1e3:g} ms), {what}")
 
 
-def bench_realtime(robot: Robot, ref: JointTrajectory, duration: float, quick: bool
-                   ) -> list[BenchRow]:
+def bench_realtime_mpc(robot: Robot, ref: JointTrajectory, duration: float, quick: bool
+                       ) -> list[BenchRow]:
     """Every solve of the 100 Hz NMPC: the default, a looser tolerance, and an iteration cap."""
     cfg = realtime_config()
     case = mpc_case(cfg, f"fatrop, binding limits, {duration:g} s")
@@ -251,5 +251,5 @@ def bench_paint(robot: Robot, rounds: int) -> list[BenchRow]:
 __all__ = ["GOAL_PAINT_S", "GOAL_REALTIME_SOLVE_S", "GOAL_TAU_COLD_S", "IPOPT_MU_INIT",
            "PAINT_FAST_MU_INIT", "PAINT_SCENARIOS_BENCHED", "REALTIME_LOOSE_TOL",
            "REALTIME_MAX_ITER",
-           "SCALING_N", "bench_growth", "bench_paint", "bench_realtime", "bench_tau_cold",
+           "SCALING_N", "bench_growth", "bench_paint", "bench_realtime_mpc", "bench_tau_cold",
            "mpc_case", "tau_nlp"]

@@ -47,7 +47,7 @@ from spraybench.ocp.robot.transfer import (
 from spraybench.studies.bench.ocp.fast import (
     bench_growth,
     bench_paint,
-    bench_realtime,
+    bench_realtime_mpc,
     bench_tau_cold,
     mpc_case,
 )
@@ -167,7 +167,7 @@ def bench_ocp(quick: bool = False) -> list[BenchRow]:
     rows += bench_tau_cold(robot, ref, BENCH_N, rounds)
     rows += bench_growth(robot, ref, quick)
     rows += bench_mpc(quick=quick)
-    rows += bench_realtime(robot, ref, 0.6 if quick else MPCConfig().duration_s, quick)
+    rows += bench_realtime_mpc(robot, ref, 0.6 if quick else MPCConfig().duration_s, quick)
     rows += bench_paint(robot, rounds)
     return rows
 

@@ -63,14 +63,18 @@ def _arms() -> list[tuple[str, Robot]]:
     return arms
 
 
-def _round_trip(robot: Robot, n: int, rng: np.random.Generator) -> dict[str, Any]:
+def _contains(sols: np.ndarray, q: np.ndarray) -> bool:
+    """Whether a pose's solutions (k, 6) hold ``q`` (wrapped, to the duplicate tolerance)."""
     from spraybench.models.robot.ik import wrap_angle
+    from spraybench.models.tolerances import IK_NUMERIC_DUPLICATE_TOL_RAD
+
+    return bool(len(sols)) and bool(np.min(np.max(np.abs(wrap_angle(sols - q)), axis=1)) < (
+        IK_NUMERIC_DUPLICATE_TOL_RAD))
+
+
+def _round_trip(robot: Robot, n: int, rng: np.random.Generator) -> dict[str, Any]:
     from spraybench.models.robot.ik.numeric import all_solutions, pose_residuals
-    from spraybench.models.tolerances import (
-        IK_FK_TOL_M,
-        IK_FK_TOL_RAD,
-        IK_NUMERIC_DUPLICATE_TOL_RAD,
-    )
+    from spraybench.models.tolerances import IK_FK_TOL_M, IK_FK_TOL_RAD
 
     lim = robot.params.limits
     q = rng.uniform(lim[:, 0], lim[:, 1], (n, 6))
@@ -78,17 +82,16 @@ def _round_trip(robot: Robot, n: int, rng: np.random.Generator) -> dict[str, Any
     t0 = time.perf_counter()
     sols, _ = all_solutions(robot.kinematics(), T, lim)
     wall = time.perf_counter() - t0
-    found = checked = total = 0
-    for k, s in enumerate(sols):
-        total += len(s)
-        if len(s) and np.min(np.max(np.abs(wrap_angle(s - q[k])), axis=1)) < (
-                IK_NUMERIC_DUPLICATE_TOL_RAD):
-            found += 1
-        if len(s):
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                pos, rot = pose_residuals(robot.fk(s), np.broadcast_to(T[k], (len(s), 4, 4)))
-            checked += int(np.sum((pos <= IK_FK_TOL_M) & (rot <= IK_FK_TOL_RAD)))
+    found = sum(_contains(s, q[k]) for k, s in enumerate(sols))
+    total = sum(len(s) for s in sols)
+    checked = 0
+    if total:  # every solution's FK against its pose, in one batch
+        idx = np.repeat(np.arange(n), [len(s) for s in sols])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pos, rot = pose_residuals(robot.fk(np.concatenate([s for s in sols if len(s)])),
+                                      T[idx])
+        checked = int(np.sum((pos <= IK_FK_TOL_M) & (rot <= IK_FK_TOL_RAD)))
     out = {"success": found / n, "per_pose": total / n, "checked": checked / max(total, 1),
            "ms_batched": wall / n * 1e3, "T": T, "sols": sols}
     return out
@@ -96,19 +99,14 @@ def _round_trip(robot: Robot, n: int, rng: np.random.Generator) -> dict[str, Any
 
 def _closed_form_share(T: np.ndarray, sols: list[np.ndarray]) -> float:
     """Share of the seed's closed-form solutions (limits respected) that the search found."""
-    from spraybench.models.robot.ik import wrap_angle
     from spraybench.models.robot.model import load_robot
-    from spraybench.models.tolerances import IK_NUMERIC_DUPLICATE_TOL_RAD
 
     closed = load_robot().ik(T)
     hit = tot = 0
     for k in range(len(T)):
         c = closed[k][~np.isnan(closed[k, :, 0])]
         tot += len(c)
-        for x in c:
-            if len(sols[k]) and np.min(np.max(np.abs(wrap_angle(sols[k] - x)), axis=1)) < (
-                    IK_NUMERIC_DUPLICATE_TOL_RAD):
-                hit += 1
+        hit += sum(_contains(sols[k], x) for x in c)
     return hit / max(tot, 1)
 
 

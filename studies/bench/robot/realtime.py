@@ -27,8 +27,6 @@ from spraybench.studies.bench.timing import BenchRow, interleaved
 
 #: The period of a 1 kHz control loop [us].
 TICK_BUDGET_US = 1000.0
-#: The horizon T of the benchmarked law [s] (the simulator's default).
-HORIZON_S = 0.05
 GROUP = "realtime"
 
 
@@ -37,7 +35,7 @@ def loop_states(robot: Robot, duration_s: float) -> np.ndarray:
     from spraybench.ocp.control.simulate import SimConfig, simulate
     from spraybench.studies.bench.robot.dynamics import _reaching_motion
 
-    res = simulate(robot, _reaching_motion(duration_s), SimConfig(horizon_s=HORIZON_S))
+    res = simulate(robot, _reaching_motion(duration_s), SimConfig())
     n = len(res.tau)
     ref = res.reference
     return np.hstack([res.q[:n], res.qd[:n], ref.q[:n], ref.qd[:n], ref.qdd[:n]])
@@ -46,11 +44,12 @@ def loop_states(robot: Robot, duration_s: float) -> np.ndarray:
 def _python_tick(robot: Robot, states: np.ndarray, rounds: int) -> float:
     """Median time [us] of one call of the law's CasADi function from Python (VM)."""
     from spraybench.ocp.control.export.functions import controller_functions
+    from spraybench.ocp.control.simulate import SimConfig
     from spraybench.ocp.control.strata import Strata
 
     torque = controller_functions(robot, Strata(()))["torque"]
     s = states[len(states) // 2]
-    args = (s[:6], s[6:12], s[12:18], s[18:24], s[24:30], HORIZON_S)
+    args = (s[:6], s[6:12], s[12:18], s[18:24], s[24:30], SimConfig().horizon_s)  # its default T
     return interleaved({"vm": lambda: torque(*args)}, rounds=rounds)["vm"] * 1e6
 
 

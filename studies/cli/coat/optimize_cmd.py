@@ -9,7 +9,6 @@ loop with the robot's full dynamics (the reported torque ratio).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -50,9 +49,6 @@ def _inputs(name: str, robot_file: str | None) -> tuple[Any, Any, SprayGun, str]
                              f"unknown part {name!r}; give one of {', '.join(PARTS)} or a "
                              "job file (.toml)")
         return coat_part(name), load_robot(robot_file), SprayGun(), name
-    if importlib.util.find_spec("spraybench.studies.jobs") is None:  # pragma: no cover
-        raise InputError("coat optimize SCENARIO_OR_JOB", f"{name!r}: job files need "
-                         "spraybench.studies.jobs, which this installation lacks")
     from spraybench.studies.jobs.geometry import job_plate
     from spraybench.studies.jobs.load import load_job
     from spraybench.studies.jobs.run import robot_for

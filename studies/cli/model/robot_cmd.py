@@ -135,10 +135,12 @@ def _pose_from_args(robot: Robot, args: argparse.Namespace) -> np.ndarray:
 def _branch_labels(robot: Robot, T: np.ndarray, sols: np.ndarray) -> list[str]:
     if not robot.closed_form:  # the numerical solutions' own signs (one search, not eight)
         return [ALL_BRANCHES[k].label for k in branch_labels(sols, T)]
+    if not len(sols):
+        return []
+    per_branch = [(br, robot.ik_branch(T, br)["q"][0]) for br in ALL_BRANCHES]  # once each
     branches = []
     for q in sols:
-        res = [br for br in ALL_BRANCHES
-               if np.allclose(np.cos(robot.ik_branch(T, br)["q"][0] - q), 1.0, atol=1e-9)]
+        res = [br for br, qb in per_branch if np.allclose(np.cos(qb - q), 1.0, atol=1e-9)]
         branches.append(res[0].label if res else "?")
     return branches
 
