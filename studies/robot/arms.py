@@ -31,11 +31,13 @@ from spraybench.ocp.robot.transfer import (
     solve_transfer,
 )
 from spraybench.studies.base import Figure, StudyResult, Table
-from spraybench.studies.control.scenarios import TRANSIENT_S
 from spraybench.studies.io import save_figure
 from spraybench.studies.plots import label_axes
 
 ARMS = ("paint6r", "ur5", "puma560")
+#: After this time the start-up transient of the closed loop is over [s] (the scenarios'
+#: value; studies.robot may not import studies.control, tests/test_architecture.py).
+TRANSIENT_S = 0.5
 
 
 def _transfer(robot: Robot) -> TransferResult:
