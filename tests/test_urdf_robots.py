@@ -13,7 +13,7 @@ from spraybench.models.robot.model import Robot, load_robot
 from spraybench.models.robot.robot_file import data_file
 from spraybench.models.tolerances import COULOMB_SMOOTHING_RAD_S
 from tests.conftest import random_states
-from tests.tolerances import URDF_PIN_RTOL, URDF_ROUNDTRIP_RTOL
+from tests.tolerances import NE_VS_LAGRANGE_ATOL, URDF_PIN_RTOL, URDF_ROUNDTRIP_RTOL
 
 ARMS = ("ur5", "puma560")
 #: Random states leave the PUMA's joint limits: the models hold there too.
@@ -107,6 +107,37 @@ def test_drives_by_hand(seed_robot: Robot, rng) -> None:
     np.testing.assert_allclose(driven.forward_dynamics(q, qd, tau),
                                np.linalg.solve(M, rhs[..., None])[..., 0], rtol=1e-10,
                                atol=1e-9)
+
+
+def _assert_lagrangian_matches(robot: Robot, rng) -> None:
+    """Robot.lagrange's tau, M, c and g equal the N–E functions (drives included)."""
+    L = robot.lagrange
+    q, qd, qdd = random_states(rng, 15)
+    n = len(q)
+    f_tool = np.array([0.0, 0.0, -robot.params.tool.thrust])
+    tau_l = np.array(L["lagrange_tau"].map(n)(q.T, qd.T, qdd.T, f_tool)).T
+    M_l = np.array(L["lagrange_mass_matrix"].map(n)(q.T)).reshape(6, n, 6).transpose(1, 0, 2)
+    c_l = np.array(L["lagrange_coriolis"].map(n)(q.T, qd.T)).T
+    g_l = np.array(L["lagrange_gravity"].map(n)(q.T)).T
+    for mine, ne in ((tau_l, robot.rnea(q, qd, qdd)), (M_l, robot.mass_matrix(q)),
+                     (c_l, robot.coriolis(q, qd)), (g_l, robot.gravity(q))):
+        np.testing.assert_allclose(mine, ne, rtol=0, atol=NE_VS_LAGRANGE_ATOL)
+
+
+def test_lagrangian_of_the_urdf_arms(arm: Robot, rng) -> None:
+    """The independent Lagrangian holds for URDF robots too (the PUMA with its drives)."""
+    _assert_lagrangian_matches(arm, rng)
+
+
+def test_lagrangian_with_drives(seed_robot: Robot, rng) -> None:
+    """A DH robot with [drives]: the Lagrangian has the armature and friction as N–E has."""
+    from spraybench.models.robot.joints import Drive
+
+    drives = tuple(Drive(a, v, c) for a, v, c in zip(
+        [0.5, 0.4, 0.3, 0.2, 0.1, 0.05], np.linspace(1, 6, 6), np.linspace(0.5, 3, 6),
+        strict=True))
+    driven = Robot(replace(seed_robot.params, drives=drives))
+    _assert_lagrangian_matches(driven, rng)
 
 
 def test_armature_against_pinocchio_on_the_seed(seed_robot: Robot, pin: ModuleType,

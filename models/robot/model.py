@@ -103,11 +103,8 @@ class Robot:
     def lagrange(self) -> dict[str, ca.Function]:
         """The independent Lagrangian derivation, built on demand.
 
-        See :mod:`models.robot.checks.lagrange`.
+        See :mod:`models.robot.checks.lagrange` (any robot, DH or URDF, with its drives).
         """
-        if self.params.chain is not None:
-            raise InputError(f"robot {self.name!r}", "the Lagrangian check is built for DH "
-                             "robots only; a URDF robot is checked against Pinocchio")
         if self._lagrange is None:
             self._lagrange = build_lagrange(self.params)
         return self._lagrange

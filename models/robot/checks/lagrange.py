@@ -9,12 +9,19 @@ virtual work of the thrust at the nozzle (AD Jacobian of the nozzle position). T
     M = d²T/dqd²,   c = (d/dq dT/dqd) qd − dT/dq,   g = dV/dq,   h = −J_nozzleᵀ f_tool
 
 and the Christoffel form of the Coriolis matrix ``C(q, qd)`` with ``C qd = c``.
+
+The drives (armature, friction) enter as in the N–E dynamics: the armature as the rotor's kinetic
+energy ``½ armature q̇²`` (so ``M`` gains it on its diagonal and ``c`` nothing), the friction as a
+non-conservative joint torque added to ``tau`` (:func:`models.robot.dynamics.drive_torque_expr`
+at ``qdd = 0``). A robot without drives (the seed) has neither. Every robot, DH or URDF, has a
+Lagrangian: the derivation works on its joints (:mod:`models.robot.joints`).
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
+from spraybench.models.robot.dynamics import drive_torque_expr
 from spraybench.models.robot.kinematics import frame_transforms, joint_axes, tool_offset
 from spraybench.models.robot.robot_file import RobotParams
 
@@ -36,6 +43,9 @@ def lagrangian_terms(params: RobotParams, q: ca.SX, qd: ca.SX) -> dict[str, ca.S
         I_base = R @ ca.DM(link.inertia_matrix()) @ R.T
         ke = ke + 0.5 * link.mass * ca.dot(vc, vc) + 0.5 * ca.dot(w, I_base @ w)
         pe = pe - link.mass * ca.dot(g, pc)
+    for i, d in enumerate(params.drive_list or ()):
+        if d.armature != 0.0:
+            ke = ke + 0.5 * d.armature * qd[i] ** 2  # the rotor, spinning with the joint
     p_noz = (frames[6] @ tool_offset(params))[:3, 3]
     return {"kinetic": ke, "potential": pe, "nozzle": p_noz, "R6": frames[6][:3, :3]}
 
@@ -46,9 +56,9 @@ def build_lagrange(params: RobotParams) -> dict[str, ca.Function]:
     Returns:
         Dict of ``Function`` objects:
 
-        - ``lagrange_tau``: ``(q, qd, qdd, f_tool) -> tau``;
-        - ``lagrange_mass_matrix``: ``q -> M``;
-        - ``lagrange_coriolis``: ``(q, qd) -> c``;
+        - ``lagrange_tau``: ``(q, qd, qdd, f_tool) -> tau`` (with the drives);
+        - ``lagrange_mass_matrix``: ``q -> M`` (with the armature);
+        - ``lagrange_coriolis``: ``(q, qd) -> c`` (rigid-body, as ``coriolis``);
         - ``lagrange_gravity``: ``q -> g``;
         - ``coriolis_matrix``: ``(q, qd) -> C`` (Christoffel symbols, ``C qd = c`` and
           ``dM/dt - 2C`` skew-symmetric);
@@ -67,6 +77,9 @@ def build_lagrange(params: RobotParams) -> dict[str, ca.Function]:
     J_noz = ca.jacobian(terms["nozzle"], q)
     h = -J_noz.T @ (terms["R6"] @ f_tool)
     tau = M @ qdd + c + g + h
+    friction = drive_torque_expr(params, qd, ca.DM.zeros(6))
+    if friction is not None:
+        tau = tau + friction
     # Christoffel symbols of the first kind: C_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j
     # - dM_ij/dq_k) qd_i
     dM = [ca.jacobian(M[:, j], q) for j in range(6)]  # dM[j][k, i] = dM_kj / dq_i
