@@ -85,6 +85,33 @@ def inertia_tensor(inertia: tuple[float, ...]) -> np.ndarray:
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
 
+def inertia_entries(I: np.ndarray) -> tuple[float, float, float, float, float, float]:
+    """``(ixx, iyy, izz, ixy, ixz, iyz)`` of a 3x3 tensor: the inverse of :func:`inertia_tensor`."""
+    return (float(I[0, 0]), float(I[1, 1]), float(I[2, 2]), float(I[0, 1]), float(I[0, 2]),
+            float(I[1, 2]))
+
+
+#: A rigid body: mass [kg], centre of mass (3,) [m], inertia tensor about the com (3, 3).
+Body = tuple[float, np.ndarray, np.ndarray]
+
+
+def merge_bodies(parts: list[Body]) -> Body:
+    """One rigid body from parts, all in one frame (a point mass has a zero tensor).
+
+    The combined centre of mass is the mass-weighted mean; each part's tensor is moved to it
+    by the parallel-axis theorem, ``I + m (|r|² 1 − r rᵀ)``.
+    """
+    if len(parts) == 1:
+        return parts[0]
+    m = float(sum(p[0] for p in parts))
+    c = np.sum([p[0] * p[1] for p in parts], axis=0) / m
+    total = np.zeros((3, 3))
+    for mi, ci, Ii in parts:
+        r = ci - c
+        total += Ii + mi * (r @ r * np.eye(3) - np.outer(r, r))
+    return m, c, total
+
+
 def as_matrix4(T: np.ndarray) -> Matrix4:
     """A 4x4 array as the nested tuple a frozen :class:`Joint` stores."""
     rows = [tuple(float(x) for x in row) for row in np.asarray(T)]

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from spraybench.models.exceptions import InputError
+from spraybench.models.robot.joints import inertia_entries, merge_bodies
 from spraybench.models.robot.robot_file import RobotParams
 
 
@@ -32,16 +33,10 @@ def with_payload(params: RobotParams, mass_kg: float,
     lk = params.joints[5] if params.chain is not None else params.links[5]
     p = np.array(com_in_frame6_m if com_in_frame6_m is not None
                  else (0.0, 0.0, params.tool.length))
-    m0, c0 = lk.mass, np.array(lk.com)
-    m = m0 + mass_kg
-    c = (m0 * c0 + mass_kg * p) / m
-    # inertia about the new com: link part shifted + point mass
-    def shift(mass: float, r: np.ndarray) -> np.ndarray:
-        return mass * (r @ r * np.eye(3) - np.outer(r, r))
-
-    I = lk.inertia_matrix() + shift(m0, c0 - c) + shift(mass_kg, p - c)
+    m, c, I = merge_bodies([(lk.mass, np.array(lk.com), lk.inertia_matrix()),
+                            (mass_kg, p, np.zeros((3, 3)))])
     new = replace(lk, mass=m, com=tuple(c.tolist()),  # type: ignore[arg-type]
-                  inertia=(I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))
+                  inertia=inertia_entries(I))
     name = f"{params.name}+payload{mass_kg:g}kg"
     if params.chain is not None:
         return replace(params, name=name, chain=(*params.chain[:5], new))  # type: ignore[arg-type]

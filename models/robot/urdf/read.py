@@ -38,7 +38,9 @@ from spraybench.models.robot.joints import (
     Joint,
     as_matrix4,
     clean,
+    inertia_entries,
     inertia_tensor,
+    merge_bodies,
     transform,
 )
 from spraybench.models.tolerances import URDF_AXIS_NORM_TOL
@@ -208,20 +210,6 @@ def _has_mesh(el: ET.Element) -> bool:
                for tag in ("visual", "collision") for g in el.findall(f"{tag}/geometry"))
 
 
-def _merge(parts: list[tuple[float, np.ndarray, np.ndarray]]
-           ) -> tuple[float, np.ndarray, np.ndarray]:
-    """One rigid body from parts (mass, com, tensor about the com), all in one frame."""
-    if len(parts) == 1:
-        return parts[0]
-    m = float(sum(p[0] for p in parts))
-    c = np.sum([p[0] * p[1] for p in parts], axis=0) / m
-    total = np.zeros((3, 3))
-    for mi, ci, Ii in parts:
-        r = ci - c
-        total += Ii + mi * (r @ r * np.eye(3) - np.outer(r, r))
-    return m, c, total
-
-
 def _limits(path: Path, j: _JointEl) -> tuple[tuple[float, float], float | None, float | None]:
     where = f'<joint name="{j.name}">/limit'
     lim = j.el.find("limit")
@@ -323,7 +311,7 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
             raise RobotFileError(path, where, f"the body moved by joint {j.name!r} has no "
                                  f"<inertial> with mass > 0{mesh}; give its mass, centre of "
                                  "mass and inertia")
-        m, c, I = _merge(parts)
+        m, c, I = merge_bodies(parts)
         if k == N_JOINTS - 1 and not np.array_equal(post6, np.eye(4)):
             R, t = post6[:3, :3], post6[:3, 3]
             c, I = R.T @ (c - t), R.T @ I @ R
@@ -333,8 +321,7 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
             name=j.name, pre=as_matrix4(P), axis=_axis(path, j),
             post=as_matrix4(post6 if k == N_JOINTS - 1 else np.eye(4)), mass=float(m),
             com=tuple(float(x) for x in c),  # type: ignore[arg-type]
-            inertia=(float(I[0, 0]), float(I[1, 1]), float(I[2, 2]), float(I[0, 1]),
-                     float(I[0, 2]), float(I[1, 2])),
+            inertia=inertia_entries(I),
             limits=limits, max_speed=speed, max_torque=torque))
         drives.append(_drive(path, j))
     return UrdfChain(name=root.get("name", ""), joints=tuple(joints), drives=tuple(drives))
