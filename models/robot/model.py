@@ -28,6 +28,7 @@ from spraybench.models.robot.ik import (
     Branch,
     branch_solution,
     ik_all,
+    shift_into_limits_batch,
     wrist_pose_from_paint_point,
 )
 from spraybench.models.robot.ik.follow import BranchFollower, ik_near
@@ -41,7 +42,6 @@ from spraybench.models.robot.ik.numeric import (
 from spraybench.models.robot.kinematics import build_kinematics
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
 from spraybench.models.robot.summary import robot_summary
-from spraybench.models.tolerances import WRAP_LIMIT_SLACK_RAD, WRAP_TURN_SLACK
 from spraybench.models.validate import (
     batch_size,
     pose_matrix,
@@ -261,9 +261,8 @@ class Robot:
             q = res["q"]
             ok = (res["outside_m"] <= REACH_TOL_M) & (np.abs(res["sin_q5"]) >= self.sin_q5_tol)
             if respect_limits:
-                shift = 2.0 * np.pi * np.ceil((lim[:, 0] - q) / (2.0 * np.pi) - WRAP_TURN_SLACK)
-                q = q + shift
-                ok &= np.all(q <= lim[:, 1] + WRAP_LIMIT_SLACK_RAD, axis=1)
+                q, inside = shift_into_limits_batch(q, lim)
+                ok &= inside
             out[ok, k] = q[ok]
         return out
 

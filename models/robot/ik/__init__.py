@@ -19,6 +19,7 @@ from spraybench.models.robot.ik.closed_form import (
     ik_all,
     parse_branch_choice,
     shift_into_limits,
+    shift_into_limits_batch,
     wrap_angle,
     wrist_pose_from_paint_point,
 )
@@ -35,6 +36,7 @@ __all__ = [
     "ik_all",
     "parse_branch_choice",
     "shift_into_limits",
+    "shift_into_limits_batch",
     "wrap_angle",
     "wrist_pose_from_paint_point",
 ]

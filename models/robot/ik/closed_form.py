@@ -16,7 +16,6 @@ Everything here is NumPy and vectorised over poses: arrays of shape (N, 4, 4).
 from __future__ import annotations
 
 import itertools
-import math
 from typing import Literal, NamedTuple
 
 import numpy as np
@@ -161,18 +160,30 @@ def branch_solution(params: RobotParams, T: np.ndarray, branch: Branch) -> dict[
             "radius_m": np.hypot(P[:, 0], P[:, 1])}
 
 
+def shift_into_limits_batch(q: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Shift every joint by the multiple of 2 pi that puts it just above its lower limit.
+
+    Args:
+        q: joint vectors (..., 6) [rad].
+        limits: joint limits (6, 2) [rad].
+
+    Returns:
+        The shifted ``q`` (..., 6), and a boolean (...): every joint then lies within its upper
+        limit (plus :data:`models.tolerances.WRAP_LIMIT_SLACK_RAD`); False where it cannot be
+        placed in the limits (or ``q`` is NaN).
+    """
+    turns = np.ceil((limits[:, 0] - q) / (2.0 * np.pi) - WRAP_TURN_SLACK)
+    shifted = q + 2.0 * np.pi * turns
+    return shifted, np.all(shifted <= limits[:, 1] + WRAP_LIMIT_SLACK_RAD, axis=-1)
+
+
 def shift_into_limits(q: np.ndarray, limits: np.ndarray) -> np.ndarray | None:
-    """Shift each joint by multiples of 2 pi into its limits; ``None`` if impossible."""
-    out = q.copy()
-    for j in range(6):
-        lo, hi = limits[j]
-        x = out[j]
-        k = math.ceil((lo - x) / (2.0 * np.pi) - WRAP_TURN_SLACK)
-        x = x + 2.0 * np.pi * k
-        if x > hi + WRAP_LIMIT_SLACK_RAD:
-            return None
-        out[j] = x
-    return out
+    """One ``q`` (6,) shifted by 2 pi per joint into the limits; ``None`` if impossible.
+
+    See :func:`shift_into_limits_batch`.
+    """
+    shifted, ok = shift_into_limits_batch(q, limits)
+    return shifted if bool(ok) else None
 
 
 def ik_all(params: RobotParams, T: np.ndarray, *, sin_q5_tol: float = DEFAULT_SIN_Q5_TOL,

@@ -32,7 +32,11 @@ from collections import OrderedDict
 import numpy as np
 
 from spraybench.models.exceptions import UnreachablePose
-from spraybench.models.robot.ik.closed_form import ALL_BRANCHES, shift_into_limits, wrap_angle
+from spraybench.models.robot.ik.closed_form import (
+    ALL_BRANCHES,
+    shift_into_limits_batch,
+    wrap_angle,
+)
 from spraybench.models.robot.ik.numeric import Kinematics, all_solutions, branch_labels, solve_from
 from spraybench.models.robot.ik.se3 import interpolate_pose, pose_error
 from spraybench.models.tolerances import IK_FK_TOL_M, IK_FK_TOL_RAD, WRAP_LIMIT_SLACK_RAD
@@ -172,9 +176,9 @@ def solve_near(kin: Kinematics, T: np.ndarray, q0: np.ndarray, limits: np.ndarra
     if respect_limits:
         inside = np.all((q >= limits[:, 0] - WRAP_LIMIT_SLACK_RAD)
                         & (q <= limits[:, 1] + WRAP_LIMIT_SLACK_RAD), axis=1)
-        for i in np.flatnonzero(reached & ~inside):
-            fitted = shift_into_limits(q[i], limits)
-            out[i] = np.nan if fitted is None else fitted
+        fix = reached & ~inside
+        fitted, ok = shift_into_limits_batch(q[fix], limits)
+        out[fix] = np.where(ok[:, None], fitted, np.nan)
     return out, reached
 
 

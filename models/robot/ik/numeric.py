@@ -37,7 +37,11 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import UnreachablePose
-from spraybench.models.robot.ik.closed_form import ALL_BRANCHES, shift_into_limits, wrap_angle
+from spraybench.models.robot.ik.closed_form import (
+    ALL_BRANCHES,
+    shift_into_limits_batch,
+    wrap_angle,
+)
 from spraybench.models.robot.ik.se3 import pose_error
 from spraybench.models.tolerances import (
     IK_FK_TOL_M,
@@ -195,8 +199,8 @@ def _distinct(q: np.ndarray, ok: np.ndarray) -> np.ndarray:
 
 def fit_into_limits(q: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """Solutions ``q`` (k, 6) shifted by 2π into the limits; those that cannot be are dropped."""
-    fitted = [shift_into_limits(x, limits) for x in q]
-    return np.array([x for x in fitted if x is not None]).reshape(-1, 6)
+    fitted, ok = shift_into_limits_batch(q, limits)
+    return fitted[ok].reshape(-1, 6)
 
 
 def all_solutions(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *,
@@ -227,8 +231,11 @@ def all_solutions(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *,
         q, pos, rot = wrap_angle(q).reshape(P, S, 6), pos.reshape(P, S), rot.reshape(P, S)
         best[lo:lo + P] = pos.min(axis=1)
         keep = _distinct(q, (pos <= IK_FK_TOL_M) & (rot <= IK_FK_TOL_RAD))
+        if respect_limits:  # shift all at once; drop (after _distinct) what cannot be placed
+            q, inside = shift_into_limits_batch(q, limits)
+            keep &= inside
         for i in range(P):
-            cand = fit_into_limits(q[i, keep[i]], limits) if respect_limits else q[i, keep[i]]
+            cand = q[i, keep[i]]
             key = branch_labels(cand, Tb[i])
             sols.append(cand[np.lexsort((*cand.T[::-1], key))])
     return sols, best
