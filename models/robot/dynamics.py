@@ -28,8 +28,6 @@ from spraybench.models.robot.kinematics import axis_rotation, joint_transform
 from spraybench.models.robot.robot_file import RobotParams
 from spraybench.models.tolerances import COULOMB_SMOOTHING_RAD_S
 
-Z = ca.DM([0.0, 0.0, 1.0])
-
 
 def _origin_in_child(joint: Joint) -> ca.DM:
     """``S_i``'s share of ``p_i``: origin i from the joint axis point, in frame i.

@@ -13,31 +13,10 @@ import casadi as ca
 import numpy as np
 
 from spraybench.models.robot.joints import IDENTITY4, Joint, link_constants
-from spraybench.models.robot.robot_file import LinkParams, RobotParams
+from spraybench.models.robot.robot_file import RobotParams
 
-__all__ = ["axis_rotation", "build_kinematics", "dh_transform", "frame_transforms",
-           "geometric_jacobian", "joint_transform", "link_constants", "static_transform",
-           "tool_offset"]
-
-
-def dh_transform(theta: ca.SX, link: LinkParams) -> ca.SX:
-    """Homogeneous transform ``A_i`` of (3.1): frame i expressed in frame i-1."""
-    ct, st = ca.cos(theta), ca.sin(theta)
-    ca_, sa = link_constants(link)
-    return ca.vertcat(
-        ca.horzcat(ct, -ca_ * st, sa * st, link.a * ct),
-        ca.horzcat(st, ca_ * ct, -sa * ct, link.a * st),
-        ca.horzcat(0, sa, ca_, link.d),
-        ca.horzcat(0, 0, 0, 1),
-    )
-
-
-def static_transform(link: LinkParams) -> ca.DM:
-    """The constant part ``Tz(d) Tx(a) Rx(alpha)`` of a DH transform (``A_i`` at theta = 0)."""
-    ca_, sa = link_constants(link)
-    return ca.DM(
-        [[1, 0, 0, link.a], [0, ca_, -sa, 0], [0, sa, ca_, link.d], [0, 0, 0, 1]]
-    )
+__all__ = ["axis_rotation", "build_kinematics", "frame_transforms", "geometric_jacobian",
+           "joint_transform", "link_constants", "tool_offset"]
 
 
 def _unit_index(axis: tuple[float, float, float]) -> tuple[int, float] | None:
@@ -76,7 +55,8 @@ def _homogeneous(R: ca.SX) -> ca.SX:
 def joint_transform(theta: ca.SX, joint: Joint) -> ca.SX:
     """``A_i = P_i · Rot(axis_i, theta) · S_i``: frame i in frame i-1 (4x4).
 
-    A DH joint (``P = I``, axis z) gives exactly the entries of :func:`dh_transform`.
+    A DH joint (``P = I``, axis z) gives exactly the entries of (3.1), ``Rz(theta) Tz(d) Tx(a)
+    Rx(alpha)``.
     """
     A = _homogeneous(axis_rotation(joint.axis, theta))
     if joint.pre != IDENTITY4:

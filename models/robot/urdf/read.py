@@ -56,9 +56,8 @@ _TYPES = ("revolute", "continuous", "fixed", "prismatic", "floating", "planar")
 
 @dataclass(frozen=True)
 class UrdfChain:
-    """What a URDF gives: the robot name, six joints and their drives (from ``<dynamics>``)."""
+    """What a URDF gives: six joints and their drives (from ``<dynamics>``)."""
 
-    name: str
     joints: tuple[Joint, ...]
     drives: tuple[Drive, ...]
 
@@ -105,7 +104,7 @@ def _origin(path: Path, where: str, el: ET.Element | None) -> np.ndarray:
     return transform(xyz, rpy)
 
 
-def _parse(path: Path) -> tuple[ET.Element, dict[str, ET.Element], dict[str, _JointEl]]:
+def _parse(path: Path) -> tuple[dict[str, ET.Element], dict[str, _JointEl]]:
     try:
         root = ET.parse(path).getroot()
     except FileNotFoundError:
@@ -134,7 +133,7 @@ def _parse(path: Path) -> tuple[ET.Element, dict[str, ET.Element], dict[str, _Jo
         if cj in by_child:
             raise RobotFileError(path, where, f"link {cj!r} already has a parent joint")
         by_child[cj] = _JointEl(name, jtype, pj, cj, _origin(path, where, el), el)
-    return root, links, by_child
+    return links, by_child
 
 
 def _chain(path: Path, links: dict[str, ET.Element], by_child: dict[str, _JointEl],
@@ -280,7 +279,7 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
     Raises:
         RobotFileError: one line naming the file, the element and the reason (module docs).
     """
-    root, links, by_child = _parse(path)
+    links, by_child = _parse(path)
     chain = _chain(path, links, by_child, base, tip)
     children: dict[str, list[_JointEl]] = {}
     for j in by_child.values():
@@ -324,4 +323,4 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
             inertia=inertia_entries(I),
             limits=limits, max_speed=speed, max_torque=torque))
         drives.append(_drive(path, j))
-    return UrdfChain(name=root.get("name", ""), joints=tuple(joints), drives=tuple(drives))
+    return UrdfChain(joints=tuple(joints), drives=tuple(drives))
