@@ -44,15 +44,6 @@ def _axis_point(joint: Joint) -> ca.DM | None:
     return ca.DM(t_pre) if np.any(t_pre) else None
 
 
-def _along(axis: tuple[float, float, float], v: ca.SX) -> ca.SX:
-    """``axisᵀ v[:3]`` with the exact zeros of the axis left out (``v[2]`` for z)."""
-    terms = [v[k] if a == 1.0 else a * v[k] for k, a in enumerate(axis) if a != 0.0]
-    out = terms[0]
-    for t in terms[1:]:
-        out = out + t
-    return out
-
-
 def _skew(v: ca.SX | ca.DM) -> ca.SX:
     return ca.vertcat(
         ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0)
@@ -208,10 +199,9 @@ def aba_expr(params: RobotParams, q: ca.SX, qd: ca.SX, tau: ca.SX, f_tool: ca.SX
     Dinv: list[Any] = [None] * 6
     u: list[Any] = [None] * 6
     for i in reversed(range(6)):
-        ax = joints[i].axis
         U[i] = IA[i] @ Ss[i]
-        D = _along(ax, U[i])
-        u[i] = tau[i] - _along(ax, pA[i])
+        D = ca.dot(Ss[i], U[i])
+        u[i] = tau[i] - ca.dot(Ss[i], pA[i])
         if drives is not None and not drives[i].is_zero:
             D = D + drives[i].armature
             u[i] = u[i] - _friction(drives[i], qd[i])
