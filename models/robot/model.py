@@ -42,6 +42,7 @@ from spraybench.models.robot.ik.numeric import (
 from spraybench.models.robot.kinematics import build_kinematics
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
 from spraybench.models.robot.summary import robot_summary
+from spraybench.models.robot.urdf import robot_to_urdf
 from spraybench.models.validate import (
     batch_size,
     pose_matrix,
@@ -354,8 +355,6 @@ class Robot:
         It carries the limits, the drives' friction and simple geometry; reading it back
         (base ``link0``, tip ``link6``) gives the same robot (:mod:`models.robot.urdf.export`).
         """
-        from spraybench.models.robot.urdf import robot_to_urdf
-
         return robot_to_urdf(self.params)
 
     def summary(self) -> dict[str, Any]:

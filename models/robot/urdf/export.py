@@ -28,14 +28,17 @@ does not give is written as the placeholder :data:`URDF_NO_VELOCITY_LIMIT` or
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import escape
 
 import numpy as np
 
 from spraybench.models.robot.joints import Drive, Joint
-from spraybench.models.robot.robot_file import RobotParams
 from spraybench.models.robot.urdf.read import URDF_NO_EFFORT_LIMIT, URDF_NO_VELOCITY_LIMIT
 from spraybench.models.tolerances import GIMBAL_LOCK_TOL, URDF_MIN_SEGMENT_M
+
+if TYPE_CHECKING:  # robot_file imports urdf.read: only the type hints need RobotParams
+    from spraybench.models.robot.robot_file import RobotParams
 
 #: Radius of the exported link cylinders [m] (display and collision only).
 LINK_RADIUS_M = 0.04
