@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -143,9 +144,13 @@ class RobotParams:
     drives: tuple[Drive, ...] | None = None
     urdf: str | None = None
 
-    @property
+    @cached_property
     def joints(self) -> tuple[Joint, ...]:
-        """The six joints the kinematics and dynamics use (:mod:`models.robot.joints`)."""
+        """The six joints the kinematics and dynamics use (:mod:`models.robot.joints`).
+
+        Built once per instance (a frozen dataclass without slots keeps it in ``__dict__``;
+        :func:`dataclasses.replace` makes a new instance, so it never goes stale).
+        """
         return self.chain if self.chain is not None else dh_joints(self.links)
 
     @property
