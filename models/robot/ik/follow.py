@@ -71,9 +71,10 @@ def follow(kin: Kinematics, T: np.ndarray, q0: np.ndarray) -> tuple[np.ndarray, 
     resid = np.zeros((B, n))
     cur = np.array(q0, dtype=float)
     live = np.arange(B)
+    seg = pose_error(T[:-1], T[1:])  # pose k-1 to pose k, all at once
     for k in range(n):
         if k:
-            e = pose_error(T[k - 1][None], T[k][None])[0]
+            e = seg[k - 1]
             steps = math.ceil(max(np.linalg.norm(e[:3]) / FOLLOW_STEP_M,
                                   np.linalg.norm(e[3:]) / FOLLOW_STEP_RAD))
             for W in interpolate_pose(T[k - 1], T[k], np.arange(1, steps) / steps):

@@ -4,13 +4,16 @@
 SE(3) error ``e = [p* − p; log(R* Rᵀ)]`` (:func:`models.robot.ik.se3.pose_error`) with the
 geometric Jacobian ``J``::
 
-    dq = (JᵀJ + λ I)⁻¹ Jᵀ e,   λ = |e|² + DAMPING · |e|,
+    dq = (JᵀJ + λ I)⁻¹ Jᵀ e,
 
-capped at :data:`MAX_STEP_RAD` per joint. The damping is large far from a solution (a short,
-gradient-like step) and vanishes with the error, so the last steps are Newton steps and
-converge quadratically; at or near a singular Jacobian it keeps the step finite (the
-least-squares solution of the damped system, not a division by a vanishing singular value).
-A start stops when both errors are below :data:`models.tolerances.IK_POLISH_TOL`, or after
+capped at :data:`MAX_STEP_RAD` per joint, with one damping λ per start, adapted as
+Levenberg–Marquardt does: it begins at :data:`DAMPING_START`; a step that lowers ``|e|²`` is
+taken and λ shrinks by :data:`DAMPING_DOWN` (not below :data:`DAMPING_MIN`, so the last steps
+are Newton steps and converge quadratically); a step that does not is rejected and λ grows by
+:data:`DAMPING_UP` (a shorter, more gradient-like step). At or near a singular Jacobian λ keeps
+the step finite (the least-squares solution of the damped system, not a division by a
+vanishing singular value). A start whose λ passes :data:`DAMPING_MAX` has stalled and stops;
+a start also stops when both errors are below :data:`models.tolerances.IK_POLISH_TOL`, or after
 :data:`MAX_ITERATIONS` iterations.
 
 **Starts.** :func:`halton_starts` is a fixed, unscrambled Halton sequence (bases 2, 3, 5, 7,
@@ -236,9 +239,13 @@ def all_solutions(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *,
             keep &= inside
         for i in range(P):
             cand = q[i, keep[i]]
-            key = branch_labels(cand, Tb[i])
-            sols.append(cand[np.lexsort((*cand.T[::-1], key))])
+            sols.append(_by_branch(cand, Tb[i]))
     return sols, best
+
+
+def _by_branch(q: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """Solutions ``q`` (k, 6) of one pose ``T``, by branch (:func:`branch_labels`), then angles."""
+    return q[np.lexsort((*q.T[::-1], branch_labels(q, T)))]
 
 
 def ik_numeric(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *, respect_limits: bool = True,
@@ -262,7 +269,7 @@ def ik_numeric(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *, respect_li
         found = fit_into_limits(found, limits)
         if not len(found):
             raise UnreachablePose(0.0, where, "every solution violates the joint limits")
-        found = found[np.lexsort((*found.T[::-1], branch_labels(found, T)))]
+        found = _by_branch(found, T)
     return found
 
 
