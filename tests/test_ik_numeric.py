@@ -98,6 +98,7 @@ def test_numeric_batch_matches_closed_form_batch(seed_robot, numeric_seed, rng) 
     _, T = _random_poses(seed_robot, rng, 40)
     closed, found = seed_robot.ik(T), numeric_seed.ik(T)
     assert found.shape == closed.shape == (40, len(ALL_BRANCHES), 6)
+    checked = 0
     for k in range(40):
         c = closed[k][~np.isnan(closed[k, :, 0])]
         if not _nonsingular(c, T[k]):
@@ -105,6 +106,8 @@ def test_numeric_batch_matches_closed_form_batch(seed_robot, numeric_seed, rng) 
         np.testing.assert_array_equal(np.isnan(found[k, :, 0]), np.isnan(closed[k, :, 0]))
         ok = ~np.isnan(closed[k, :, 0])
         assert np.max(np.abs(wrap_angle(found[k, ok] - closed[k, ok]))) < IK_MATCH_ATOL
+        checked += 1
+    assert checked >= 0.8 * 40  # 40 of 40 now: the nonsingular poses are compared
 
 
 def test_respect_limits_drops_what_the_closed_form_drops(seed_robot, rng) -> None:
@@ -152,6 +155,7 @@ def test_ik_branch_continues_the_closed_form_branch(seed_robot, numeric_seed) ->
     s = np.linspace(0.0, 1.0, 60)[:, None]
     q = np.array([0.3, -0.6, 1.1, 0.2, 0.8, -1.0]) + s * np.array([1.5, 0.8, 0.6, -1.0, 1.2, 2.0])
     T = seed_robot.fk(q)
+    whole = 0
     for br in ALL_BRANCHES:
         closed, num = seed_robot.ik_branch(T, br), numeric_seed.ik_branch(T, br)
         ok = closed["outside_m"] <= 0.0
@@ -161,6 +165,8 @@ def test_ik_branch_continues_the_closed_form_branch(seed_robot, numeric_seed) ->
         assert np.all(num["outside_m"] == 0.0)
         np.testing.assert_allclose(wrap_angle(num["q"] - closed["q"]), 0.0, atol=IK_MATCH_ATOL)
         np.testing.assert_allclose(num["sin_q5"], closed["sin_q5"], atol=IK_MATCH_ATOL)
+        whole += 1
+    assert whole >= len(ALL_BRANCHES) // 2  # 4 of 8 now stay in the workspace all along
 
 
 def test_method_switch_and_a_robot_without_closed_form(tmp_path, seed_robot, rng) -> None:

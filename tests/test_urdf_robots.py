@@ -188,8 +188,11 @@ def test_export_round_trips(name: str, tmp_path: Path, rng) -> None:
     for a, b in pairs:
         assert _rel(b, a) <= URDF_ROUNDTRIP_RTOL
     np.testing.assert_allclose(again.params.limits, robot.params.limits, rtol=1e-14)
-    assert again.params.torque_limits is None or np.allclose(again.params.torque_limits,
-                                                             robot.params.torque_limits)
+    for mine, theirs in ((again.params.torque_limits, robot.params.torque_limits),
+                         (again.params.rate_limits, robot.params.rate_limits)):
+        assert (mine is None) == (theirs is None)
+        if theirs is not None:
+            np.testing.assert_allclose(mine, theirs)
     if robot.params.drives is not None:
         assert again.params.drives == robot.params.drives
 
