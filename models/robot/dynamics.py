@@ -28,8 +28,6 @@ from spraybench.models.robot.kinematics import axis_rotation, joint_transform
 from spraybench.models.robot.robot_file import RobotParams
 from spraybench.models.tolerances import COULOMB_SMOOTHING_RAD_S
 
-Z = ca.DM([0.0, 0.0, 1.0])
-
 
 def _origin_in_child(joint: Joint) -> ca.DM:
     """``S_i``'s share of ``p_i``: origin i from the joint axis point, in frame i.
@@ -44,15 +42,6 @@ def _axis_point(joint: Joint) -> ca.DM | None:
     """Where the joint axis passes, from origin i-1 in frame i-1 (``None``: through it, DH)."""
     t_pre = joint.pre_offset
     return ca.DM(t_pre) if np.any(t_pre) else None
-
-
-def _along(axis: tuple[float, float, float], v: ca.SX) -> ca.SX:
-    """``axisᵀ v[:3]`` with the exact zeros of the axis left out (``v[2]`` for z)."""
-    terms = [v[k] if a == 1.0 else a * v[k] for k, a in enumerate(axis) if a != 0.0]
-    out = terms[0]
-    for t in terms[1:]:
-        out = out + t
-    return out
 
 
 def _skew(v: ca.SX | ca.DM) -> ca.SX:
@@ -210,10 +199,9 @@ def aba_expr(params: RobotParams, q: ca.SX, qd: ca.SX, tau: ca.SX, f_tool: ca.SX
     Dinv: list[Any] = [None] * 6
     u: list[Any] = [None] * 6
     for i in reversed(range(6)):
-        ax = joints[i].axis
         U[i] = IA[i] @ Ss[i]
-        D = _along(ax, U[i])
-        u[i] = tau[i] - _along(ax, pA[i])
+        D = ca.dot(Ss[i], U[i])
+        u[i] = tau[i] - ca.dot(Ss[i], pA[i])
         if drives is not None and not drives[i].is_zero:
             D = D + drives[i].armature
             u[i] = u[i] - _friction(drives[i], qd[i])

@@ -28,6 +28,7 @@ from spraybench.models.robot.ik import (
     Branch,
     branch_solution,
     ik_all,
+    shift_into_limits_batch,
     wrist_pose_from_paint_point,
 )
 from spraybench.models.robot.ik.follow import BranchFollower, ik_near
@@ -41,7 +42,7 @@ from spraybench.models.robot.ik.numeric import (
 from spraybench.models.robot.kinematics import build_kinematics
 from spraybench.models.robot.robot_file import RobotParams, read_robot_file
 from spraybench.models.robot.summary import robot_summary
-from spraybench.models.tolerances import WRAP_LIMIT_SLACK_RAD, WRAP_TURN_SLACK
+from spraybench.models.robot.urdf import robot_to_urdf
 from spraybench.models.validate import (
     batch_size,
     pose_matrix,
@@ -103,11 +104,8 @@ class Robot:
     def lagrange(self) -> dict[str, ca.Function]:
         """The independent Lagrangian derivation, built on demand.
 
-        See :mod:`models.robot.checks.lagrange`.
+        See :mod:`models.robot.checks.lagrange` (any robot, DH or URDF, with its drives).
         """
-        if self.params.chain is not None:
-            raise InputError(f"robot {self.name!r}", "the Lagrangian check is built for DH "
-                             "robots only; a URDF robot is checked against Pinocchio")
         if self._lagrange is None:
             self._lagrange = build_lagrange(self.params)
         return self._lagrange
@@ -264,9 +262,8 @@ class Robot:
             q = res["q"]
             ok = (res["outside_m"] <= REACH_TOL_M) & (np.abs(res["sin_q5"]) >= self.sin_q5_tol)
             if respect_limits:
-                shift = 2.0 * np.pi * np.ceil((lim[:, 0] - q) / (2.0 * np.pi) - WRAP_TURN_SLACK)
-                q = q + shift
-                ok &= np.all(q <= lim[:, 1] + WRAP_LIMIT_SLACK_RAD, axis=1)
+                q, inside = shift_into_limits_batch(q, lim)
+                ok &= inside
             out[ok, k] = q[ok]
         return out
 
@@ -358,8 +355,6 @@ class Robot:
         It carries the limits, the drives' friction and simple geometry; reading it back
         (base ``link0``, tip ``link6``) gives the same robot (:mod:`models.robot.urdf.export`).
         """
-        from spraybench.models.robot.urdf import robot_to_urdf
-
         return robot_to_urdf(self.params)
 
     def summary(self) -> dict[str, Any]:

@@ -4,13 +4,16 @@
 SE(3) error ``e = [p* − p; log(R* Rᵀ)]`` (:func:`models.robot.ik.se3.pose_error`) with the
 geometric Jacobian ``J``::
 
-    dq = (JᵀJ + λ I)⁻¹ Jᵀ e,   λ = |e|² + DAMPING · |e|,
+    dq = (JᵀJ + λ I)⁻¹ Jᵀ e,
 
-capped at :data:`MAX_STEP_RAD` per joint. The damping is large far from a solution (a short,
-gradient-like step) and vanishes with the error, so the last steps are Newton steps and
-converge quadratically; at or near a singular Jacobian it keeps the step finite (the
-least-squares solution of the damped system, not a division by a vanishing singular value).
-A start stops when both errors are below :data:`models.tolerances.IK_POLISH_TOL`, or after
+capped at :data:`MAX_STEP_RAD` per joint, with one damping λ per start, adapted as
+Levenberg–Marquardt does: it begins at :data:`DAMPING_START`; a step that lowers ``|e|²`` is
+taken and λ shrinks by :data:`DAMPING_DOWN` (not below :data:`DAMPING_MIN`, so the last steps
+are Newton steps and converge quadratically); a step that does not is rejected and λ grows by
+:data:`DAMPING_UP` (a shorter, more gradient-like step). At or near a singular Jacobian λ keeps
+the step finite (the least-squares solution of the damped system, not a division by a
+vanishing singular value). A start whose λ passes :data:`DAMPING_MAX` has stalled and stops;
+a start also stops when both errors are below :data:`models.tolerances.IK_POLISH_TOL`, or after
 :data:`MAX_ITERATIONS` iterations.
 
 **Starts.** :func:`halton_starts` is a fixed, unscrambled Halton sequence (bases 2, 3, 5, 7,
@@ -37,7 +40,11 @@ import numpy as np
 
 from spraybench.models.evaluation.batch import BatchEvaluator
 from spraybench.models.exceptions import UnreachablePose
-from spraybench.models.robot.ik.closed_form import ALL_BRANCHES, shift_into_limits, wrap_angle
+from spraybench.models.robot.ik.closed_form import (
+    ALL_BRANCHES,
+    shift_into_limits_batch,
+    wrap_angle,
+)
 from spraybench.models.robot.ik.se3 import pose_error
 from spraybench.models.tolerances import (
     IK_FK_TOL_M,
@@ -195,8 +202,8 @@ def _distinct(q: np.ndarray, ok: np.ndarray) -> np.ndarray:
 
 def fit_into_limits(q: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """Solutions ``q`` (k, 6) shifted by 2π into the limits; those that cannot be are dropped."""
-    fitted = [shift_into_limits(x, limits) for x in q]
-    return np.array([x for x in fitted if x is not None]).reshape(-1, 6)
+    fitted, ok = shift_into_limits_batch(q, limits)
+    return fitted[ok].reshape(-1, 6)
 
 
 def all_solutions(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *,
@@ -227,11 +234,18 @@ def all_solutions(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *,
         q, pos, rot = wrap_angle(q).reshape(P, S, 6), pos.reshape(P, S), rot.reshape(P, S)
         best[lo:lo + P] = pos.min(axis=1)
         keep = _distinct(q, (pos <= IK_FK_TOL_M) & (rot <= IK_FK_TOL_RAD))
+        if respect_limits:  # shift all at once; drop (after _distinct) what cannot be placed
+            q, inside = shift_into_limits_batch(q, limits)
+            keep &= inside
         for i in range(P):
-            cand = fit_into_limits(q[i, keep[i]], limits) if respect_limits else q[i, keep[i]]
-            key = branch_labels(cand, Tb[i])
-            sols.append(cand[np.lexsort((*cand.T[::-1], key))])
+            cand = q[i, keep[i]]
+            sols.append(_by_branch(cand, Tb[i]))
     return sols, best
+
+
+def _by_branch(q: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """Solutions ``q`` (k, 6) of one pose ``T``, by branch (:func:`branch_labels`), then angles."""
+    return q[np.lexsort((*q.T[::-1], branch_labels(q, T)))]
 
 
 def ik_numeric(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *, respect_limits: bool = True,
@@ -255,7 +269,7 @@ def ik_numeric(kin: Kinematics, T: np.ndarray, limits: np.ndarray, *, respect_li
         found = fit_into_limits(found, limits)
         if not len(found):
             raise UnreachablePose(0.0, where, "every solution violates the joint limits")
-        found = found[np.lexsort((*found.T[::-1], branch_labels(found, T)))]
+        found = _by_branch(found, T)
     return found
 
 

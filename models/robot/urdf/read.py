@@ -38,7 +38,9 @@ from spraybench.models.robot.joints import (
     Joint,
     as_matrix4,
     clean,
+    inertia_entries,
     inertia_tensor,
+    merge_bodies,
     transform,
 )
 from spraybench.models.tolerances import URDF_AXIS_NORM_TOL
@@ -54,9 +56,8 @@ _TYPES = ("revolute", "continuous", "fixed", "prismatic", "floating", "planar")
 
 @dataclass(frozen=True)
 class UrdfChain:
-    """What a URDF gives: the robot name, six joints and their drives (from ``<dynamics>``)."""
+    """What a URDF gives: six joints and their drives (from ``<dynamics>``)."""
 
-    name: str
     joints: tuple[Joint, ...]
     drives: tuple[Drive, ...]
 
@@ -103,7 +104,7 @@ def _origin(path: Path, where: str, el: ET.Element | None) -> np.ndarray:
     return transform(xyz, rpy)
 
 
-def _parse(path: Path) -> tuple[ET.Element, dict[str, ET.Element], dict[str, _JointEl]]:
+def _parse(path: Path) -> tuple[dict[str, ET.Element], dict[str, _JointEl]]:
     try:
         root = ET.parse(path).getroot()
     except FileNotFoundError:
@@ -132,7 +133,7 @@ def _parse(path: Path) -> tuple[ET.Element, dict[str, ET.Element], dict[str, _Jo
         if cj in by_child:
             raise RobotFileError(path, where, f"link {cj!r} already has a parent joint")
         by_child[cj] = _JointEl(name, jtype, pj, cj, _origin(path, where, el), el)
-    return root, links, by_child
+    return links, by_child
 
 
 def _chain(path: Path, links: dict[str, ET.Element], by_child: dict[str, _JointEl],
@@ -208,20 +209,6 @@ def _has_mesh(el: ET.Element) -> bool:
                for tag in ("visual", "collision") for g in el.findall(f"{tag}/geometry"))
 
 
-def _merge(parts: list[tuple[float, np.ndarray, np.ndarray]]
-           ) -> tuple[float, np.ndarray, np.ndarray]:
-    """One rigid body from parts (mass, com, tensor about the com), all in one frame."""
-    if len(parts) == 1:
-        return parts[0]
-    m = float(sum(p[0] for p in parts))
-    c = np.sum([p[0] * p[1] for p in parts], axis=0) / m
-    total = np.zeros((3, 3))
-    for mi, ci, Ii in parts:
-        r = ci - c
-        total += Ii + mi * (r @ r * np.eye(3) - np.outer(r, r))
-    return m, c, total
-
-
 def _limits(path: Path, j: _JointEl) -> tuple[tuple[float, float], float | None, float | None]:
     where = f'<joint name="{j.name}">/limit'
     lim = j.el.find("limit")
@@ -292,7 +279,7 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
     Raises:
         RobotFileError: one line naming the file, the element and the reason (module docs).
     """
-    root, links, by_child = _parse(path)
+    links, by_child = _parse(path)
     chain = _chain(path, links, by_child, base, tip)
     children: dict[str, list[_JointEl]] = {}
     for j in by_child.values():
@@ -323,7 +310,7 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
             raise RobotFileError(path, where, f"the body moved by joint {j.name!r} has no "
                                  f"<inertial> with mass > 0{mesh}; give its mass, centre of "
                                  "mass and inertia")
-        m, c, I = _merge(parts)
+        m, c, I = merge_bodies(parts)
         if k == N_JOINTS - 1 and not np.array_equal(post6, np.eye(4)):
             R, t = post6[:3, :3], post6[:3, 3]
             c, I = R.T @ (c - t), R.T @ I @ R
@@ -333,8 +320,7 @@ def read_urdf_chain(path: Path, base: str, tip: str) -> UrdfChain:
             name=j.name, pre=as_matrix4(P), axis=_axis(path, j),
             post=as_matrix4(post6 if k == N_JOINTS - 1 else np.eye(4)), mass=float(m),
             com=tuple(float(x) for x in c),  # type: ignore[arg-type]
-            inertia=(float(I[0, 0]), float(I[1, 1]), float(I[2, 2]), float(I[0, 1]),
-                     float(I[0, 2]), float(I[1, 2])),
+            inertia=inertia_entries(I),
             limits=limits, max_speed=speed, max_torque=torque))
         drives.append(_drive(path, j))
-    return UrdfChain(name=root.get("name", ""), joints=tuple(joints), drives=tuple(drives))
+    return UrdfChain(joints=tuple(joints), drives=tuple(drives))
